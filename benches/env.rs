@@ -1,0 +1,54 @@
+//! The grid world's step, and end-to-end training throughput.
+
+use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use marsnav::config::{Algo, TrainConfig};
+use marsnav::env::{Env, GridEnv, ResetOptions};
+use marsnav::terrain::Terrain;
+use marsnav::train::{Quiet, train};
+
+fn grid_step(c: &mut Criterion) {
+    let mut env = GridEnv::new(Terrain::bundled("paper-20x20").unwrap(), 0).unwrap();
+    env.reset(ResetOptions::default()).unwrap();
+    // A walk that bounces between two free cells and never ends the episode early.
+    let mut i = 0usize;
+    c.bench_function("grid env step (20x20)", |b| {
+        b.iter(|| {
+            i += 1;
+            let s = env.step(black_box(i % 2));
+            if s.done() {
+                env.reset(ResetOptions::default()).unwrap();
+            }
+            s.reward
+        })
+    });
+}
+
+/// DQN-HER with one gradient step (batch 64) per environment step, from an empty buffer to the end of
+/// training (including ε-greedy acting, HER sampling and target updates).
+fn training_throughput(c: &mut Criterion) {
+    let mut group = c.benchmark_group("training");
+    group.sample_size(10);
+    for (terrain, encoding) in [("paper-10x10", "one-hot"), ("paper-10x10", "coords")] {
+        let mut cfg = TrainConfig { algo: Algo::DqnHer, episodes: 400, eval_every: 0, ..TrainConfig::default() };
+        cfg.set(&format!("obs={encoding}")).unwrap();
+        cfg.dqn.learning_starts = cfg.dqn.batch_size as u64;
+        let t = Terrain::bundled(terrain).unwrap();
+        let run = |cfg: &TrainConfig| {
+            let mut env = GridEnv::new(t.clone(), cfg.seed).unwrap().with_encoding(cfg.obs);
+            train(&mut env, cfg, &mut Quiet, &AtomicBool::new(false)).unwrap()
+        };
+        // Same seed, same run: every iteration takes exactly these environment steps.
+        let steps = run(&cfg).env_steps;
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(format!("dqn-her env steps, 1 gradient step each ({terrain}, {encoding})"), |b| {
+            b.iter(|| run(&cfg).env_steps)
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, grid_step, training_throughput);
+criterion_main!(benches);

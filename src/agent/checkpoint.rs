@@ -1,0 +1,122 @@
+//! A saved policy: a folder with `model.safetensors` (the Q-network's weights) and `policy.json` (what
+//! the network is and what it was trained on). Loading checks that both agree and that the policy fits
+//! the terrain it is run on.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::{ObsEncoding, Task};
+use crate::error::{Error, io_error};
+use crate::grid::Cell;
+use crate::nn::{Mlp, load_safetensors, save_safetensors};
+
+/// Version of the checkpoint layout written by this build.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
+/// File names inside a policy folder.
+const META_FILE: &str = "policy.json";
+const WEIGHTS_FILE: &str = "model.safetensors";
+
+/// What `policy.json` holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyMeta {
+    /// Layout version ([`CHECKPOINT_FORMAT`]).
+    pub format: u32,
+    /// The algorithm that trained it.
+    pub algo: String,
+    /// Layer widths of the Q-network, input first.
+    pub sizes: Vec<usize>,
+    /// How observations become its inputs.
+    pub obs: ObsEncoding,
+    /// Name of the terrain it was trained on.
+    pub terrain: String,
+    /// Columns of that terrain.
+    pub width: u16,
+    /// Rows of that terrain.
+    pub height: u16,
+    /// Start cell of that terrain.
+    pub start: Cell,
+    /// Training episodes behind the weights.
+    pub episodes: u64,
+    /// The training seed.
+    pub seed: u64,
+}
+
+/// A policy on disk: metadata and network.
+#[derive(Clone, Debug)]
+pub struct Checkpoint {
+    /// What the network is and where it comes from.
+    pub meta: PolicyMeta,
+    /// The online Q-network.
+    pub net: Mlp,
+}
+
+impl Checkpoint {
+    /// Writes the policy into folder `dir` (created if needed).
+    pub fn save(&self, dir: &Path) -> Result<(), Error> {
+        std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+        save_safetensors(&self.net, &dir.join(WEIGHTS_FILE))?;
+        let json = serde_json::to_string_pretty(&self.meta).expect("metadata serialises");
+        let meta = dir.join(META_FILE);
+        std::fs::write(&meta, json + "\n").map_err(|e| io_error(meta, e))
+    }
+
+    /// Reads a policy folder: `dir` itself, or a run folder holding it as `policy/`.
+    pub fn load(dir: &Path) -> Result<Self, Error> {
+        let dir = policy_dir(dir);
+        let meta_path = dir.join(META_FILE);
+        let text = std::fs::read_to_string(&meta_path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => Error::Checkpoint {
+                path: dir.clone(),
+                reason: format!("no {META_FILE}: not a policy folder nor a run folder with policy/"),
+            },
+            _ => io_error(&meta_path, e),
+        })?;
+        let meta: PolicyMeta = serde_json::from_str(&text)
+            .map_err(|e| Error::Checkpoint { path: meta_path.clone(), reason: format!("unreadable metadata: {e}") })?;
+        if meta.format != CHECKPOINT_FORMAT {
+            return Err(Error::Checkpoint {
+                path: meta_path,
+                reason: format!("layout version {}, this build reads {CHECKPOINT_FORMAT}", meta.format),
+            });
+        }
+        if meta.sizes.len() < 2 || meta.sizes.contains(&0) {
+            return Err(Error::Checkpoint { path: meta_path, reason: format!("bad layer sizes {:?}", meta.sizes) });
+        }
+        let net = load_safetensors(&dir.join(WEIGHTS_FILE), &meta.sizes)?;
+        Ok(Self { meta, net })
+    }
+
+    /// Checks that the policy can run on `task` with inputs of `obs_dim` and `n_actions` actions.
+    pub fn check_fits(&self, task: &Task, obs_dim: usize, n_actions: usize, path: &Path) -> Result<(), Error> {
+        let g = &task.terrain.grid;
+        let m = &self.meta;
+        let bad = |reason: String| Err(Error::Checkpoint { path: path.into(), reason });
+        if (m.width, m.height) != (g.width(), g.height()) {
+            return bad(format!(
+                "trained on the {}×{} terrain '{}', but terrain '{}' is {}×{}: its inputs are scaled to the map size",
+                m.width,
+                m.height,
+                m.terrain,
+                task.terrain.name,
+                g.width(),
+                g.height()
+            ));
+        }
+        if m.sizes[0] != obs_dim || *m.sizes.last().expect("sizes") != n_actions {
+            return bad(format!(
+                "network takes {} inputs and gives {} actions; this environment has {obs_dim} and {n_actions}",
+                m.sizes[0],
+                m.sizes.last().expect("sizes")
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The policy folder inside `dir`: `dir/policy` when it exists, else `dir`.
+pub fn policy_dir(dir: &Path) -> PathBuf {
+    let inner = dir.join("policy");
+    if inner.join(META_FILE).exists() { inner } else { dir.to_path_buf() }
+}

@@ -1,0 +1,307 @@
+//! The learning agent: a goal-conditioned DQN (online and target Q-networks, Adam, ε-greedy acting) and
+//! the greedy [`Policy`] it leaves behind.
+//!
+//! One update, for a batch of transitions (s, g, a, r, s′, terminated):
+//! `y = r + γ · (1 − terminated) · Q_target(s′, g, a*)`, with `a* = argmax_a Q_online(s′, g, a)` under
+//! double DQN and `argmax_a Q_target(s′, g, a)` otherwise; the loss is the Huber loss of
+//! `Q_online(s, g, a) − y`, its gradient clipped to a maximum L2 norm before Adam's step. A truncated
+//! episode (time limit) is not terminal: its last transition bootstraps.
+
+mod checkpoint;
+mod policy;
+mod shaping;
+
+pub use checkpoint::{CHECKPOINT_FORMAT, Checkpoint, PolicyMeta, policy_dir as checkpoint_dir};
+pub use policy::{Policy, QPolicy};
+pub use shaping::ShapeConfig;
+
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::nn::{Adam, AdamConfig, Grads, Mlp, SingleBuffer, Workspace, argmax, clip_grad_norm, huber};
+
+/// Every hyper-parameter of the DQN learner, defaults beside them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DqnConfig {
+    /// Hidden layer widths of the Q-network (the paper's low level: 256, 64).
+    pub hidden: Vec<usize>,
+    /// Discount factor γ.
+    pub gamma: f32,
+    /// Adam's step size and moments.
+    pub adam: AdamConfig,
+    /// Transitions per gradient step.
+    pub batch_size: usize,
+    /// Capacity of the replay buffer, in transitions.
+    pub buffer_size: usize,
+    /// Environment steps before the first gradient step.
+    pub learning_starts: u64,
+    /// Environment steps between gradient phases.
+    pub train_freq: u64,
+    /// Gradient steps per phase.
+    pub gradient_steps: u32,
+    /// Environment steps between target-network updates.
+    pub target_update_interval: u64,
+    /// Target update weight: 1 copies the online network (hard update), below 1 averages (soft, Polyak).
+    pub tau: f32,
+    /// Choose the bootstrap action with the online network and value it with the target network.
+    pub double_dqn: bool,
+    /// Threshold between the quadratic and linear parts of the Huber loss.
+    pub huber_delta: f32,
+    /// Maximum global L2 norm of the gradient.
+    pub max_grad_norm: f32,
+    /// ε at the start of training.
+    pub epsilon_start: f64,
+    /// ε after the decay, kept to the end.
+    pub epsilon_end: f64,
+    /// Fraction of the training episodes over which ε decays linearly.
+    pub exploration_fraction: f64,
+    /// Draw exploratory moves among those the network does not expect to collide.
+    pub safe_exploration: bool,
+    /// Q-value below which a move counts as an expected collision (collisions earn −1, other moves ≥ 0).
+    pub collision_q_threshold: f32,
+}
+
+impl Default for DqnConfig {
+    fn default() -> Self {
+        Self {
+            hidden: vec![256, 64],
+            gamma: 0.95,
+            adam: AdamConfig::default(),
+            batch_size: 64,
+            buffer_size: 100_000,
+            learning_starts: 1_000,
+            train_freq: 1,
+            gradient_steps: 1,
+            target_update_interval: 500,
+            tau: 1.0,
+            double_dqn: true,
+            huber_delta: 1.0,
+            max_grad_norm: 10.0,
+            epsilon_start: 1.0,
+            epsilon_end: 0.15,
+            exploration_fraction: 0.1,
+            safe_exploration: true,
+            collision_q_threshold: -0.5,
+        }
+    }
+}
+
+impl DqnConfig {
+    /// Checks ranges; the error names the field.
+    pub fn validate(&self) -> Result<(), Error> {
+        let bad = |m: String| Err(Error::Config(m));
+        if self.hidden.is_empty() || self.hidden.contains(&0) {
+            return bad(format!("dqn.hidden must be non-empty widths above 0, got {:?}", self.hidden));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return bad(format!("dqn.gamma must lie in [0, 1], got {}", self.gamma));
+        }
+        if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
+            return bad(format!("dqn.adam.lr must be positive, got {}", self.adam.lr));
+        }
+        if self.batch_size == 0 || self.buffer_size == 0 || self.train_freq == 0 || self.target_update_interval == 0 {
+            return bad("dqn.batch_size, buffer_size, train_freq and target_update_interval must be at least 1".into());
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return bad(format!("dqn.tau must lie in (0, 1], got {}", self.tau));
+        }
+        for (name, v) in [
+            ("epsilon_start", self.epsilon_start),
+            ("epsilon_end", self.epsilon_end),
+            ("exploration_fraction", self.exploration_fraction),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad(format!("dqn.{name} must lie in [0, 1], got {v}"));
+            }
+        }
+        if !(self.huber_delta > 0.0 && self.max_grad_norm > 0.0) {
+            return bad("dqn.huber_delta and dqn.max_grad_norm must be positive".into());
+        }
+        Ok(())
+    }
+
+    /// ε after `progress` (fraction of the training episodes done, 0–1).
+    pub fn epsilon(&self, progress: f64) -> f64 {
+        if self.exploration_fraction <= 0.0 || progress >= self.exploration_fraction {
+            return self.epsilon_end;
+        }
+        self.epsilon_start + (self.epsilon_end - self.epsilon_start) * progress / self.exploration_fraction
+    }
+}
+
+/// A batch of transitions as network inputs, built by the training loop. Buffers are reused.
+#[derive(Clone, Debug, Default)]
+pub struct Batch {
+    /// `[len × obs_dim]` inputs before the move.
+    pub obs: Vec<f32>,
+    /// `[len × obs_dim]` inputs after the move.
+    pub next_obs: Vec<f32>,
+    /// Actions taken.
+    pub actions: Vec<usize>,
+    /// Rewards.
+    pub rewards: Vec<f32>,
+    /// Whether the transition is terminal (no bootstrap).
+    pub terminated: Vec<bool>,
+}
+
+impl Batch {
+    /// Empties the batch, keeping its memory.
+    pub fn clear(&mut self) {
+        self.obs.clear();
+        self.next_obs.clear();
+        self.actions.clear();
+        self.rewards.clear();
+        self.terminated.clear();
+    }
+
+    /// Transitions in the batch.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// Whether the batch is empty.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+}
+
+/// A goal-conditioned DQN learner.
+#[derive(Clone, Debug)]
+pub struct Dqn {
+    cfg: DqnConfig,
+    online: Mlp,
+    target: Mlp,
+    adam: Adam,
+    grads: Grads,
+    ws_online: Workspace,
+    ws_target: Workspace,
+    ws_next: Workspace,
+    single: SingleBuffer,
+    q_next: Vec<f32>,
+    errors: Vec<f32>,
+    d_errors: Vec<f32>,
+    d_out: Vec<f32>,
+    updates: u64,
+}
+
+impl Dqn {
+    /// A learner for `obs_dim` inputs and `n_actions` actions; weights drawn from `rng`.
+    pub fn new(cfg: DqnConfig, obs_dim: usize, n_actions: usize, rng: &mut impl rand::Rng) -> Self {
+        let mut sizes = vec![obs_dim];
+        sizes.extend(&cfg.hidden);
+        sizes.push(n_actions);
+        let online = Mlp::new(&sizes, rng);
+        let target = online.clone();
+        let b = cfg.batch_size;
+        Self {
+            adam: Adam::new(&online, cfg.adam),
+            grads: online.grads(),
+            ws_online: online.workspace(b),
+            ws_target: online.workspace(b),
+            ws_next: online.workspace(b),
+            single: online.single_buffer(),
+            q_next: vec![0.0; b * n_actions],
+            errors: vec![0.0; b],
+            d_errors: vec![0.0; b],
+            d_out: vec![0.0; b * n_actions],
+            online,
+            target,
+            cfg,
+            updates: 0,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DqnConfig {
+        &self.cfg
+    }
+
+    /// The online Q-network.
+    pub fn network(&self) -> &Mlp {
+        &self.online
+    }
+
+    /// Gradient steps taken.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// Q-values of one input.
+    pub fn q_values(&mut self, x: &[f32]) -> &[f32] {
+        self.online.forward_one(x, &mut self.single)
+    }
+
+    /// The greedy action for one input.
+    pub fn greedy(&mut self, x: &[f32]) -> usize {
+        argmax(self.online.forward_one(x, &mut self.single))
+    }
+
+    /// An ε-greedy action for one input. With [`DqnConfig::safe_exploration`], the random action is
+    /// drawn among the moves whose Q-value lies above [`DqnConfig::collision_q_threshold`] (the moves the
+    /// network does not expect to end in a collision), and among all moves when there is none.
+    pub fn act(&mut self, x: &[f32], epsilon: f64, rng: &mut impl rand::Rng) -> usize {
+        if !rng.random_bool(epsilon.clamp(0.0, 1.0)) {
+            return self.greedy(x);
+        }
+        let n = self.online.n_outputs();
+        if !self.cfg.safe_exploration {
+            return rng.random_range(0..n);
+        }
+        let threshold = self.cfg.collision_q_threshold;
+        let q = self.online.forward_one(x, &mut self.single);
+        let safe = q.iter().filter(|&&v| v > threshold).count();
+        if safe == 0 {
+            return rng.random_range(0..n);
+        }
+        let pick = rng.random_range(0..safe);
+        q.iter().enumerate().filter(|(_, v)| **v > threshold).nth(pick).map_or(0, |(i, _)| i)
+    }
+
+    /// One gradient step on `batch` (at most `batch_size` transitions); returns the Huber loss.
+    pub fn learn(&mut self, batch: &Batch) -> f32 {
+        let n = batch.len();
+        assert!(n > 0 && n <= self.cfg.batch_size, "batch of {n} for batch_size {}", self.cfg.batch_size);
+        let a_n = self.online.n_outputs();
+        // Bootstrap values of s′.
+        let q_t = self.target.forward(&batch.next_obs, n, &mut self.ws_target);
+        self.q_next[..n * a_n].copy_from_slice(q_t);
+        let q_sel: &[f32] = if self.cfg.double_dqn {
+            self.online.forward(&batch.next_obs, n, &mut self.ws_next)
+        } else {
+            &self.q_next[..n * a_n]
+        };
+        // `errors` holds the TD targets y first, then Q(s, a) − y.
+        for i in 0..n {
+            let a_star = argmax(&q_sel[i * a_n..(i + 1) * a_n]);
+            let bootstrap = if batch.terminated[i] { 0.0 } else { self.q_next[i * a_n + a_star] };
+            self.errors[i] = batch.rewards[i] + self.cfg.gamma * bootstrap;
+        }
+        // TD errors of Q(s, a).
+        let q = self.online.forward(&batch.obs, n, &mut self.ws_online);
+        for i in 0..n {
+            self.errors[i] = q[i * a_n + batch.actions[i]] - self.errors[i];
+        }
+        let loss = huber(&self.errors[..n], self.cfg.huber_delta, &mut self.d_errors[..n]);
+        let d_out = &mut self.d_out[..n * a_n];
+        d_out.fill(0.0);
+        for i in 0..n {
+            d_out[i * a_n + batch.actions[i]] = self.d_errors[i];
+        }
+        self.online.backward(&batch.obs, n, &mut self.ws_online, d_out, &mut self.grads);
+        clip_grad_norm(&mut self.grads, self.cfg.max_grad_norm);
+        self.adam.step(&mut self.online, &self.grads);
+        self.updates += 1;
+        loss
+    }
+
+    /// Moves the target network towards the online one by τ (τ = 1: a copy).
+    pub fn update_target(&mut self) {
+        if self.cfg.tau >= 1.0 {
+            self.target.copy_from(&self.online);
+        } else {
+            self.target.soft_update_from(&self.online, self.cfg.tau);
+        }
+    }
+}

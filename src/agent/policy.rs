@@ -1,0 +1,44 @@
+//! Greedy policies: what evaluation runs and what a checkpoint holds.
+
+use crate::env::{Action, Env, Observation};
+use crate::nn::{Mlp, SingleBuffer, argmax};
+
+/// Something that picks an action for an observation in an environment.
+pub trait Policy {
+    /// The action for `obs` in `env` (whose encoding turns `obs` into the policy's input).
+    fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action;
+}
+
+/// The greedy policy of a Q-network: argmax over its outputs.
+#[derive(Clone, Debug)]
+pub struct QPolicy {
+    net: Mlp,
+    buf: SingleBuffer,
+    input: Vec<f32>,
+}
+
+impl QPolicy {
+    /// The greedy policy of `net`.
+    pub fn new(net: Mlp) -> Self {
+        let buf = net.single_buffer();
+        let input = vec![0.0; net.n_inputs()];
+        Self { net, buf, input }
+    }
+
+    /// The network.
+    pub fn network(&self) -> &Mlp {
+        &self.net
+    }
+
+    /// Q-values for `obs`.
+    pub fn q_values(&mut self, env: &dyn Env, obs: &Observation) -> &[f32] {
+        env.encode(obs, &mut self.input);
+        self.net.forward_one(&self.input, &mut self.buf)
+    }
+}
+
+impl Policy for QPolicy {
+    fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action {
+        argmax(self.q_values(env, obs))
+    }
+}

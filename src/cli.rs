@@ -1,0 +1,248 @@
+//! The `marsnav` command line: argument parsing, progress display and printing over the library calls
+//! of [`marsnav::run`]. Nothing here decides anything the library could.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use marsnav::config::{Algo, TrainConfig};
+use marsnav::env::Task;
+use marsnav::report::{eval_table, summary_table};
+use marsnav::run::{self, RunSpec};
+use marsnav::terrain::{DEFAULT_TERRAIN, Terrain};
+use marsnav::train::{Progress, TrainObserver};
+
+/// Train and check map-less navigation policies for a Mars rover.
+#[derive(Parser)]
+#[command(name = "marsnav", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Train a policy and evaluate it greedily on every reachable goal; writes a run folder.
+    Train(TrainArgs),
+    /// Evaluate a saved policy greedily on every reachable goal.
+    Eval(EvalArgs),
+}
+
+#[derive(clap::Args)]
+struct TrainArgs {
+    /// Learner: dqn, dqn-shape or dqn-her [default: dqn-her, or the config file's]
+    #[arg(long)]
+    algo: Option<String>,
+    /// Terrain file (ASCII grid) or bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
+    #[arg(long, default_value = DEFAULT_TERRAIN)]
+    terrain: String,
+    /// Training episodes [default: 10000, or the config file's]
+    #[arg(long)]
+    episodes: Option<u64>,
+    /// Seed of every random stream [default: 0, or the config file's]
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder [default: runs/ALGO-TERRAIN-sSEED]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// TOML file of settings (see `config.toml` in any run folder for every key)
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting, e.g. --set dqn.gamma=0.9 (repeatable; applied after --config)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print the summary as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// Policy folder, or a run folder holding policy/
+    #[arg(long)]
+    policy: PathBuf,
+    /// Terrain file or bundled name [default: the terrain the policy was trained on]
+    #[arg(long)]
+    terrain: Option<String>,
+    /// Print the results as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command line; errors are printed on one line.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let text = e.render().to_string();
+            eprintln!("{}", text.lines().next().unwrap_or("error: bad arguments"));
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Train(a) => train(a),
+        Command::Eval(a) => eval(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn load_terrain(spec: &str) -> Result<Terrain> {
+    let terrain = Terrain::resolve(spec)?;
+    let task = Task::new(terrain.clone())?;
+    if !task.unreachable.is_empty() {
+        let shown: Vec<String> = task.unreachable.iter().take(8).map(ToString::to_string).collect();
+        eprintln!(
+            "note: terrain {}: {} free cell(s) cannot be reached from the start and are not goals: {}{}",
+            terrain.name,
+            task.unreachable.len(),
+            shown.join(" "),
+            if task.unreachable.len() > 8 { " …" } else { "" }
+        );
+    }
+    Ok(terrain)
+}
+
+fn train(a: TrainArgs) -> Result<()> {
+    let mut cfg = match &a.config {
+        Some(path) => TrainConfig::from_file(path)?,
+        None => TrainConfig::default(),
+    };
+    if let Some(algo) = &a.algo {
+        cfg.algo = algo.parse::<Algo>()?;
+    }
+    if let Some(n) = a.episodes {
+        cfg.episodes = n;
+    }
+    if let Some(s) = a.seed {
+        cfg.seed = s;
+    }
+    for s in &a.set {
+        cfg.set(s)?;
+    }
+    cfg.validate()?;
+    let terrain = load_terrain(&a.terrain)?;
+    let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
+    let stop = interrupt_flag();
+    let mut progress = ProgressDisplay::new(cfg.episodes);
+    let spec = RunSpec { terrain, config: cfg, out: out.clone() };
+    let (summary, _) =
+        run::train_to_dir(&spec, &mut progress, &stop).with_context(|| format!("training into {}", out.display()))?;
+    progress.finish();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print!("{}", summary_table(&summary));
+        println!("  results in {}", out.display());
+    }
+    if summary.interrupted {
+        eprintln!(
+            "interrupted: the checkpoint and results of the {} episodes run are in {}",
+            summary.episodes,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn eval(a: EvalArgs) -> Result<()> {
+    let terrain = a.terrain.as_deref().map(load_terrain).transpose()?;
+    let (summary, _) = run::eval_policy(&a.policy, terrain)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!("{} policy {} on {} ({} world)", summary.algo, summary.policy.display(), summary.terrain, summary.env);
+        print!("{}", eval_table(&summary.eval));
+    }
+    Ok(())
+}
+
+/// Set by the first Ctrl-C (training stops after the episode, writing its checkpoint and results);
+/// a second Ctrl-C exits at once.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    let _ = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping after this episode (Ctrl-C again to quit at once)…");
+    });
+    flag
+}
+
+/// A progress bar on a terminal, a plain line every 5 % otherwise.
+struct ProgressDisplay {
+    bar: Option<ProgressBar>,
+    every: u64,
+}
+
+impl ProgressDisplay {
+    fn new(episodes: u64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::new(episodes);
+            bar.set_style(
+                ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes  {msg}")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            );
+            bar
+        });
+        Self { bar, every: (episodes / 20).max(1) }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+impl TrainObserver for ProgressDisplay {
+    fn on_episode(&mut self, p: &Progress) {
+        let msg = format!(
+            "success {:5.1} %  ε {:.3}  {:.0} steps/s",
+            100.0 * p.window_success,
+            p.epsilon,
+            p.env_steps as f64 / p.elapsed_s.max(1e-9)
+        );
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(p.episode);
+                if p.episode % 50 == 0 || p.episode == p.episodes {
+                    bar.set_message(msg);
+                }
+            }
+            None if p.episode % self.every == 0 => eprintln!("episode {}/{}  {msg}", p.episode, p.episodes),
+            None => {}
+        }
+    }
+
+    fn on_eval(&mut self, episode: u64, r: &marsnav::eval::EvalReport, _net: &marsnav::nn::Mlp) -> marsnav::Result<()> {
+        let line = format!(
+            "eval at episode {episode}:{}",
+            eval_table(&r.stats).trim_end().trim_start_matches(' ').replacen("greedy eval", "", 1)
+        );
+        match &self.bar {
+            Some(bar) => bar.println(line),
+            None => eprintln!("{line}"),
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,201 @@
+//! The training configuration: every hyper-parameter in one struct, defaults beside them, read from TOML
+//! and overridden from the command line with `key=value` pairs (`dqn.gamma=0.9`, `her.strategy="final"`).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agent::{DqnConfig, ShapeConfig};
+use crate::env::ObsEncoding;
+use crate::error::{Error, io_error};
+use crate::replay::her::HerConfig;
+
+/// The learners marsnav trains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algo {
+    /// DQN on the sparse reward.
+    Dqn,
+    /// DQN on the sparse reward plus potential-based distance shaping ([`ShapeConfig`]).
+    DqnShape,
+    /// DQN with Hindsight Experience Replay ([`HerConfig`]): the low level of GDH-DQN alone.
+    DqnHer,
+}
+
+impl Algo {
+    /// Every algorithm, in the order of the paper's tables.
+    pub const ALL: [Algo; 3] = [Algo::DqnHer, Algo::Dqn, Algo::DqnShape];
+
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::Dqn => "dqn",
+            Algo::DqnShape => "dqn-shape",
+            Algo::DqnHer => "dqn-her",
+        }
+    }
+}
+
+impl std::fmt::Display for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algo {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Self::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| Error::Unknown {
+            what: "algorithm",
+            given: s.to_string(),
+            valid: Self::ALL.map(Algo::name).join(", "),
+        })
+    }
+}
+
+/// Everything a training run needs besides the terrain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// The learner.
+    pub algo: Algo,
+    /// Training episodes.
+    pub episodes: u64,
+    /// Seed of every random stream (weights, exploration, goals, replay sampling).
+    pub seed: u64,
+    /// Episodes per window of the training curve (the paper: 100).
+    pub window: u64,
+    /// Episodes between greedy evaluations over every reachable goal (0: only at the end).
+    pub eval_every: u64,
+    /// How observations become network inputs.
+    pub obs: ObsEncoding,
+    /// The DQN learner.
+    pub dqn: DqnConfig,
+    /// Hindsight relabelling (used by `dqn-her`).
+    pub her: HerConfig,
+    /// Reward shaping (used by `dqn-shape`).
+    pub shape: ShapeConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            algo: Algo::DqnHer,
+            episodes: 10_000,
+            seed: 0,
+            window: 100,
+            eval_every: 1_000,
+            obs: ObsEncoding::default(),
+            dqn: DqnConfig::default(),
+            her: HerConfig::default(),
+            shape: ShapeConfig::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Parses TOML text; `source` names it in errors. Missing keys keep their defaults; unknown keys are
+    /// errors (a typo must not silently train with a default).
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, Error> {
+        let cfg: Self = toml::from_str(text).map_err(|e| {
+            let at = e.span().map_or(String::new(), |span| {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                format!("{line}:{column}: ")
+            });
+            Error::Config(format!("{source}:{at}{}", e.message().trim_end()))
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Reads a TOML file.
+    pub fn from_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The configuration as TOML (what a run writes beside its results).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("configuration serialises")
+    }
+
+    /// Sets one value by its dotted path, e.g. `dqn.adam.lr=3e-4`; the value is read as TOML (a bare
+    /// word that is not valid TOML is taken as a string, so `her.strategy=final` works).
+    pub fn set(&mut self, assignment: &str) -> Result<(), Error> {
+        let (key, raw) = assignment
+            .split_once('=')
+            .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
+        let (key, raw) = (key.trim(), raw.trim());
+        let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+        let mut root = toml::Value::try_from(&*self).expect("configuration serialises");
+        let mut node = &mut root;
+        let parts: Vec<&str> = key.split('.').collect();
+        for (i, part) in parts.iter().enumerate() {
+            let table = node
+                .as_table_mut()
+                .ok_or_else(|| Error::Config(format!("'{key}': {} is not a section", parts[..i].join("."))))?;
+            if i + 1 == parts.len() {
+                if !table.contains_key(*part) {
+                    return Err(Error::Config(format!("unknown setting '{key}'")));
+                }
+                table.insert(part.to_string(), value.clone());
+                break;
+            }
+            node = table.get_mut(*part).ok_or_else(|| Error::Config(format!("unknown setting '{key}'")))?;
+        }
+        let cfg: Self =
+            root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("'{assignment}': {}", e.message())))?;
+        cfg.validate()?;
+        *self = cfg;
+        Ok(())
+    }
+
+    /// Checks ranges; the error names the setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.episodes == 0 {
+            return Err(Error::Config("episodes must be at least 1".into()));
+        }
+        if self.window == 0 {
+            return Err(Error::Config("window must be at least 1".into()));
+        }
+        if !(self.shape.scale.is_finite() && self.shape.scale >= 0.0) {
+            return Err(Error::Config(format!("shape.scale must be non-negative, got {}", self.shape.scale)));
+        }
+        self.dqn.validate()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_round_trips_and_overrides_apply() {
+        let mut cfg = TrainConfig::default();
+        cfg.set("dqn.adam.lr=3e-4").unwrap();
+        cfg.set("her.strategy=final").unwrap();
+        cfg.set("algo=\"dqn-shape\"").unwrap();
+        cfg.set("episodes = 123").unwrap();
+        assert_eq!(cfg.dqn.adam.lr, 3e-4);
+        assert_eq!(cfg.her.strategy, crate::replay::her::GoalStrategy::Final);
+        assert_eq!((cfg.algo, cfg.episodes), (Algo::DqnShape, 123));
+        assert_eq!(TrainConfig::from_toml(&cfg.to_toml(), "x").unwrap(), cfg);
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let mut cfg = TrainConfig::default();
+        assert!(cfg.set("dqn.gama=0.9").unwrap_err().to_string().contains("unknown setting 'dqn.gama'"));
+        assert!(cfg.set("dqn.gamma=2").unwrap_err().to_string().contains("dqn.gamma"));
+        assert!(cfg.set("dqn.batch_size=lots").is_err());
+        assert!(cfg.set("episodes").unwrap_err().to_string().contains("KEY=VALUE"));
+        let err = TrainConfig::from_toml("[dqn]\nlearning_rate = 0.1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("c.toml") && err.contains("learning_rate"), "{err}");
+        assert!("ppo".parse::<Algo>().unwrap_err().to_string().contains("dqn-her, dqn, dqn-shape"));
+    }
+}

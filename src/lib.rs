@@ -1,0 +1,35 @@
+//! marsnav: training and checking map-less navigation policies for a Mars rover.
+//!
+//! The modules follow the data flow:
+//! [`terrain`] (files, bundled maps) → [`grid`] (cells, moves, shortest paths) → [`env`] (the episode
+//! contract and the grid world) → [`agent`] (the DQN learner and its [`nn`] Q-network, fed by [`replay`]
+//! with hindsight relabelling) → [`train`] and [`eval`] → [`report`] (summary, curves, plots), tied
+//! together on disk by [`run`]; [`config`] holds every hyper-parameter. The `marsnav` binary is a thin
+//! command line over these calls.
+//!
+//! ```no_run
+//! use std::sync::atomic::AtomicBool;
+//! use marsnav::{config::{Algo, TrainConfig}, env::GridEnv, terrain::Terrain, train::{train, Quiet}};
+//!
+//! let terrain = Terrain::bundled("paper-10x10")?;
+//! let mut env = GridEnv::new(terrain, 0)?;
+//! let cfg = TrainConfig { algo: Algo::DqnHer, episodes: 3_000, ..TrainConfig::default() };
+//! let run = train(&mut env, &cfg, &mut Quiet, &AtomicBool::new(false))?;
+//! println!("greedy success {:.2}", run.final_eval.stats.success_rate);
+//! # Ok::<(), marsnav::Error>(())
+//! ```
+
+pub mod agent;
+pub mod config;
+pub mod env;
+pub mod error;
+pub mod eval;
+pub mod grid;
+pub mod nn;
+pub mod replay;
+pub mod report;
+pub mod run;
+pub mod terrain;
+pub mod train;
+
+pub use error::{Error, Result};

@@ -1,0 +1,7 @@
+//! The `marsnav` binary.
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
+}

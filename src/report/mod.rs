@@ -1,0 +1,248 @@
+//! Results as files a script can read: `summary.json`, the per-window `curve.csv`, `eval.csv` of the
+//! periodic evaluations, and the `curve.png` plot.
+
+mod plot;
+
+pub use plot::plot_curve;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, io_error};
+use crate::eval::EvalStats;
+use crate::train::{TrainRun, WindowStats};
+
+/// The training figures of the paper's tables, rates as fractions 0–1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainFigures {
+    /// Success rate of the best window ("highest success rate").
+    pub highest_success_rate: f64,
+    /// Episodes done at the end of the best window.
+    pub best_window_episode: u64,
+    /// All successes over all training episodes ("average success rate").
+    pub average_success_rate: f64,
+    /// Collision rate in the best window.
+    pub collision_rate_at_best: f64,
+    /// Timeout rate in the best window.
+    pub timeout_rate_at_best: f64,
+    /// Mean steps in the best window.
+    pub mean_steps_at_best: f64,
+    /// Success rate of the last window.
+    pub final_window_success_rate: f64,
+}
+
+impl TrainFigures {
+    /// The figures of a curve; the best window is the first with the highest success rate among the
+    /// complete windows (the partial last window counts only when no window is complete).
+    pub fn of(windows: &[WindowStats], window: u64, successes: u64, episodes: u64) -> Self {
+        let complete: Vec<&WindowStats> = windows.iter().filter(|w| w.episodes == window).collect();
+        let pool: Vec<&WindowStats> = if complete.is_empty() { windows.iter().collect() } else { complete };
+        let best = pool.iter().fold(None::<&WindowStats>, |b, w| match b {
+            Some(b) if b.success_rate >= w.success_rate => Some(b),
+            _ => Some(w),
+        });
+        let (h, e, c, t, s) = best.map_or((0.0, 0, 0.0, 0.0, 0.0), |b| {
+            (b.success_rate, b.episode, b.collision_rate, b.timeout_rate, b.mean_steps)
+        });
+        Self {
+            highest_success_rate: h,
+            best_window_episode: e,
+            average_success_rate: successes as f64 / episodes.max(1) as f64,
+            collision_rate_at_best: c,
+            timeout_rate_at_best: t,
+            mean_steps_at_best: s,
+            final_window_success_rate: windows.last().map_or(0.0, |w| w.success_rate),
+        }
+    }
+}
+
+/// `summary.json` of a training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Version of marsnav that wrote it.
+    pub marsnav_version: String,
+    /// The algorithm.
+    pub algo: String,
+    /// The terrain's name.
+    pub terrain: String,
+    /// The world trained in: `grid` or `physics`.
+    pub env: String,
+    /// The seed.
+    pub seed: u64,
+    /// Episodes run.
+    pub episodes: u64,
+    /// Episodes planned (more than run when interrupted).
+    pub episodes_planned: u64,
+    /// Environment steps run.
+    pub env_steps: u64,
+    /// Gradient steps taken.
+    pub updates: u64,
+    /// Wall-clock seconds of training and evaluation.
+    pub wall_s: f64,
+    /// Environment steps per wall-clock second.
+    pub env_steps_per_s: f64,
+    /// Whether training was stopped early.
+    pub interrupted: bool,
+    /// Training figures.
+    pub train: TrainFigures,
+    /// The final greedy evaluation over every reachable goal.
+    pub eval: EvalStats,
+}
+
+impl Summary {
+    /// The summary of `run` on terrain `terrain` in world `env`.
+    pub fn of(run: &TrainRun, terrain: &str, env: &str) -> Self {
+        Self {
+            marsnav_version: env!("CARGO_PKG_VERSION").to_string(),
+            algo: run.config.algo.name().to_string(),
+            terrain: terrain.to_string(),
+            env: env.to_string(),
+            seed: run.config.seed,
+            episodes: run.episodes,
+            episodes_planned: run.config.episodes,
+            env_steps: run.env_steps,
+            updates: run.updates,
+            wall_s: run.wall_s,
+            env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-9),
+            interrupted: run.interrupted,
+            train: TrainFigures::of(&run.windows, run.config.window, run.successes, run.episodes),
+            eval: run.final_eval.stats,
+        }
+    }
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), Error> {
+    let text = serde_json::to_string_pretty(value).expect("results serialise");
+    std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))
+}
+
+/// The training curve as CSV, one row per window.
+pub fn curve_csv(windows: &[WindowStats]) -> String {
+    let mut s =
+        String::from("episode,episodes,success_rate,collision_rate,timeout_rate,mean_steps,epsilon,loss,env_steps\n");
+    for w in windows {
+        let loss = if w.loss.is_nan() { String::new() } else { format!("{:.6}", w.loss) };
+        writeln!(
+            s,
+            "{},{},{:.4},{:.4},{:.4},{:.3},{:.4},{},{}",
+            w.episode,
+            w.episodes,
+            w.success_rate,
+            w.collision_rate,
+            w.timeout_rate,
+            w.mean_steps,
+            w.epsilon,
+            loss,
+            w.env_steps
+        )
+        .expect("writing to a string");
+    }
+    s
+}
+
+/// The periodic greedy evaluations as CSV.
+pub fn eval_csv(evals: &[(u64, EvalStats)]) -> String {
+    let mut s = String::from("episode,success_rate,collision_rate,timeout_rate,mean_steps,spl,goals\n");
+    for (e, v) in evals {
+        writeln!(
+            s,
+            "{e},{:.4},{:.4},{:.4},{:.3},{:.4},{}",
+            v.success_rate, v.collision_rate, v.timeout_rate, v.mean_steps, v.spl, v.goals
+        )
+        .expect("writing to a string");
+    }
+    s
+}
+
+/// Writes `text` to `path`.
+pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
+    std::fs::write(path, text).map_err(|e| io_error(path, e))
+}
+
+/// A table of a summary for people.
+pub fn summary_table(s: &Summary) -> String {
+    let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
+    let mut t = String::new();
+    let _ = writeln!(t, "{} on {} ({} world), seed {}", s.algo, s.terrain, s.env, s.seed);
+    let _ = writeln!(
+        t,
+        "  {} episodes{}, {} env steps in {:.1} s ({:.0} steps/s)",
+        s.episodes,
+        if s.interrupted { format!(" of {} (interrupted)", s.episodes_planned) } else { String::new() },
+        s.env_steps,
+        s.wall_s,
+        s.env_steps_per_s
+    );
+    let _ = writeln!(
+        t,
+        "  training   highest success {}  (window ending at episode {})",
+        pct(s.train.highest_success_rate),
+        s.train.best_window_episode
+    );
+    let _ = writeln!(t, "             average success {}", pct(s.train.average_success_rate));
+    let _ = writeln!(
+        t,
+        "             at best window: collision {}  timeout {}",
+        pct(s.train.collision_rate_at_best),
+        pct(s.train.timeout_rate_at_best)
+    );
+    t.push_str(&eval_table(&s.eval));
+    t
+}
+
+/// A table of greedy-evaluation figures for people.
+pub fn eval_table(e: &EvalStats) -> String {
+    let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
+    format!(
+        "  greedy eval over {} goals: success {}  collision {}  timeout {}  mean steps {:.1}  SPL {:.3}\n",
+        e.goals,
+        pct(e.success_rate),
+        pct(e.collision_rate),
+        pct(e.timeout_rate),
+        e.mean_steps,
+        e.spl
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn w(episode: u64, episodes: u64, success: f64) -> WindowStats {
+        WindowStats {
+            episode,
+            episodes,
+            success_rate: success,
+            collision_rate: 1.0 - success,
+            timeout_rate: 0.0,
+            mean_steps: 5.0,
+            epsilon: 0.1,
+            loss: f64::NAN,
+            env_steps: episode * 5,
+        }
+    }
+
+    #[test]
+    fn best_window_is_the_first_highest_complete_one() {
+        let f =
+            TrainFigures::of(&[w(100, 100, 0.5), w(200, 100, 0.9), w(300, 100, 0.9), w(350, 50, 1.0)], 100, 230, 350);
+        assert_eq!((f.highest_success_rate, f.best_window_episode), (0.9, 200));
+        assert!((f.collision_rate_at_best - 0.1).abs() < 1e-12);
+        assert!((f.average_success_rate - 230.0 / 350.0).abs() < 1e-12);
+        assert_eq!(f.final_window_success_rate, 1.0);
+        let partial = TrainFigures::of(&[w(50, 50, 0.3)], 100, 15, 50);
+        assert_eq!(partial.highest_success_rate, 0.3);
+    }
+
+    #[test]
+    fn csv_has_a_header_and_a_row_per_window() {
+        let csv = curve_csv(&[w(100, 100, 0.5), w(200, 100, 0.75)]);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert!(lines[0].starts_with("episode,episodes,success_rate"));
+        assert!(lines[2].starts_with("200,100,0.7500,0.2500,"));
+    }
+}

@@ -1,0 +1,102 @@
+//! `curve.png`: the training curve (success, collision and timeout per window, greedy-evaluation success)
+//! above the mean steps per window, as the paper plots them.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use crate::error::Error;
+use crate::eval::EvalStats;
+use crate::train::WindowStats;
+
+/// The font of every plot, shipped with marsnav so that plotting needs no system fonts.
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [FontStyle::Normal, FontStyle::Bold] {
+            // The bundled font is valid; a failure would only leave text unrendered.
+            let _ = plotters::style::register_font("sans-serif", style, FONT);
+        }
+    });
+}
+
+/// Reads one rate of a window.
+type Rate = fn(&WindowStats) -> f64;
+
+/// Plots `windows` (and the greedy evaluations `evals`) into a PNG at `path`, titled `title`.
+pub fn plot_curve(path: &Path, title: &str, windows: &[WindowStats], evals: &[(u64, EvalStats)]) -> Result<(), Error> {
+    register_font();
+    let fail = |e: String| Error::Report { path: path.into(), reason: e };
+    let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let (top, bottom) = root.split_vertically(520);
+    let x_max = windows.last().map_or(1, |w| w.episode).max(1) as f64;
+
+    let mut rates = ChartBuilder::on(&top)
+        .caption(title, ("sans-serif", 26))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x_max, 0.0..100.0)
+        .map_err(|e| fail(e.to_string()))?;
+    rates
+        .configure_mesh()
+        .x_desc("training episodes")
+        .y_desc("% of episodes per window")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    let series: [(&str, RGBColor, Rate); 3] = [
+        ("success", RGBColor(30, 140, 60), |w| w.success_rate),
+        ("collision", RGBColor(200, 40, 40), |w| w.collision_rate),
+        ("timeout", RGBColor(230, 150, 20), |w| w.timeout_rate),
+    ];
+    for (name, color, get) in series {
+        rates
+            .draw_series(LineSeries::new(
+                windows.iter().map(|w| (w.episode as f64, 100.0 * get(w))),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| fail(e.to_string()))?
+            .label(format!("{name} (training)"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    let blue = RGBColor(40, 80, 200);
+    rates
+        .draw_series(evals.iter().map(|(e, s)| Circle::new((*e as f64, 100.0 * s.success_rate), 4, blue.filled())))
+        .map_err(|e| fail(e.to_string()))?
+        .label("success (greedy eval, all goals)")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 4, blue.filled()));
+    rates
+        .configure_series_labels()
+        .position(SeriesLabelPosition::MiddleRight)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+
+    let y_steps = windows.iter().map(|w| w.mean_steps).fold(1.0, f64::max) * 1.1;
+    let mut steps = ChartBuilder::on(&bottom)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x_max, 0.0..y_steps)
+        .map_err(|e| fail(e.to_string()))?;
+    steps
+        .configure_mesh()
+        .x_desc("training episodes")
+        .y_desc("mean steps per episode")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    steps
+        .draw_series(LineSeries::new(windows.iter().map(|w| (w.episode as f64, w.mean_steps)), BLACK.stroke_width(2)))
+        .map_err(|e| fail(e.to_string()))?;
+    root.present().map_err(|e| fail(e.to_string()))
+}

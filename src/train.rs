@@ -1,0 +1,265 @@
+//! Training: the DQN family (DQN, DQN-SHAPE, DQN-HER) on any [`Env`], read top to bottom.
+//!
+//! Per episode: reset with a random reachable goal, act ε-greedily until the goal, a collision or the
+//! step limit; after every `train_freq` environment steps (once `learning_starts` have passed) draw a
+//! batch from the replay buffer (relabelled by HER for `dqn-her`, shaped for `dqn-shape`) and take a
+//! gradient step; every `target_update_interval` steps update the target network. The finished episode
+//! goes into the replay buffer. Every `window` episodes the windowed rates are recorded, every
+//! `eval_every` episodes the greedy policy is evaluated on every reachable goal, and once more at the end.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::{Batch, Dqn, QPolicy};
+use crate::config::{Algo, TrainConfig};
+use crate::env::{Env, Outcome, ResetOptions};
+use crate::error::Error;
+use crate::eval::{EvalReport, EvalStats, evaluate};
+use crate::nn::Mlp;
+use crate::replay::her::{self, Sample};
+use crate::replay::{ReplayBuffer, Transition};
+
+/// The training curve's figures over one window of episodes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WindowStats {
+    /// Episodes done at the end of the window.
+    pub episode: u64,
+    /// Episodes in the window (the window size, or fewer for a last partial window).
+    pub episodes: u64,
+    /// Fraction of the window's episodes that reached the goal.
+    pub success_rate: f64,
+    /// Fraction that collided.
+    pub collision_rate: f64,
+    /// Fraction that timed out.
+    pub timeout_rate: f64,
+    /// Mean moves per episode.
+    pub mean_steps: f64,
+    /// ε at the end of the window.
+    pub epsilon: f64,
+    /// Mean Huber loss of the window's gradient steps (NaN before learning starts).
+    pub loss: f64,
+    /// Environment steps done at the end of the window.
+    pub env_steps: u64,
+}
+
+/// Where training stands, reported after every episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Episodes done.
+    pub episode: u64,
+    /// Episodes planned.
+    pub episodes: u64,
+    /// Environment steps done.
+    pub env_steps: u64,
+    /// Current ε.
+    pub epsilon: f64,
+    /// Success rate of the last complete window (of the episodes so far before the first).
+    pub window_success: f64,
+    /// Seconds since training started.
+    pub elapsed_s: f64,
+}
+
+/// Receives training events: progress display, checkpointing, recording.
+pub trait TrainObserver {
+    /// After every episode.
+    fn on_episode(&mut self, _progress: &Progress) {}
+    /// After every window of the training curve.
+    fn on_window(&mut self, _window: &WindowStats) {}
+    /// After every greedy evaluation (periodic and final), with the network evaluated.
+    fn on_eval(&mut self, _episode: u64, _report: &EvalReport, _net: &Mlp) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+/// An observer that ignores everything.
+pub struct Quiet;
+impl TrainObserver for Quiet {}
+
+/// What a training run produced.
+#[derive(Clone, Debug)]
+pub struct TrainRun {
+    /// The configuration it ran with.
+    pub config: TrainConfig,
+    /// The final online Q-network.
+    pub net: Mlp,
+    /// The training curve, one entry per window.
+    pub windows: Vec<WindowStats>,
+    /// Periodic greedy evaluations: (episodes done, figures); the final one last.
+    pub evals: Vec<(u64, EvalStats)>,
+    /// The final greedy evaluation, episode by episode.
+    pub final_eval: EvalReport,
+    /// Episodes run (fewer than planned when interrupted).
+    pub episodes: u64,
+    /// Environment steps run.
+    pub env_steps: u64,
+    /// Episodes that reached the goal.
+    pub successes: u64,
+    /// Gradient steps taken.
+    pub updates: u64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Whether training stopped early on request.
+    pub interrupted: bool,
+}
+
+/// Accumulates one window of episodes.
+#[derive(Default)]
+struct WindowAcc {
+    episodes: u64,
+    successes: u64,
+    collisions: u64,
+    timeouts: u64,
+    steps: u64,
+    loss_sum: f64,
+    loss_n: u64,
+}
+
+impl WindowAcc {
+    fn add(&mut self, outcome: Outcome, steps: u32) {
+        self.episodes += 1;
+        self.steps += steps as u64;
+        match outcome {
+            Outcome::Success => self.successes += 1,
+            Outcome::Collision => self.collisions += 1,
+            Outcome::Timeout => self.timeouts += 1,
+        }
+    }
+
+    fn finish(&mut self, episode: u64, epsilon: f64, env_steps: u64) -> WindowStats {
+        let n = self.episodes.max(1) as f64;
+        let w = WindowStats {
+            episode,
+            episodes: self.episodes,
+            success_rate: self.successes as f64 / n,
+            collision_rate: self.collisions as f64 / n,
+            timeout_rate: self.timeouts as f64 / n,
+            mean_steps: self.steps as f64 / n,
+            epsilon,
+            loss: if self.loss_n > 0 { self.loss_sum / self.loss_n as f64 } else { f64::NAN },
+            env_steps,
+        };
+        *self = Self::default();
+        w
+    }
+}
+
+/// Trains `cfg.algo` in `env` for `cfg.episodes` episodes, or until `stop` is set (checked between
+/// episodes; the run then ends with its final evaluation, marked interrupted).
+pub fn train(
+    env: &mut dyn Env,
+    cfg: &TrainConfig,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<TrainRun, Error> {
+    cfg.validate()?;
+    let started = Instant::now();
+    let d = &cfg.dqn;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut agent = Dqn::new(d.clone(), env.obs_dim(), env.n_actions(), &mut rng);
+    let her_cfg = (cfg.algo == Algo::DqnHer).then_some(&cfg.her);
+    let shape = (cfg.algo == Algo::DqnShape).then_some(&cfg.shape);
+    let mut buffer = ReplayBuffer::new(d.buffer_size);
+
+    let obs_dim = env.obs_dim();
+    let mut x = vec![0.0; obs_dim];
+    let mut episode: Vec<Transition> = Vec::with_capacity(env.task().step_limit as usize);
+    let mut samples: Vec<Sample> = Vec::with_capacity(d.batch_size);
+    let mut batch = Batch::default();
+    let mut window = WindowAcc::default();
+    let (mut windows, mut evals) = (Vec::new(), Vec::new());
+    let (mut env_steps, mut successes, mut done) = (0u64, 0u64, 0u64);
+    let mut last_window_success = 0.0;
+    let mut interrupted = false;
+
+    while done < cfg.episodes {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        let epsilon = d.epsilon(done as f64 / cfg.episodes as f64);
+        let mut obs = env.reset(ResetOptions::default())?;
+        episode.clear();
+        let (outcome, steps) = loop {
+            env.encode(&obs, &mut x);
+            let action = agent.act(&x, epsilon, &mut rng);
+            let step = env.step(action);
+            episode.push(Transition { obs, action: action as u8, next: step.obs.agent, info: step.info });
+            env_steps += 1;
+
+            if env_steps >= d.learning_starts && env_steps % d.train_freq == 0 && !buffer.is_empty() {
+                for _ in 0..d.gradient_steps {
+                    her::sample(&buffer, her_cfg, &*env, d.batch_size, &mut rng, &mut samples);
+                    batch.clear();
+                    for s in &samples {
+                        let start = batch.obs.len();
+                        batch.obs.resize(start + obs_dim, 0.0);
+                        env.encode(&s.obs, &mut batch.obs[start..]);
+                        batch.next_obs.resize(start + obs_dim, 0.0);
+                        env.encode(&s.next, &mut batch.next_obs[start..]);
+                        batch.actions.push(s.action as usize);
+                        batch.rewards.push(s.reward + shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma)));
+                        batch.terminated.push(s.terminated);
+                    }
+                    window.loss_sum += agent.learn(&batch) as f64;
+                    window.loss_n += 1;
+                }
+            }
+            if env_steps % d.target_update_interval == 0 {
+                agent.update_target();
+            }
+            obs = step.obs;
+            if let Some(outcome) = step.outcome() {
+                break (outcome, step.info.steps);
+            }
+        };
+        buffer.push_episode(&episode);
+        done += 1;
+        successes += (outcome == Outcome::Success) as u64;
+        window.add(outcome, steps);
+        if window.episodes == cfg.window {
+            let w = window.finish(done, epsilon, env_steps);
+            last_window_success = w.success_rate;
+            observer.on_window(&w);
+            windows.push(w);
+        }
+        let window_success = if windows.is_empty() { successes as f64 / done as f64 } else { last_window_success };
+        observer.on_episode(&Progress {
+            episode: done,
+            episodes: cfg.episodes,
+            env_steps,
+            epsilon,
+            window_success,
+            elapsed_s: started.elapsed().as_secs_f64(),
+        });
+        if cfg.eval_every > 0 && done % cfg.eval_every == 0 && done < cfg.episodes {
+            let report = evaluate(env, &mut QPolicy::new(agent.network().clone()), None)?;
+            observer.on_eval(done, &report, agent.network())?;
+            evals.push((done, report.stats));
+        }
+    }
+    if window.episodes > 0 {
+        let w = window.finish(done, d.epsilon(done as f64 / cfg.episodes as f64), env_steps);
+        observer.on_window(&w);
+        windows.push(w);
+    }
+    let final_eval = evaluate(env, &mut QPolicy::new(agent.network().clone()), None)?;
+    observer.on_eval(done, &final_eval, agent.network())?;
+    evals.push((done, final_eval.stats));
+    Ok(TrainRun {
+        config: cfg.clone(),
+        net: agent.network().clone(),
+        windows,
+        evals,
+        final_eval,
+        episodes: done,
+        env_steps,
+        successes,
+        updates: agent.updates(),
+        wall_s: started.elapsed().as_secs_f64(),
+        interrupted,
+    })
+}

@@ -1,0 +1,143 @@
+//! The command line: bad input gets a one-line error and a non-zero exit, results are files a script can
+//! read, and Ctrl-C leaves a checkpoint and a summary.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+fn marsnav(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_marsnav")).args(args).current_dir(dir).output().expect("marsnav runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Fails with a single line on stderr containing every `needle`.
+fn assert_one_line_error(o: &Output, needles: &[&str]) {
+    assert!(!o.status.success(), "expected failure, stdout: {}", String::from_utf8_lossy(&o.stdout));
+    let e = stderr(o);
+    assert_eq!(e.trim_end().lines().count(), 1, "not one line: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{n:?} not in {e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn unknown_algorithm_lists_the_valid_ones() {
+    let d = tempfile::tempdir().unwrap();
+    let o = marsnav(&["train", "--algo", "ppo"], d.path());
+    assert_one_line_error(&o, &["unknown algorithm 'ppo'", "dqn-her", "dqn-shape", "dqn"]);
+}
+
+#[test]
+fn bad_numbers_and_settings() {
+    let d = tempfile::tempdir().unwrap();
+    assert_one_line_error(&marsnav(&["train", "--episodes", "many"], d.path()), &["--episodes", "many"]);
+    assert_one_line_error(&marsnav(&["train", "--episodes", "-3"], d.path()), &["-3"]);
+    assert_one_line_error(&marsnav(&["train", "--episodes", "0"], d.path()), &["episodes must be at least 1"]);
+    assert_one_line_error(&marsnav(&["train", "--set", "dqn.gama=0.9"], d.path()), &["unknown setting 'dqn.gama'"]);
+    assert_one_line_error(&marsnav(&["train", "--set", "dqn.gamma=7"], d.path()), &["dqn.gamma"]);
+    assert!(!d.path().join("runs").exists(), "a rejected command must not create a run folder");
+}
+
+#[test]
+fn missing_and_malformed_files() {
+    let d = tempfile::tempdir().unwrap();
+    assert_one_line_error(&marsnav(&["train", "--terrain", "nowhere.txt"], d.path()), &["nowhere.txt", "no such file"]);
+    std::fs::write(d.path().join("bad.txt"), "S..\n.#\n").unwrap();
+    assert_one_line_error(&marsnav(&["train", "--terrain", "bad.txt"], d.path()), &["bad.txt:2:3:", "ragged row"]);
+    assert_one_line_error(&marsnav(&["train", "--config", "none.toml"], d.path()), &["none.toml"]);
+    std::fs::write(d.path().join("c.toml"), "[dqn]\ngamma = \"high\"\n").unwrap();
+    assert_one_line_error(&marsnav(&["train", "--config", "c.toml"], d.path()), &["c.toml:2:9:", "expected f32"]);
+    assert_one_line_error(&marsnav(&["eval", "--policy", "no-such-run"], d.path()), &["no-such-run"]);
+}
+
+#[test]
+fn train_writes_the_run_folder_and_eval_reads_it() {
+    let d = tempfile::tempdir().unwrap();
+    let o = marsnav(&["train", "--episodes", "300", "--seed", "3", "--out", "run", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).expect("--json prints the summary alone");
+    for key in ["algo", "terrain", "env", "seed", "episodes", "env_steps", "wall_s"] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    for key in ["highest_success_rate", "average_success_rate", "collision_rate_at_best", "timeout_rate_at_best"] {
+        let v = s["train"][key].as_f64().unwrap_or_else(|| panic!("train.{key}"));
+        assert!((0.0..=1.0).contains(&v), "train.{key} = {v}");
+    }
+    for key in ["success_rate", "collision_rate", "timeout_rate", "mean_steps", "spl", "goals"] {
+        assert!(s["eval"][key].is_number(), "eval.{key}");
+    }
+    assert_eq!(
+        (s["algo"].as_str(), s["terrain"].as_str(), s["env"].as_str()),
+        (Some("dqn-her"), Some("paper-10x10"), Some("grid"))
+    );
+    assert_eq!(s["eval"]["goals"], 75);
+    let run = d.path().join("run");
+    for f in [
+        "summary.json",
+        "curve.csv",
+        "eval.csv",
+        "curve.png",
+        "config.toml",
+        "policy/model.safetensors",
+        "policy/policy.json",
+        "policy/terrain.txt",
+    ] {
+        assert!(run.join(f).is_file(), "{f} missing");
+    }
+    assert_eq!(std::fs::read_to_string(run.join("curve.csv")).unwrap().lines().count(), 1 + 3);
+    let png = std::fs::read(run.join("curve.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+
+    let o = marsnav(&["eval", "--policy", "run", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["eval"], s["eval"], "eval of the saved policy reproduces the run's final evaluation");
+
+    let o = marsnav(&["eval", "--policy", "run", "--terrain", "paper-20x20"], d.path());
+    assert_one_line_error(&o, &["10×10", "20×20"]);
+}
+
+#[test]
+fn human_output_is_a_table() {
+    let d = tempfile::tempdir().unwrap();
+    let o = marsnav(&["train", "--episodes", "100", "--algo", "dqn", "--out", "r"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("dqn on paper-10x10") && out.contains("highest success") && out.contains("SPL"), "{out}");
+}
+
+#[test]
+fn ctrl_c_leaves_a_checkpoint_and_a_summary() {
+    let d = tempfile::tempdir().unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_marsnav"))
+        .args(["train", "--episodes", "1000000", "--out", "run", "--set", "eval_every=200"])
+        .current_dir(d.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until training runs (the first periodic checkpoint is written), then interrupt.
+    let policy = d.path().join("run/policy/policy.json");
+    for _ in 0..600 {
+        if policy.exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(policy.exists(), "no checkpoint within 30 s");
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("run/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["interrupted"], true);
+    let episodes = s["episodes"].as_u64().unwrap();
+    assert!((200..1_000_000).contains(&episodes), "{episodes}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
+    let o = marsnav(&["eval", "--policy", "run"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+}

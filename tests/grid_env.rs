@@ -1,0 +1,107 @@
+//! The grid world keeps the paper's task and the env contract.
+
+use marsnav::env::{Collision, Env, GoalReward, GridEnv, ObsEncoding, Observation, Outcome, ResetOptions, StepInfo};
+use marsnav::grid::Cell;
+use marsnav::terrain::ascii;
+
+const UP: usize = 0;
+const DOWN: usize = 1;
+const LEFT: usize = 2;
+const RIGHT: usize = 3;
+
+/// North row first: obstacle at (1, 1).
+fn env() -> GridEnv {
+    GridEnv::new(ascii::parse("...\n.#.\nS..\n", "small").unwrap(), 0).unwrap()
+}
+
+#[test]
+fn reaching_the_goal_is_plus_one_and_terminal() {
+    let mut e = env();
+    let obs = e.reset(ResetOptions::goal(Cell::new(2, 0))).unwrap();
+    assert_eq!(obs.agent, Cell::new(0, 0));
+    let s = e.step(RIGHT);
+    assert_eq!((s.reward, s.terminated, s.truncated, s.obs.agent), (0.0, false, false, Cell::new(1, 0)));
+    let s = e.step(RIGHT);
+    assert_eq!((s.reward, s.terminated, s.outcome()), (1.0, true, Some(Outcome::Success)));
+}
+
+#[test]
+fn obstacles_and_the_border_are_minus_one_and_terminal() {
+    let mut e = env();
+    e.reset(ResetOptions::goal(Cell::new(2, 2))).unwrap();
+    e.step(RIGHT);
+    let s = e.step(UP);
+    assert_eq!((s.reward, s.terminated, s.outcome()), (-1.0, true, Some(Outcome::Collision)));
+    assert_eq!(s.info.collision, Some(Collision::Obstacle(Cell::new(1, 1))));
+    assert_eq!(s.obs.agent, Cell::new(1, 0), "the rover stays in its cell");
+    e.reset(ResetOptions::goal(Cell::new(2, 2))).unwrap();
+    let s = e.step(LEFT);
+    assert_eq!((s.reward, s.info.collision), (-1.0, Some(Collision::Border)));
+    e.reset(ResetOptions::goal(Cell::new(2, 2))).unwrap();
+    assert_eq!(e.step(DOWN).info.collision, Some(Collision::Border));
+}
+
+#[test]
+fn the_time_limit_truncates_without_terminating() {
+    let mut e = env();
+    assert_eq!(e.task().step_limit, 6);
+    e.reset(ResetOptions::goal(Cell::new(2, 2))).unwrap();
+    for i in 1..=6 {
+        let s = e.step(if i % 2 == 1 { RIGHT } else { LEFT });
+        assert!(!s.terminated);
+        assert_eq!(s.truncated, i == 6, "step {i}");
+        if i == 6 {
+            assert_eq!(s.outcome(), Some(Outcome::Timeout));
+        }
+    }
+}
+
+#[test]
+fn random_goals_are_reachable_free_cells_and_seeded() {
+    let mut a = env();
+    let mut b = env();
+    let goals: Vec<Cell> = (0..200).map(|_| a.reset(ResetOptions::default()).unwrap().goal).collect();
+    for g in &goals {
+        assert!(a.task().goals.contains(g));
+    }
+    assert_eq!(goals.iter().collect::<std::collections::HashSet<_>>().len(), a.task().goals.len());
+    let again: Vec<Cell> = (0..200).map(|_| b.reset(ResetOptions::default()).unwrap().goal).collect();
+    assert_eq!(goals, again);
+    let reseeded = a.reset(ResetOptions { seed: Some(0), goal: None }).unwrap().goal;
+    assert_eq!(reseeded, goals[0]);
+}
+
+#[test]
+fn a_goal_outside_the_goal_set_is_refused() {
+    let mut e = env();
+    for bad in [Cell::new(1, 1), Cell::new(0, 0), Cell::new(7, 7)] {
+        assert!(e.reset(ResetOptions::goal(bad)).is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn reward_is_a_function_of_achieved_desired_and_info() {
+    let e = env();
+    let free = StepInfo::default();
+    let hit = StepInfo { collision: Some(Collision::Border), steps: 1 };
+    let (a, b) = (Cell::new(2, 2), Cell::new(0, 2));
+    assert_eq!((e.compute_reward(a, a, &free), e.compute_terminated(a, a, &free)), (1.0, true));
+    assert_eq!((e.compute_reward(a, b, &free), e.compute_terminated(a, b, &free)), (0.0, false));
+    assert_eq!((e.compute_reward(a, a, &hit), e.compute_terminated(a, b, &hit)), (-1.0, true));
+}
+
+#[test]
+fn observations_encode_the_two_cells() {
+    let obs = Observation { agent: Cell::new(0, 2), goal: Cell::new(1, 0) };
+    let coords = env().with_encoding(ObsEncoding::Coords);
+    assert_eq!(coords.obs_dim(), 4);
+    let mut x = [0.0; 4];
+    coords.encode(&obs, &mut x);
+    assert_eq!(x, [-1.0, 1.0, 0.0, -1.0]);
+    let one_hot = env();
+    assert_eq!(one_hot.obs_dim(), 12);
+    let mut x = [9.0; 12];
+    one_hot.encode(&obs, &mut x);
+    // agent x = 0 | agent y = 2 | goal x = 1 | goal y = 0
+    assert_eq!(x, [1., 0., 0., 0., 0., 1., 0., 1., 0., 1., 0., 0.]);
+}

@@ -1,0 +1,58 @@
+//! Learning works: DQN-HER solves the paper's 10×10 map within a bounded episode budget, and training
+//! is reproducible bit for bit.
+
+use std::sync::atomic::AtomicBool;
+
+use marsnav::config::{Algo, TrainConfig};
+use marsnav::env::GridEnv;
+use marsnav::report::Summary;
+use marsnav::terrain::Terrain;
+use marsnav::train::{Quiet, TrainRun, train};
+
+fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
+    let mut env = GridEnv::new(Terrain::bundled(terrain).unwrap(), cfg.seed).unwrap();
+    train(&mut env, cfg, &mut Quiet, &AtomicBool::new(false)).unwrap()
+}
+
+#[test]
+fn dqn_her_solves_the_10x10_map_within_10000_episodes() {
+    let cfg = TrainConfig { algo: Algo::DqnHer, episodes: 10_000, seed: 1, eval_every: 0, ..TrainConfig::default() };
+    let r = run(&cfg, "paper-10x10");
+    let e = r.final_eval.stats;
+    assert_eq!(e.goals, 75);
+    assert!(e.success_rate >= 0.95, "greedy success {:.3} after {} episodes", e.success_rate, r.episodes);
+    assert!(e.spl >= 0.9, "SPL {:.3}", e.spl);
+}
+
+#[test]
+fn same_seed_same_results() {
+    let cfg = TrainConfig { episodes: 600, eval_every: 200, seed: 5, ..TrainConfig::default() };
+    let strip = |r: &TrainRun| {
+        let mut s = Summary::of(r, "t", "grid");
+        (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
+        s
+    };
+    let (a, b) = (run(&cfg, "paper-10x10"), run(&cfg, "paper-10x10"));
+    assert_eq!(strip(&a), strip(&b));
+    assert_eq!(a.net, b.net, "weights are identical bit for bit");
+    assert_eq!(format!("{:?}", a.windows), format!("{:?}", b.windows));
+    let c = run(&TrainConfig { seed: 6, ..cfg }, "paper-10x10");
+    assert_ne!(a.net, c.net, "another seed gives another run");
+}
+
+#[test]
+fn every_algorithm_trains_and_reports_consistent_rates() {
+    for algo in Algo::ALL {
+        let cfg = TrainConfig { algo, episodes: 300, eval_every: 0, ..TrainConfig::default() };
+        let r = run(&cfg, "paper-10x10");
+        assert_eq!(r.episodes, 300);
+        assert_eq!(r.windows.len(), 3);
+        for w in &r.windows {
+            let total = w.success_rate + w.collision_rate + w.timeout_rate;
+            assert!((total - 1.0).abs() < 1e-9, "{algo}: rates sum to {total}");
+        }
+        let e = r.final_eval.stats;
+        assert!((e.success_rate + e.collision_rate + e.timeout_rate - 1.0).abs() < 1e-9);
+        assert!(r.updates > 0, "{algo} took no gradient step");
+    }
+}
