@@ -225,11 +225,11 @@ impl TrainObserver for ProgressDisplay {
         match &self.bar {
             Some(bar) => {
                 bar.set_position(p.episode);
-                if p.episode % 50 == 0 || p.episode == p.episodes {
+                if p.episode.is_multiple_of(50) || p.episode == p.episodes {
                     bar.set_message(msg);
                 }
             }
-            None if p.episode % self.every == 0 => eprintln!("episode {}/{}  {msg}", p.episode, p.episodes),
+            None if p.episode.is_multiple_of(self.every) => eprintln!("episode {}/{}  {msg}", p.episode, p.episodes),
             None => {}
         }
     }
