@@ -118,7 +118,7 @@ impl TrainConfig {
 
     /// The configuration as TOML (what a run writes beside its results).
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).expect("configuration serialises")
+        toml::to_string(self).expect("configuration serialises")
     }
 
     /// Sets one value by its dotted path, e.g. `dqn.adam.lr=3e-4`; the value is read as TOML (a bare

@@ -180,7 +180,9 @@ pub fn train(
             interrupted = true;
             break;
         }
-        let epsilon = d.epsilon(done as f64 / cfg.episodes as f64);
+        let progress = done as f64 / cfg.episodes as f64;
+        let epsilon = d.epsilon(progress);
+        agent.set_learning_rate(d.learning_rate(progress));
         let mut obs = env.reset(ResetOptions::default())?;
         episode.clear();
         let (outcome, steps) = loop {

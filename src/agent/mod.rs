@@ -31,6 +31,10 @@ pub struct DqnConfig {
     pub gamma: f32,
     /// Adam's step size and moments.
     pub adam: AdamConfig,
+    /// Step size at the end of training as a fraction of `adam.lr`, reached by linear decay (1: constant).
+    /// A small final step size settles the greedy policy, which otherwise keeps switching between
+    /// near-equal moves as the Q-values move.
+    pub lr_final_fraction: f32,
     /// Transitions per gradient step.
     pub batch_size: usize,
     /// Capacity of the replay buffer, in transitions.
@@ -69,13 +73,14 @@ impl Default for DqnConfig {
             hidden: vec![256, 64],
             gamma: 0.95,
             adam: AdamConfig::default(),
+            lr_final_fraction: 0.1,
             batch_size: 64,
             buffer_size: 100_000,
             learning_starts: 1_000,
             train_freq: 1,
             gradient_steps: 1,
-            target_update_interval: 500,
-            tau: 1.0,
+            target_update_interval: 1,
+            tau: 0.005,
             double_dqn: true,
             huber_delta: 1.0,
             max_grad_norm: 10.0,
@@ -104,6 +109,9 @@ impl DqnConfig {
         if self.batch_size == 0 || self.buffer_size == 0 || self.train_freq == 0 || self.target_update_interval == 0 {
             return bad("dqn.batch_size, buffer_size, train_freq and target_update_interval must be at least 1".into());
         }
+        if !(self.lr_final_fraction > 0.0 && self.lr_final_fraction <= 1.0) {
+            return bad(format!("dqn.lr_final_fraction must lie in (0, 1], got {}", self.lr_final_fraction));
+        }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return bad(format!("dqn.tau must lie in (0, 1], got {}", self.tau));
         }
@@ -120,6 +128,12 @@ impl DqnConfig {
             return bad("dqn.huber_delta and dqn.max_grad_norm must be positive".into());
         }
         Ok(())
+    }
+
+    /// Adam's step size after `progress` (fraction of the training episodes done, 0–1).
+    pub fn learning_rate(&self, progress: f64) -> f32 {
+        let p = progress.clamp(0.0, 1.0) as f32;
+        self.adam.lr * (1.0 + (self.lr_final_fraction - 1.0) * p)
     }
 
     /// ε after `progress` (fraction of the training episodes done, 0–1).
@@ -177,7 +191,7 @@ pub struct Dqn {
     grads: Grads,
     ws_online: Workspace,
     ws_target: Workspace,
-    ws_next: Workspace,
+    stacked: Vec<f32>,
     single: SingleBuffer,
     q_next: Vec<f32>,
     errors: Vec<f32>,
@@ -198,9 +212,9 @@ impl Dqn {
         Self {
             adam: Adam::new(&online, cfg.adam),
             grads: online.grads(),
-            ws_online: online.workspace(b),
+            ws_online: online.workspace(2 * b),
             ws_target: online.workspace(b),
-            ws_next: online.workspace(b),
+            stacked: vec![0.0; 2 * b * obs_dim],
             single: online.single_buffer(),
             q_next: vec![0.0; b * n_actions],
             errors: vec![0.0; b],
@@ -264,24 +278,25 @@ impl Dqn {
         let n = batch.len();
         assert!(n > 0 && n <= self.cfg.batch_size, "batch of {n} for batch_size {}", self.cfg.batch_size);
         let a_n = self.online.n_outputs();
-        // Bootstrap values of s′.
+        let dim = self.online.n_inputs();
+        // Bootstrap values of s′ under the target network.
         let q_t = self.target.forward(&batch.next_obs, n, &mut self.ws_target);
         self.q_next[..n * a_n].copy_from_slice(q_t);
-        let q_sel: &[f32] = if self.cfg.double_dqn {
-            self.online.forward(&batch.next_obs, n, &mut self.ws_next)
-        } else {
-            &self.q_next[..n * a_n]
-        };
-        // `errors` holds the TD targets y first, then Q(s, a) − y.
+        // Under double DQN the online network values s and chooses a* at s′: one pass over [s; s′]
+        // (the backward pass below uses the first n rows of its activations).
+        let rows = if self.cfg.double_dqn { 2 * n } else { n };
+        self.stacked[..n * dim].copy_from_slice(&batch.obs);
+        if self.cfg.double_dqn {
+            self.stacked[n * dim..2 * n * dim].copy_from_slice(&batch.next_obs);
+        }
+        let q_all = self.online.forward(&self.stacked[..rows * dim], rows, &mut self.ws_online);
+        let (q, q_online_next) = q_all.split_at(n * a_n);
+        let q_sel = if self.cfg.double_dqn { q_online_next } else { &self.q_next[..n * a_n] };
         for i in 0..n {
             let a_star = argmax(&q_sel[i * a_n..(i + 1) * a_n]);
             let bootstrap = if batch.terminated[i] { 0.0 } else { self.q_next[i * a_n + a_star] };
-            self.errors[i] = batch.rewards[i] + self.cfg.gamma * bootstrap;
-        }
-        // TD errors of Q(s, a).
-        let q = self.online.forward(&batch.obs, n, &mut self.ws_online);
-        for i in 0..n {
-            self.errors[i] = q[i * a_n + batch.actions[i]] - self.errors[i];
+            let y = batch.rewards[i] + self.cfg.gamma * bootstrap;
+            self.errors[i] = q[i * a_n + batch.actions[i]] - y;
         }
         let loss = huber(&self.errors[..n], self.cfg.huber_delta, &mut self.d_errors[..n]);
         let d_out = &mut self.d_out[..n * a_n];
@@ -289,11 +304,16 @@ impl Dqn {
         for i in 0..n {
             d_out[i * a_n + batch.actions[i]] = self.d_errors[i];
         }
-        self.online.backward(&batch.obs, n, &mut self.ws_online, d_out, &mut self.grads);
+        self.online.backward(&self.stacked[..n * dim], n, &mut self.ws_online, d_out, &mut self.grads);
         clip_grad_norm(&mut self.grads, self.cfg.max_grad_norm);
         self.adam.step(&mut self.online, &self.grads);
         self.updates += 1;
         loss
+    }
+
+    /// Sets Adam's step size (see [`DqnConfig::learning_rate`]).
+    pub fn set_learning_rate(&mut self, lr: f32) {
+        self.adam.set_lr(lr);
     }
 
     /// Moves the target network towards the online one by τ (τ = 1: a copy).

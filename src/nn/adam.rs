@@ -42,6 +42,11 @@ impl Adam {
         Self { cfg, m: vec![0.0; net.n_params()], v: vec![0.0; net.n_params()], t: 0 }
     }
 
+    /// Changes the step size (for a schedule).
+    pub fn set_lr(&mut self, lr: f32) {
+        self.cfg.lr = lr;
+    }
+
     /// Number of steps taken.
     pub fn steps(&self) -> u32 {
         self.t

@@ -247,7 +247,18 @@ impl Mlp {
                 row.copy_from_slice(bias);
             }
             // out[batch × n_out] += input[batch × n_in] · W[n_in × n_out]
-            gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), &self.params[l.w..l.b], (l.n_out, 1), 1.0, out);
+            let w = &self.params[l.w..l.b];
+            if i == 0 && is_sparse(x) {
+                for (row, xr) in out.chunks_exact_mut(l.n_out).zip(x.chunks_exact(l.n_in)) {
+                    for_each_nonzero(xr, |j, v| {
+                        for (o, &wv) in row.iter_mut().zip(&w[j * l.n_out..(j + 1) * l.n_out]) {
+                            *o = v.mul_add(wv, *o);
+                        }
+                    });
+                }
+            } else {
+                gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), w, (l.n_out, 1), 1.0, out);
+            }
             if i != last {
                 for v in out.iter_mut() {
                     *v = v.max(0.0);
@@ -270,7 +281,19 @@ impl Mlp {
             let input: &[f32] = if i == 0 { x } else { &acts[i - 1][..batch * l.n_in] };
             let d = &d_cur[..batch * l.n_out];
             // ∂L/∂W[n_in × n_out] = inputᵀ · δ
-            gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, &mut g[l.w..l.b]);
+            let gw = &mut g[l.w..l.b];
+            if i == 0 && is_sparse(x) {
+                gw.fill(0.0);
+                for (dr, xr) in d.chunks_exact(l.n_out).zip(x.chunks_exact(l.n_in)) {
+                    for_each_nonzero(xr, |j, v| {
+                        for (gv, &dv) in gw[j * l.n_out..(j + 1) * l.n_out].iter_mut().zip(dr) {
+                            *gv = v.mul_add(dv, *gv);
+                        }
+                    });
+                }
+            } else {
+                gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, gw);
+            }
             // ∂L/∂b = column sums of δ
             let gb = &mut g[l.b..l.b + l.n_out];
             gb.fill(0.0);
@@ -291,6 +314,22 @@ impl Mlp {
                 std::mem::swap(d_cur, d_prev);
             }
         }
+    }
+}
+
+/// Whether a network input is mostly zeros (one-hot encodings): then the first layer adds up the weight
+/// rows of the non-zero inputs instead of multiplying dense matrices, several times less work.
+fn is_sparse(x: &[f32]) -> bool {
+    4 * x.iter().filter(|&&v| v != 0.0).count() <= x.len()
+}
+
+/// Calls `f(j, x[j])` for every non-zero `x[j]`, finding them through bit masks rather than a branch per
+/// entry (which non-zeros there are is unpredictable).
+#[inline(always)]
+fn for_each_nonzero(x: &[f32], mut f: impl FnMut(usize, f32)) {
+    for (c, chunk) in x.chunks(64).enumerate() {
+        let mask = chunk.iter().enumerate().fold(0u64, |m, (k, &v)| m | (((v != 0.0) as u64) << k));
+        for_each_set_bit(&[mask], |k| f(64 * c + k, chunk[k]));
     }
 }
 
@@ -438,10 +477,42 @@ mod tests {
 
     #[test]
     fn gradients_match_finite_differences() {
+        check_gradients(random_input(5 * 4, 4));
+    }
+
+    #[test]
+    fn gradients_match_finite_differences_for_sparse_inputs() {
+        // One non-zero input per row of four: the sparse first-layer path.
+        let mut x = vec![0.0; 5 * 4];
+        for r in 0..5 {
+            x[r * 4 + r % 4] = 0.5 + r as f32 * 0.25;
+        }
+        assert!(is_sparse(&x));
+        check_gradients(x);
+    }
+
+    #[test]
+    fn sparse_and_dense_paths_agree() {
+        let m = net(&[8, 16, 4], 11);
+        let mut x = vec![0.0; 3 * 8];
+        x[1] = 1.0;
+        x[8 + 6] = -0.5;
+        x[16 + 3] = 2.0;
+        let mut ws = m.workspace(3);
+        let sparse = m.forward(&x, 3, &mut ws).to_vec();
+        let mut buf = m.single_buffer();
+        for r in 0..3 {
+            let one = m.forward_one(&x[r * 8..(r + 1) * 8], &mut buf);
+            for (a, b) in one.iter().zip(&sparse[r * 4..(r + 1) * 4]) {
+                assert!((a - b).abs() < 1e-5);
+            }
+        }
+    }
+
+    fn check_gradients(x: Vec<f32>) {
         let sizes = [4, 12, 6, 3];
         let batch = 5;
         let mut m = net(&sizes, 3);
-        let x = random_input(batch * 4, 4);
         let c = random_input(batch * 3, 5);
         let mut ws = m.workspace(batch);
         let y = m.forward(&x, batch, &mut ws).to_vec();

@@ -1,0 +1,52 @@
+//! Train DQN-HER on a bundled map with the library, evaluate it greedily and save the policy:
+//! what `marsnav train` does, without the command line.
+//!
+//! `cargo run --release --example train_grid`
+
+use std::sync::atomic::AtomicBool;
+
+use marsnav::agent::QPolicy;
+use marsnav::config::{Algo, TrainConfig};
+use marsnav::env::{Env, GridEnv};
+use marsnav::eval::evaluate;
+use marsnav::terrain::Terrain;
+use marsnav::train::{Progress, TrainObserver, train};
+
+/// Prints a line every 1,000 episodes.
+struct Every1000;
+
+impl TrainObserver for Every1000 {
+    fn on_episode(&mut self, p: &Progress) {
+        if p.episode.is_multiple_of(1000) {
+            println!("episode {:>6}  window success {:5.1} %  ε {:.2}", p.episode, 100.0 * p.window_success, p.epsilon);
+        }
+    }
+}
+
+fn main() -> Result<(), marsnav::Error> {
+    let terrain = Terrain::bundled("paper-10x10")?;
+    let mut cfg = TrainConfig { algo: Algo::DqnHer, episodes: 8_000, seed: 0, ..TrainConfig::default() };
+    cfg.set("her.strategy=future")?; // any setting by its dotted name, as `--set` does
+    let mut env = GridEnv::new(terrain, cfg.seed)?.with_encoding(cfg.obs);
+    let run = train(&mut env, &cfg, &mut Every1000, &AtomicBool::new(false))?;
+
+    // The returned network is a greedy policy for any env of the same map.
+    let report = evaluate(&mut env, &mut QPolicy::new(run.net.clone()), None)?;
+    let s = report.stats;
+    println!(
+        "{} episodes, {} env steps in {:.1} s; greedy success {:.1} % over {} goals, SPL {:.3}",
+        run.episodes,
+        run.env_steps,
+        run.wall_s,
+        100.0 * s.success_rate,
+        s.goals,
+        s.spl
+    );
+    let worst = report.episodes.iter().filter(|e| e.outcome != marsnav::env::Outcome::Success).count();
+    println!(
+        "{worst} goal(s) missed; the map is {}×{}",
+        env.task().terrain.grid.width(),
+        env.task().terrain.grid.height()
+    );
+    Ok(())
+}

@@ -1,0 +1,57 @@
+//! The saved weights load in Python (safetensors + numpy) and compute the same Q-values.
+//!
+//! Runs where a Python with `safetensors` and `numpy` is found: `MARSNAV_PYTHON` names it (`.ci/run`
+//! sets it to a virtual environment it installs), else `python3` on PATH. Without one the test says so
+//! and passes, except under CI, where the interpreter is required.
+
+use std::process::Command;
+
+use marsnav::agent::{Checkpoint, PolicyMeta};
+use marsnav::env::ObsEncoding;
+use marsnav::grid::Cell;
+use marsnav::nn::Mlp;
+use rand::SeedableRng;
+
+fn python() -> Option<String> {
+    let candidate = std::env::var("MARSNAV_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&candidate)
+        .args(["-c", "import safetensors.numpy, numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(candidate)
+}
+
+#[test]
+fn python_reads_the_weights_and_agrees_on_q_values() {
+    let Some(py) = python() else {
+        assert!(std::env::var("CI").is_err(), "CI must provide a Python with safetensors and numpy (MARSNAV_PYTHON)");
+        eprintln!("skipped: no Python with safetensors and numpy");
+        return;
+    };
+    let net = Mlp::new(&[4, 256, 64, 4], &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
+    let meta = PolicyMeta {
+        format: marsnav::agent::CHECKPOINT_FORMAT,
+        algo: "dqn-her".into(),
+        sizes: net.sizes().to_vec(),
+        obs: ObsEncoding::Coords,
+        terrain: "t".into(),
+        width: 10,
+        height: 10,
+        start: Cell::new(0, 0),
+        episodes: 0,
+        seed: 3,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    Checkpoint { meta, net: net.clone() }.save(dir.path()).unwrap();
+    let x = [0.25f32, -0.5, 0.75, 1.0];
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/forward.py");
+    let out = Command::new(&py).arg(script).arg(dir.path()).args(x.iter().map(|v| v.to_string())).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let theirs: Vec<f32> =
+        String::from_utf8(out.stdout).unwrap().split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let ours = net.forward_one(&x, &mut net.single_buffer()).to_vec();
+    assert_eq!(theirs.len(), ours.len());
+    for (a, b) in theirs.iter().zip(&ours) {
+        assert!((a - b).abs() < 1e-4, "python {theirs:?} vs rust {ours:?}");
+    }
+}
