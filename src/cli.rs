@@ -13,7 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use marsnav::config::{Algo, TrainConfig};
 use marsnav::env::Task;
-use marsnav::report::{eval_table, summary_table};
+use marsnav::report::{eval_figures, eval_table, summary_table};
 use marsnav::run::{self, RunSpec};
 use marsnav::terrain::{DEFAULT_TERRAIN, Terrain};
 use marsnav::train::{Progress, TrainObserver};
@@ -235,10 +235,7 @@ impl TrainObserver for ProgressDisplay {
     }
 
     fn on_eval(&mut self, episode: u64, r: &marsnav::eval::EvalReport, _net: &marsnav::nn::Mlp) -> marsnav::Result<()> {
-        let line = format!(
-            "eval at episode {episode}:{}",
-            eval_table(&r.stats).trim_end().trim_start_matches(' ').replacen("greedy eval", "", 1)
-        );
+        let line = format!("eval at episode {episode} ({} goals): {}", r.stats.goals, eval_figures(&r.stats));
         match &self.bar {
             Some(bar) => bar.println(line),
             None => eprintln!("{line}"),

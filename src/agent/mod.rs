@@ -21,6 +21,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::Error;
 use crate::nn::{Adam, AdamConfig, Grads, Mlp, SingleBuffer, Workspace, argmax, clip_grad_norm, huber};
 
+/// Largest accepted hidden-layer width, batch and replay capacity: beyond them a typo would exhaust memory.
+const MAX_WIDTH: usize = 1 << 16;
+const MAX_BATCH: usize = 1 << 16;
+const MAX_BUFFER: usize = 100_000_000;
+
 /// Every hyper-parameter of the DQN learner, defaults beside them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -31,10 +36,12 @@ pub struct DqnConfig {
     pub gamma: f32,
     /// Adam's step size and moments.
     pub adam: AdamConfig,
-    /// Step size at the end of training as a fraction of `adam.lr`, reached by linear decay (1: constant).
-    /// A small final step size settles the greedy policy, which otherwise keeps switching between
-    /// near-equal moves as the Q-values move.
+    /// Step size at the end of training as a fraction of `adam.lr` (1: constant). A small final step size
+    /// settles the greedy policy, which otherwise keeps switching between near-equal moves.
     pub lr_final_fraction: f32,
+    /// Fraction of the training episodes after which the step size decays linearly to its final value;
+    /// before, it stays at `adam.lr` (decaying from the start slows early learning into plateaus).
+    pub lr_decay_start: f64,
     /// Transitions per gradient step.
     pub batch_size: usize,
     /// Capacity of the replay buffer, in transitions.
@@ -74,6 +81,7 @@ impl Default for DqnConfig {
             gamma: 0.95,
             adam: AdamConfig::default(),
             lr_final_fraction: 0.1,
+            lr_decay_start: 0.5,
             batch_size: 64,
             buffer_size: 100_000,
             learning_starts: 1_000,
@@ -106,6 +114,11 @@ impl DqnConfig {
         if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
             return bad(format!("dqn.adam.lr must be positive, got {}", self.adam.lr));
         }
+        if self.hidden.iter().any(|&w| w > MAX_WIDTH) || self.batch_size > MAX_BATCH || self.buffer_size > MAX_BUFFER {
+            return bad(format!(
+                "dqn.hidden widths at most {MAX_WIDTH}, dqn.batch_size at most {MAX_BATCH}, dqn.buffer_size at most {MAX_BUFFER}"
+            ));
+        }
         if self.batch_size == 0 || self.buffer_size == 0 || self.train_freq == 0 || self.target_update_interval == 0 {
             return bad("dqn.batch_size, buffer_size, train_freq and target_update_interval must be at least 1".into());
         }
@@ -114,6 +127,9 @@ impl DqnConfig {
         }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return bad(format!("dqn.tau must lie in (0, 1], got {}", self.tau));
+        }
+        if !(0.0..=1.0).contains(&self.lr_decay_start) {
+            return bad(format!("dqn.lr_decay_start must lie in [0, 1], got {}", self.lr_decay_start));
         }
         for (name, v) in [
             ("epsilon_start", self.epsilon_start),
@@ -132,8 +148,9 @@ impl DqnConfig {
 
     /// Adam's step size after `progress` (fraction of the training episodes done, 0–1).
     pub fn learning_rate(&self, progress: f64) -> f32 {
-        let p = progress.clamp(0.0, 1.0) as f32;
-        self.adam.lr * (1.0 + (self.lr_final_fraction - 1.0) * p)
+        let start = self.lr_decay_start;
+        let p = if progress <= start || start >= 1.0 { 0.0 } else { ((progress - start) / (1.0 - start)).min(1.0) };
+        self.adam.lr * (1.0 + (self.lr_final_fraction - 1.0) * p as f32)
     }
 
     /// ε after `progress` (fraction of the training episodes done, 0–1).

@@ -45,6 +45,11 @@ pub fn load_safetensors(path: &Path, sizes: &[usize]) -> Result<Mlp, Error> {
     let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
     let bad = |reason: String| Error::Checkpoint { path: path.into(), reason };
     let st = SafeTensors::deserialize(&bytes).map_err(|e| bad(format!("not a safetensors file: {e}")))?;
+    // Check the claimed sizes against the file before allocating a network of them.
+    let n_params = sizes.windows(2).try_fold(0usize, |n, p| n.checked_add(p[0].checked_mul(p[1])?.checked_add(p[1])?));
+    if n_params.is_none_or(|n| n > bytes.len() / 4) {
+        return Err(bad(format!("layer sizes {sizes:?} need more weights than the file holds")));
+    }
     // The initial weights are overwritten below; the seed only fills them meanwhile.
     let mut net = Mlp::new(sizes, &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0));
     let expected = 2 * net.n_layers();

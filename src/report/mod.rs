@@ -193,12 +193,16 @@ pub fn summary_table(s: &Summary) -> String {
     t
 }
 
-/// A table of greedy-evaluation figures for people.
+/// A table line of greedy-evaluation figures for people.
 pub fn eval_table(e: &EvalStats) -> String {
+    format!("  greedy eval over {} goals: {}\n", e.goals, eval_figures(e))
+}
+
+/// Greedy-evaluation figures on one line: success, collision, timeout, mean steps, SPL.
+pub fn eval_figures(e: &EvalStats) -> String {
     let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
     format!(
-        "  greedy eval over {} goals: success {}  collision {}  timeout {}  mean steps {:.1}  SPL {:.3}\n",
-        e.goals,
+        "success {}  collision {}  timeout {}  mean steps {:.1}  SPL {:.3}",
         pct(e.success_rate),
         pct(e.collision_rate),
         pct(e.timeout_rate),

@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::error::Error;
@@ -23,6 +24,33 @@ fn register_font() {
     });
 }
 
+/// A chart over training episodes on `area`: x from 0 to `x_max`, y from 0 to `y_max`, labelled axes.
+fn axes<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    x_max: f64,
+    y_max: f64,
+    y_desc: &str,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(12).margin_right(30).x_label_area_size(40).y_label_area_size(60);
+    if !caption.is_empty() {
+        builder.caption(caption, ("sans-serif", 26));
+    }
+    let mut chart = builder.build_cartesian_2d(0.0..x_max, 0.0..y_max).map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("training episodes")
+        .y_desc(y_desc)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
 /// Reads one rate of a window.
 type Rate = fn(&WindowStats) -> f64;
 
@@ -35,21 +63,7 @@ pub fn plot_curve(path: &Path, title: &str, windows: &[WindowStats], evals: &[(u
     let (top, bottom) = root.split_vertically(520);
     let x_max = windows.last().map_or(1, |w| w.episode).max(1) as f64;
 
-    let mut rates = ChartBuilder::on(&top)
-        .caption(title, ("sans-serif", 26))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..x_max, 0.0..100.0)
-        .map_err(|e| fail(e.to_string()))?;
-    rates
-        .configure_mesh()
-        .x_desc("training episodes")
-        .y_desc("% of episodes per window")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
+    let mut rates = axes(&top, title, x_max, 100.0, "% of episodes per window").map_err(fail)?;
     let series: [(&str, RGBColor, Rate); 3] = [
         ("success", RGBColor(30, 140, 60), |w| w.success_rate),
         ("collision", RGBColor(200, 40, 40), |w| w.collision_rate),
@@ -81,20 +95,7 @@ pub fn plot_curve(path: &Path, title: &str, windows: &[WindowStats], evals: &[(u
         .map_err(|e| fail(e.to_string()))?;
 
     let y_steps = windows.iter().map(|w| w.mean_steps).fold(1.0, f64::max) * 1.1;
-    let mut steps = ChartBuilder::on(&bottom)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..x_max, 0.0..y_steps)
-        .map_err(|e| fail(e.to_string()))?;
-    steps
-        .configure_mesh()
-        .x_desc("training episodes")
-        .y_desc("mean steps per episode")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
+    let mut steps = axes(&bottom, "", x_max, y_steps, "mean steps per episode").map_err(fail)?;
     steps
         .draw_series(LineSeries::new(windows.iter().map(|w| (w.episode as f64, w.mean_steps)), BLACK.stroke_width(2)))
         .map_err(|e| fail(e.to_string()))?;
