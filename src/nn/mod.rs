@@ -51,6 +51,8 @@ pub struct Workspace {
     acts: Vec<Vec<f32>>,
     /// Two ping-pong buffers for the backpropagated error.
     delta: [Vec<f32>; 2],
+    /// Non-zero masks of one input row (sparse first layer).
+    masks: Vec<u64>,
 }
 
 /// Reusable buffers for one observation (acting), sized for the widest layer.
@@ -58,7 +60,7 @@ pub struct Workspace {
 pub struct SingleBuffer {
     a: Vec<f32>,
     b: Vec<f32>,
-    /// Bit masks of the non-zero entries of `a`.
+    /// Bit masks of the non-zero entries of `a` (see [`nonzero_masks`]).
     nonzero: Vec<u64>,
 }
 
@@ -153,13 +155,14 @@ impl Mlp {
             capacity,
             acts: self.layers.iter().map(|l| vec![0.0; capacity * l.n_out]).collect(),
             delta: [vec![0.0; capacity * widest], vec![0.0; capacity * widest]],
+            masks: Vec::with_capacity(self.sizes[0].div_ceil(64)),
         }
     }
 
     /// Buffers for [`Mlp::forward_one`].
     pub fn single_buffer(&self) -> SingleBuffer {
         let widest = *self.sizes.iter().max().expect("sizes");
-        SingleBuffer { a: vec![0.0; widest], b: vec![0.0; widest], nonzero: vec![0; widest.div_ceil(64)] }
+        SingleBuffer { a: vec![0.0; widest], b: vec![0.0; widest], nonzero: Vec::with_capacity(widest.div_ceil(64)) }
     }
 
     /// Copies the parameters of `other` (a hard target-network update).
@@ -186,42 +189,9 @@ impl Mlp {
         a[..x.len()].copy_from_slice(x);
         let last = self.layers.len() - 1;
         for (i, l) in self.layers.iter().enumerate() {
-            // Bit masks of the non-zero inputs, 64 per word: which ReLUs fired is unpredictable, and a
-            // mispredicted branch per input would cost more than the row it skips.
-            let n_words = l.n_in.div_ceil(64);
-            for (word, chunk) in nonzero[..n_words].iter_mut().zip(a[..l.n_in].chunks(64)) {
-                *word = chunk.iter().enumerate().fold(0u64, |m, (k, &v)| m | (((v != 0.0) as u64) << k));
-            }
-            let w = &self.params[l.w..l.b];
-            let bias = &self.params[l.b..l.b + l.n_out];
             let out = &mut b[..l.n_out];
-            // Outputs in blocks of CHUNK, so that a block's accumulators stay in vector registers while
-            // the weight rows stream past.
-            let mut o0 = 0;
-            while o0 + CHUNK <= l.n_out {
-                let mut acc: [f32; CHUNK] = bias[o0..o0 + CHUNK].try_into().expect("chunk");
-                for_each_set_bit(&nonzero[..n_words], |j| {
-                    let v = a[j];
-                    let start = j * l.n_out + o0;
-                    let row: &[f32; CHUNK] = w[start..start + CHUNK].try_into().expect("chunk");
-                    for k in 0..CHUNK {
-                        acc[k] = v.mul_add(row[k], acc[k]);
-                    }
-                });
-                out[o0..o0 + CHUNK].copy_from_slice(&acc);
-                o0 += CHUNK;
-            }
-            if o0 < l.n_out {
-                let tail = &mut out[o0..];
-                tail.copy_from_slice(&bias[o0..]);
-                for_each_set_bit(&nonzero[..n_words], |j| {
-                    let v = a[j];
-                    let row = &w[j * l.n_out + o0..(j + 1) * l.n_out];
-                    for (o, &wv) in tail.iter_mut().zip(row) {
-                        *o = v.mul_add(wv, *o);
-                    }
-                });
-            }
+            nonzero_masks(&a[..l.n_in], nonzero);
+            sparse_affine(&self.params[l.w..l.b], &self.params[l.b..l.b + l.n_out], &a[..l.n_in], nonzero, out);
             if i != last {
                 for o in out.iter_mut() {
                     *o = o.max(0.0);
@@ -243,21 +213,18 @@ impl Mlp {
             let input: &[f32] = if i == 0 { x } else { &before[i - 1][..batch * l.n_in] };
             let out = &mut rest[0][..batch * l.n_out];
             let bias = &self.params[l.b..l.b + l.n_out];
-            for row in out.chunks_exact_mut(l.n_out) {
-                row.copy_from_slice(bias);
-            }
             // out[batch × n_out] += input[batch × n_in] · W[n_in × n_out]
             let w = &self.params[l.w..l.b];
             if i == 0 && is_sparse(x) {
                 for (row, xr) in out.chunks_exact_mut(l.n_out).zip(x.chunks_exact(l.n_in)) {
-                    for_each_nonzero(xr, |j, v| {
-                        for (o, &wv) in row.iter_mut().zip(&w[j * l.n_out..(j + 1) * l.n_out]) {
-                            *o = v.mul_add(wv, *o);
-                        }
-                    });
+                    nonzero_masks(xr, &mut ws.masks);
+                    sparse_affine(w, bias, xr, &ws.masks, row);
                 }
             } else {
-                gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), w, (l.n_out, 1), 1.0, out);
+                for row in out.chunks_exact_mut(l.n_out) {
+                    row.copy_from_slice(bias);
+                }
+                gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), w, (l.n_out, 1), 1.0, out, (l.n_out, 1));
             }
             if i != last {
                 for v in out.iter_mut() {
@@ -272,7 +239,7 @@ impl Mlp {
     /// (`[batch × n_outputs]`), writes ∂L/∂θ into `grads` (overwriting it).
     pub fn backward(&self, x: &[f32], batch: usize, ws: &mut Workspace, d_out: &[f32], grads: &mut Grads) {
         assert_eq!(d_out.len(), batch * self.n_outputs(), "output gradient is not [batch × outputs]");
-        let Workspace { acts, delta, .. } = ws;
+        let Workspace { acts, delta, masks, .. } = ws;
         let [d_cur, d_prev] = delta;
         d_cur[..d_out.len()].copy_from_slice(d_out);
         let g = &mut grads.0;
@@ -285,14 +252,16 @@ impl Mlp {
             if i == 0 && is_sparse(x) {
                 gw.fill(0.0);
                 for (dr, xr) in d.chunks_exact(l.n_out).zip(x.chunks_exact(l.n_in)) {
-                    for_each_nonzero(xr, |j, v| {
+                    nonzero_masks(xr, masks);
+                    for_each_set_bit(masks, |j| {
+                        let v = xr[j];
                         for (gv, &dv) in gw[j * l.n_out..(j + 1) * l.n_out].iter_mut().zip(dr) {
                             *gv = v.mul_add(dv, *gv);
                         }
                     });
                 }
             } else {
-                gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, gw);
+                gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, gw, (l.n_out, 1));
             }
             // ∂L/∂b = column sums of δ
             let gb = &mut g[l.b..l.b + l.n_out];
@@ -305,7 +274,18 @@ impl Mlp {
             if i > 0 {
                 // δ_prev[batch × n_in] = δ · Wᵀ, masked by ReLU′ of the layer below.
                 let dp = &mut d_prev[..batch * l.n_in];
-                gemm(batch, l.n_out, l.n_in, d, (l.n_out, 1), &self.params[l.w..l.b], (1, l.n_out), 0.0, dp);
+                gemm(
+                    batch,
+                    l.n_out,
+                    l.n_in,
+                    d,
+                    (l.n_out, 1),
+                    &self.params[l.w..l.b],
+                    (1, l.n_out),
+                    0.0,
+                    dp,
+                    (l.n_in, 1),
+                );
                 for (v, &a) in dp.iter_mut().zip(input) {
                     if a <= 0.0 {
                         *v = 0.0;
@@ -317,20 +297,50 @@ impl Mlp {
     }
 }
 
+/// Writes bit masks of the non-zero entries of `a` into `masks` (bit `k` of word `w`: entry `64·w + k`),
+/// without a branch per entry: which entries are zero (which ReLUs fired) is unpredictable, and a
+/// mispredicted branch per entry would cost more than the weight row it lets us skip.
+fn nonzero_masks(a: &[f32], masks: &mut Vec<u64>) {
+    masks.clear();
+    masks.extend(a.chunks(64).map(|c| c.iter().enumerate().fold(0u64, |m, (k, &v)| m | (((v != 0.0) as u64) << k))));
+}
+
+/// `out = bias + Σ a[j] · W[j, :]` over the non-zero `a[j]` marked in `masks`, for a row-major
+/// `W[n_in × n_out]`: a matrix–vector product that skips zero inputs. Outputs go in blocks of CHUNK, so
+/// that a block's accumulators stay in vector registers while the weight rows stream past.
+#[inline(always)]
+fn sparse_affine(w: &[f32], bias: &[f32], a: &[f32], masks: &[u64], out: &mut [f32]) {
+    let n_out = out.len();
+    let mut o0 = 0;
+    while o0 + CHUNK <= n_out {
+        let mut acc: [f32; CHUNK] = bias[o0..o0 + CHUNK].try_into().expect("chunk");
+        for_each_set_bit(masks, |j| {
+            let v = a[j];
+            let start = j * n_out + o0;
+            let row: &[f32; CHUNK] = w[start..start + CHUNK].try_into().expect("chunk");
+            for k in 0..CHUNK {
+                acc[k] = v.mul_add(row[k], acc[k]);
+            }
+        });
+        out[o0..o0 + CHUNK].copy_from_slice(&acc);
+        o0 += CHUNK;
+    }
+    if o0 < n_out {
+        let tail = &mut out[o0..];
+        tail.copy_from_slice(&bias[o0..]);
+        for_each_set_bit(masks, |j| {
+            let v = a[j];
+            for (o, &wv) in tail.iter_mut().zip(&w[j * n_out + o0..(j + 1) * n_out]) {
+                *o = v.mul_add(wv, *o);
+            }
+        });
+    }
+}
+
 /// Whether a network input is mostly zeros (one-hot encodings): then the first layer adds up the weight
 /// rows of the non-zero inputs instead of multiplying dense matrices, several times less work.
 fn is_sparse(x: &[f32]) -> bool {
     4 * x.iter().filter(|&&v| v != 0.0).count() <= x.len()
-}
-
-/// Calls `f(j, x[j])` for every non-zero `x[j]`, finding them through bit masks rather than a branch per
-/// entry (which non-zeros there are is unpredictable).
-#[inline(always)]
-fn for_each_nonzero(x: &[f32], mut f: impl FnMut(usize, f32)) {
-    for (c, chunk) in x.chunks(64).enumerate() {
-        let mask = chunk.iter().enumerate().fold(0u64, |m, (k, &v)| m | (((v != 0.0) as u64) << k));
-        for_each_set_bit(&[mask], |k| f(64 * c + k, chunk[k]));
-    }
 }
 
 /// Calls `f` with the index of every set bit of `words` (bit `k` of word `w` is index `64·w + k`).
@@ -345,7 +355,7 @@ fn for_each_set_bit(words: &[u64], mut f: impl FnMut(usize)) {
     }
 }
 
-/// `c[m × n] = beta·c + a[m × k] · b[k × n]`, strides given as (row, column).
+/// `c[m × n] = beta·c + a[m × k] · b[k × n]`, every operand with its (row, column) strides.
 #[allow(clippy::too_many_arguments)]
 fn gemm(
     m: usize,
@@ -357,10 +367,11 @@ fn gemm(
     sb: (usize, usize),
     beta: f32,
     c: &mut [f32],
+    sc: (usize, usize),
 ) {
     assert!(a.len() > (m - 1) * sa.0 + (k - 1) * sa.1, "gemm: a too short");
     assert!(b.len() > (k - 1) * sb.0 + (n - 1) * sb.1, "gemm: b too short");
-    assert!(c.len() >= m * n, "gemm: c too short");
+    assert!(c.len() > (m - 1) * sc.0 + (n - 1) * sc.1, "gemm: c too short");
     // SAFETY: the asserts above keep every index the kernel touches inside the three slices, and `c`
     // is borrowed mutably, so it aliases neither `a` nor `b`.
     unsafe {
@@ -377,8 +388,8 @@ fn gemm(
             sb.1 as isize,
             beta,
             c.as_mut_ptr(),
-            n as isize,
-            1,
+            sc.0 as isize,
+            sc.1 as isize,
         );
     }
 }
