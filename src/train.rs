@@ -164,15 +164,13 @@ pub fn train(
     let shape = (cfg.algo == Algo::DqnShape).then_some(&cfg.shape);
     let mut buffer = ReplayBuffer::new(d.buffer_size);
 
-    let obs_dim = env.obs_dim();
-    let mut x = vec![0.0; obs_dim];
+    let mut x = vec![0.0; env.obs_dim()];
     let mut episode: Vec<Transition> = Vec::with_capacity(env.task().step_limit as usize);
     let mut samples: Vec<Sample> = Vec::with_capacity(d.batch_size);
     let mut batch = Batch::default();
     let mut window = WindowAcc::default();
     let (mut windows, mut evals) = (Vec::new(), Vec::new());
     let (mut env_steps, mut successes, mut done) = (0u64, 0u64, 0u64);
-    let mut last_window_success = 0.0;
     let mut interrupted = false;
 
     while done < cfg.episodes {
@@ -197,14 +195,8 @@ pub fn train(
                     her::sample(&buffer, her_cfg, &*env, d.batch_size, &mut rng, &mut samples);
                     batch.clear();
                     for s in &samples {
-                        let start = batch.obs.len();
-                        batch.obs.resize(start + obs_dim, 0.0);
-                        env.encode(&s.obs, &mut batch.obs[start..]);
-                        batch.next_obs.resize(start + obs_dim, 0.0);
-                        env.encode(&s.next, &mut batch.next_obs[start..]);
-                        batch.actions.push(s.action as usize);
-                        batch.rewards.push(s.reward + shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma)));
-                        batch.terminated.push(s.terminated);
+                        let bonus = shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
+                        batch.push(&*env, s, s.reward + bonus);
                     }
                     window.loss_sum += agent.learn(&batch) as f64;
                     window.loss_n += 1;
@@ -224,11 +216,10 @@ pub fn train(
         window.add(outcome, steps);
         if window.episodes == cfg.window {
             let w = window.finish(done, epsilon, env_steps);
-            last_window_success = w.success_rate;
             observer.on_window(&w);
             windows.push(w);
         }
-        let window_success = if windows.is_empty() { successes as f64 / done as f64 } else { last_window_success };
+        let window_success = windows.last().map_or(successes as f64 / done as f64, |w| w.success_rate);
         observer.on_episode(&Progress {
             episode: done,
             episodes: cfg.episodes,

@@ -18,8 +18,10 @@ pub use shaping::ShapeConfig;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
+use crate::env::Env;
 use crate::error::Error;
 use crate::nn::{Adam, AdamConfig, Grads, Mlp, SingleBuffer, Workspace, argmax, clip_grad_norm, huber};
+use crate::replay::her::Sample;
 
 /// Largest accepted hidden-layer width, batch and replay capacity: beyond them a typo would exhaust memory.
 const MAX_WIDTH: usize = 1 << 16;
@@ -185,6 +187,18 @@ impl Batch {
         self.actions.clear();
         self.rewards.clear();
         self.terminated.clear();
+    }
+
+    /// Appends `sample`, encoded by `env`, with reward `reward`.
+    pub fn push(&mut self, env: &dyn Env, sample: &Sample, reward: f32) {
+        let (start, dim) = (self.obs.len(), env.obs_dim());
+        self.obs.resize(start + dim, 0.0);
+        env.encode(&sample.obs, &mut self.obs[start..]);
+        self.next_obs.resize(start + dim, 0.0);
+        env.encode(&sample.next, &mut self.next_obs[start..]);
+        self.actions.push(sample.action as usize);
+        self.rewards.push(reward);
+        self.terminated.push(sample.terminated);
     }
 
     /// Transitions in the batch.
