@@ -356,3 +356,73 @@ impl Dqn {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn schedules_decay_linearly_and_hold() {
+        let cfg = DqnConfig {
+            epsilon_start: 1.0,
+            epsilon_end: 0.2,
+            exploration_fraction: 0.5,
+            lr_final_fraction: 0.1,
+            lr_decay_start: 0.5,
+            ..DqnConfig::default()
+        };
+        assert_eq!(cfg.epsilon(0.0), 1.0);
+        assert!((cfg.epsilon(0.25) - 0.6).abs() < 1e-12);
+        assert_eq!(cfg.epsilon(0.9), 0.2);
+        let lr = cfg.adam.lr;
+        assert_eq!(cfg.learning_rate(0.3), lr);
+        assert!((cfg.learning_rate(0.75) - 0.55 * lr).abs() < 1e-9);
+        assert!((cfg.learning_rate(1.0) - 0.1 * lr).abs() < 1e-9);
+    }
+
+    /// One input, reward 1 every step, the next state the same input: Q converges to the fixed point
+    /// of its target, 1 / (1 − γ) when the step bootstraps and 1 when it is terminal.
+    fn fixed_point(terminated: bool) -> f32 {
+        let cfg = DqnConfig { hidden: vec![8], gamma: 0.5, batch_size: 4, double_dqn: true, ..DqnConfig::default() };
+        let mut dqn = Dqn::new(cfg, 2, 2, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0));
+        let x = [0.5f32, -0.5];
+        let batch = Batch {
+            obs: x.repeat(4),
+            next_obs: x.repeat(4),
+            actions: vec![0; 4],
+            rewards: vec![1.0; 4],
+            terminated: vec![terminated; 4],
+        };
+        for i in 0..3000 {
+            dqn.learn(&batch);
+            if i % 20 == 0 {
+                dqn.update_target();
+            }
+        }
+        dqn.q_values(&x)[0]
+    }
+
+    #[test]
+    fn bootstraps_unless_terminal() {
+        let q = fixed_point(false);
+        assert!((q - 2.0).abs() < 0.05, "bootstrapped Q {q}, expected 1 / (1 − 0.5) = 2");
+        let q = fixed_point(true);
+        assert!((q - 1.0).abs() < 0.05, "terminal Q {q}, expected the reward alone");
+    }
+
+    #[test]
+    fn safe_exploration_avoids_moves_expected_to_collide() {
+        let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
+        let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+        // Set the output layer so that moves 0 and 2 look like collisions (Q = −1) whatever the input.
+        let last = dqn.online.n_layers() - 1;
+        let (w, b) = dqn.online.layer_mut(last);
+        w.fill(0.0);
+        b.copy_from_slice(&[-1.0, 0.3, -1.0, 0.2]);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let picks: Vec<usize> = (0..400).map(|_| dqn.act(&[0.0], 1.0, &mut rng)).collect();
+        assert!(picks.iter().all(|&a| a == 1 || a == 3));
+        assert!(picks.contains(&1) && picks.contains(&3));
+    }
+}
