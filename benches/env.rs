@@ -31,9 +31,15 @@ fn grid_step(c: &mut Criterion) {
 fn training_throughput(c: &mut Criterion) {
     let mut group = c.benchmark_group("training");
     group.sample_size(10);
-    for (terrain, encoding) in [("paper-10x10", "one-hot"), ("paper-10x10", "coords")] {
+    // The paper's network and the settings of a common Python DQN + HER stack (4-256-64-4 on the four
+    // coordinates, plain DQN targets), then marsnav's defaults (one-hot input, double DQN).
+    let settings = [("paper net, DQN targets", vec!["obs=coords", "dqn.double_dqn=false"]), ("defaults", vec![])];
+    let terrain = "paper-10x10";
+    for (name, sets) in settings {
         let mut cfg = TrainConfig { algo: Algo::DqnHer, episodes: 400, eval_every: 0, ..TrainConfig::default() };
-        cfg.set(&format!("obs={encoding}")).unwrap();
+        for s in sets {
+            cfg.set(s).unwrap();
+        }
         cfg.dqn.learning_starts = cfg.dqn.batch_size as u64;
         let t = Terrain::bundled(terrain).unwrap();
         let run = |cfg: &TrainConfig| {
@@ -43,9 +49,7 @@ fn training_throughput(c: &mut Criterion) {
         // Same seed, same run: every iteration takes exactly these environment steps.
         let steps = run(&cfg).env_steps;
         group.throughput(Throughput::Elements(steps));
-        group.bench_function(format!("dqn-her env steps, 1 gradient step each ({terrain}, {encoding})"), |b| {
-            b.iter(|| run(&cfg).env_steps)
-        });
+        group.bench_function(format!("dqn-her {terrain} env steps: {name}"), |b| b.iter(|| run(&cfg).env_steps));
     }
     group.finish();
 }
