@@ -13,7 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use marsnav::config::{Algo, TrainConfig};
 use marsnav::env::Task;
-use marsnav::report::{eval_figures, eval_table, summary_table};
+use marsnav::report::{eval_figures, eval_table, seeds_table, summary_table};
 use marsnav::run::{self, RunSpec};
 use marsnav::terrain::{DEFAULT_TERRAIN, Terrain};
 use marsnav::train::{Progress, TrainObserver};
@@ -48,6 +48,12 @@ struct TrainArgs {
     /// Seed of every random stream [default: 0, or the config file's]
     #[arg(long)]
     seed: Option<u64>,
+    /// Train this many seeds (SEED, SEED+1, …), each into OUT/seed-S/, and aggregate them in OUT
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    seeds: u64,
+    /// Seeds trained at once [default: the number of cores]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: Option<u64>,
     /// Output folder [default: runs/ALGO-TERRAIN-sSEED]
     #[arg(long)]
     out: Option<PathBuf>,
@@ -140,6 +146,28 @@ fn train(a: TrainArgs) -> Result<()> {
     let terrain = load_terrain(&a.terrain)?;
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
     let stop = interrupt_flag();
+    if a.seeds > 1 {
+        let seeds: Vec<u64> = (cfg.seed..cfg.seed + a.seeds).collect();
+        let jobs = a.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize);
+        let episodes = cfg.episodes;
+        let spec = RunSpec { terrain, config: cfg, out: out.clone() };
+        let bars = indicatif::MultiProgress::new();
+        let observer =
+            |seed: u64| -> Box<dyn TrainObserver + Send> { Box::new(ProgressDisplay::for_seed(episodes, seed, &bars)) };
+        let summary = run::train_seeds(&spec, &seeds, jobs, &observer, &stop)
+            .with_context(|| format!("training into {}", out.display()))?;
+        let _ = bars.clear();
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+        } else {
+            print!("{}", seeds_table(&summary));
+            println!("  results in {}", out.display());
+        }
+        if summary.interrupted {
+            eprintln!("interrupted: the checkpoints and results of what ran are in {}", out.display());
+        }
+        return Ok(());
+    }
     let mut progress = ProgressDisplay::new(cfg.episodes);
     let spec = RunSpec { terrain, config: cfg, out: out.clone() };
     let (summary, _) =
@@ -191,20 +219,32 @@ fn interrupt_flag() -> Arc<AtomicBool> {
 struct ProgressDisplay {
     bar: Option<ProgressBar>,
     every: u64,
+    /// Put before plain lines (the seed, in multi-seed runs).
+    label: String,
 }
 
 impl ProgressDisplay {
     fn new(episodes: u64) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = ProgressBar::new(episodes);
-            bar.set_style(
-                ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes  {msg}")
-                    .expect("valid template")
-                    .progress_chars("=> "),
-            );
-            bar
-        });
-        Self { bar, every: (episodes / 20).max(1) }
+        let bar = std::io::stderr().is_terminal().then(|| Self::bar(episodes, "{elapsed_precise} "));
+        Self { bar, every: (episodes / 20).max(1), label: String::new() }
+    }
+
+    /// One seed's bar among others.
+    fn for_seed(episodes: u64, seed: u64, bars: &indicatif::MultiProgress) -> Self {
+        let bar = std::io::stderr()
+            .is_terminal()
+            .then(|| bars.add(Self::bar(episodes, &format!("seed {seed:<3} {{elapsed_precise}} "))));
+        Self { bar, every: (episodes / 20).max(1), label: format!("seed {seed}: ") }
+    }
+
+    fn bar(episodes: u64, prefix: &str) -> ProgressBar {
+        let bar = ProgressBar::new(episodes);
+        bar.set_style(
+            ProgressStyle::with_template(&format!("{prefix}[{{bar:30}}] {{pos}}/{{len}} episodes  {{msg}}"))
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar
     }
 
     fn finish(&self) {
@@ -229,13 +269,16 @@ impl TrainObserver for ProgressDisplay {
                     bar.set_message(msg);
                 }
             }
-            None if p.episode.is_multiple_of(self.every) => eprintln!("episode {}/{}  {msg}", p.episode, p.episodes),
+            None if p.episode.is_multiple_of(self.every) => {
+                eprintln!("{}episode {}/{}  {msg}", self.label, p.episode, p.episodes)
+            }
             None => {}
         }
     }
 
     fn on_eval(&mut self, episode: u64, r: &marsnav::eval::EvalReport, _net: &marsnav::nn::Mlp) -> marsnav::Result<()> {
-        let line = format!("eval at episode {episode} ({} goals): {}", r.stats.goals, eval_figures(&r.stats));
+        let line =
+            format!("{}eval at episode {episode} ({} goals): {}", self.label, r.stats.goals, eval_figures(&r.stats));
         match &self.bar {
             Some(bar) => bar.println(line),
             None => eprintln!("{line}"),

@@ -18,7 +18,7 @@ use crate::env::{Env, GridEnv};
 use crate::error::{Error, io_error};
 use crate::eval::{EvalReport, EvalStats, evaluate};
 use crate::nn::Mlp;
-use crate::report::{self, Summary};
+use crate::report::{self, SeedsSummary, Summary};
 use crate::terrain::Terrain;
 use crate::train::{Progress, TrainObserver, TrainRun, WindowStats, train};
 
@@ -154,4 +154,60 @@ pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSumma
         eval: report.stats,
     };
     Ok((summary, report))
+}
+
+/// Makes the observer of one seed's training (called once per seed, from the thread that trains it).
+pub type ObserverFactory<'a> = dyn Fn(u64) -> Box<dyn TrainObserver + Send> + Sync + 'a;
+
+/// Trains `spec` once per seed of `seeds`, `jobs` at a time in parallel threads, each seed into
+/// `spec.out/seed-S/` as [`train_to_dir`] does; then writes the aggregate into `spec.out`: `summary.json`
+/// ([`SeedsSummary`]), `curve.csv` (mean, min and max per window) and `curve.png` (mean with a shaded
+/// min–max band). Returns the aggregate summary.
+pub fn train_seeds(
+    spec: &RunSpec,
+    seeds: &[u64],
+    jobs: usize,
+    observer: &ObserverFactory,
+    stop: &AtomicBool,
+) -> Result<SeedsSummary, Error> {
+    if seeds.is_empty() {
+        return Err(Error::Config("at least one seed is needed".into()));
+    }
+    spec.config.validate()?;
+    std::fs::create_dir_all(&spec.out).map_err(|e| io_error(&spec.out, e))?;
+    report::write_text(&spec.out.join("config.toml"), &spec.config.to_toml())?;
+    let started = std::time::Instant::now();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<Result<(Summary, TrainRun), Error>>>> =
+        std::sync::Mutex::new(seeds.iter().map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, seeds.len()) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(&seed) = seeds.get(i) else { break };
+                    let mut config = spec.config.clone();
+                    config.seed = seed;
+                    let one =
+                        RunSpec { terrain: spec.terrain.clone(), config, out: spec.out.join(format!("seed-{seed}")) };
+                    let result = train_to_dir(&one, observer(seed).as_mut(), stop);
+                    results.lock().expect("no thread panicked holding the lock")[i] = Some(result);
+                }
+            });
+        }
+    });
+    let mut summaries = Vec::with_capacity(seeds.len());
+    let mut curves = Vec::with_capacity(seeds.len());
+    for r in results.into_inner().expect("threads joined") {
+        let (summary, run) = r.expect("every seed ran")?;
+        summaries.push(summary);
+        curves.push(run.windows);
+    }
+    let summary = SeedsSummary::of(summaries, started.elapsed().as_secs_f64());
+    let bands = report::aggregate_windows(&curves.iter().map(Vec::as_slice).collect::<Vec<_>>());
+    report::write_json(&spec.out.join("summary.json"), &summary)?;
+    report::write_text(&spec.out.join("curve.csv"), &report::band_csv(&bands))?;
+    let title = format!("{} on {} ({} seeds)", spec.config.algo, spec.terrain.name, seeds.len());
+    report::plot_bands(&spec.out.join("curve.png"), &title, &bands)?;
+    Ok(summary)
 }

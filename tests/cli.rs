@@ -141,3 +141,35 @@ fn ctrl_c_leaves_a_checkpoint_and_a_summary() {
     let o = marsnav(&["eval", "--policy", "run"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn several_seeds_aggregate_into_one_summary() {
+    let d = tempfile::tempdir().unwrap();
+    let o =
+        marsnav(&["train", "--episodes", "200", "--seeds", "2", "--seed", "4", "--out", "multi", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["seeds"], serde_json::json!([4, 5]));
+    let per_seed = s["per_seed"].as_array().unwrap();
+    assert_eq!(per_seed.len(), 2);
+    let mean = (per_seed[0]["eval"]["success_rate"].as_f64().unwrap()
+        + per_seed[1]["eval"]["success_rate"].as_f64().unwrap())
+        / 2.0;
+    assert!((s["eval"]["success_rate"].as_f64().unwrap() - mean).abs() < 1e-12);
+    let env_steps: u64 = per_seed.iter().map(|p| p["env_steps"].as_u64().unwrap()).sum();
+    assert_eq!(s["env_steps"].as_u64(), Some(env_steps));
+    let multi = d.path().join("multi");
+    for f in
+        ["summary.json", "curve.csv", "curve.png", "config.toml", "seed-4/summary.json", "seed-5/policy/policy.json"]
+    {
+        assert!(multi.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(multi.join("curve.csv")).unwrap();
+    assert!(csv.starts_with("episode,success_rate_mean,success_rate_min,success_rate_max,"));
+    assert_eq!(csv.lines().count(), 1 + 2);
+    // Each seed's folder holds exactly what a single run with that seed writes.
+    let single = marsnav(&["train", "--episodes", "200", "--seed", "5", "--out", "single", "--json"], d.path());
+    let single: serde_json::Value = serde_json::from_slice(&single.stdout).unwrap();
+    assert_eq!(single["eval"], per_seed[1]["eval"]);
+    assert_one_line_error(&marsnav(&["train", "--seeds", "0"], d.path()), &["--seeds"]);
+}

@@ -7,6 +7,7 @@ use std::sync::Once;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use super::{Band, WindowBand};
 use crate::error::Error;
 use crate::eval::EvalStats;
 use crate::train::WindowStats;
@@ -100,4 +101,66 @@ pub fn plot_curve(path: &Path, title: &str, windows: &[WindowStats], evals: &[(u
         .draw_series(LineSeries::new(windows.iter().map(|w| (w.episode as f64, w.mean_steps)), BLACK.stroke_width(2)))
         .map_err(|e| fail(e.to_string()))?;
     root.present().map_err(|e| fail(e.to_string()))
+}
+
+/// Plots the curve of several seeds: the mean of every rate with a shaded min–max band, above the mean
+/// steps per window with its band.
+pub fn plot_bands(path: &Path, title: &str, bands: &[WindowBand]) -> Result<(), Error> {
+    register_font();
+    let fail = |e: String| Error::Report { path: path.into(), reason: e };
+    let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let (top, bottom) = root.split_vertically(520);
+    let x_max = bands.last().map_or(1, |b| b.episode).max(1) as f64;
+
+    let mut rates = axes(&top, title, x_max, 100.0, "% of episodes per window").map_err(fail)?;
+    let series: [(&str, RGBColor, fn(&WindowBand) -> Band); 3] = [
+        ("success", RGBColor(30, 140, 60), |b| b.success),
+        ("collision", RGBColor(200, 40, 40), |b| b.collision),
+        ("timeout", RGBColor(230, 150, 20), |b| b.timeout),
+    ];
+    for (name, color, get) in series {
+        rates.draw_series(std::iter::once(band_polygon(bands, 100.0, get, color))).map_err(|e| fail(e.to_string()))?;
+        rates
+            .draw_series(LineSeries::new(
+                bands.iter().map(|b| (b.episode as f64, 100.0 * get(b).mean)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| fail(e.to_string()))?
+            .label(format!("{name}: mean, min–max over seeds"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    rates
+        .configure_series_labels()
+        .position(SeriesLabelPosition::MiddleRight)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+
+    let y_steps = bands.iter().map(|b| b.mean_steps.max).fold(1.0, f64::max) * 1.1;
+    let mut steps = axes(&bottom, "", x_max, y_steps, "mean steps per episode").map_err(fail)?;
+    steps
+        .draw_series(std::iter::once(band_polygon(bands, 1.0, |b| b.mean_steps, BLACK)))
+        .map_err(|e| fail(e.to_string()))?;
+    steps
+        .draw_series(LineSeries::new(
+            bands.iter().map(|b| (b.episode as f64, b.mean_steps.mean)),
+            BLACK.stroke_width(2),
+        ))
+        .map_err(|e| fail(e.to_string()))?;
+    root.present().map_err(|e| fail(e.to_string()))
+}
+
+/// The shaded area between the min and max of one figure, scaled by `scale`.
+fn band_polygon(
+    bands: &[WindowBand],
+    scale: f64,
+    get: fn(&WindowBand) -> Band,
+    color: RGBColor,
+) -> Polygon<(f64, f64)> {
+    let upper = bands.iter().map(|b| (b.episode as f64, scale * get(b).max));
+    let lower = bands.iter().rev().map(|b| (b.episode as f64, scale * get(b).min));
+    Polygon::new(upper.chain(lower).collect::<Vec<_>>(), color.mix(0.2).filled())
 }
