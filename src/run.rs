@@ -156,6 +156,9 @@ pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSumma
     Ok((summary, report))
 }
 
+/// What one seed's training gives back.
+type SeedResult = Result<(Summary, TrainRun), Error>;
+
 /// Makes the observer of one seed's training (called once per seed, from the thread that trains it).
 pub type ObserverFactory<'a> = dyn Fn(u64) -> Box<dyn TrainObserver + Send> + Sync + 'a;
 
@@ -178,7 +181,7 @@ pub fn train_seeds(
     report::write_text(&spec.out.join("config.toml"), &spec.config.to_toml())?;
     let started = std::time::Instant::now();
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Option<Result<(Summary, TrainRun), Error>>>> =
+    let results: std::sync::Mutex<Vec<Option<SeedResult>>> =
         std::sync::Mutex::new(seeds.iter().map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..jobs.clamp(1, seeds.len()) {

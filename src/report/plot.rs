@@ -52,6 +52,9 @@ fn axes<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// Reads one figure's band of a window over seeds.
+type BandOf = fn(&WindowBand) -> Band;
+
 /// Reads one rate of a window.
 type Rate = fn(&WindowStats) -> f64;
 
@@ -114,7 +117,7 @@ pub fn plot_bands(path: &Path, title: &str, bands: &[WindowBand]) -> Result<(), 
     let x_max = bands.last().map_or(1, |b| b.episode).max(1) as f64;
 
     let mut rates = axes(&top, title, x_max, 100.0, "% of episodes per window").map_err(fail)?;
-    let series: [(&str, RGBColor, fn(&WindowBand) -> Band); 3] = [
+    let series: [(&str, RGBColor, BandOf); 3] = [
         ("success", RGBColor(30, 140, 60), |b| b.success),
         ("collision", RGBColor(200, 40, 40), |b| b.collision),
         ("timeout", RGBColor(230, 150, 20), |b| b.timeout),
