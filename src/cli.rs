@@ -40,8 +40,8 @@ struct TrainArgs {
     #[arg(long)]
     algo: Option<String>,
     /// Terrain file (ASCII grid) or bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
-    #[arg(long, default_value = DEFAULT_TERRAIN)]
-    terrain: String,
+    #[arg(long)]
+    terrain: Option<String>,
     /// Training episodes [default: 10000, or the config file's]
     #[arg(long)]
     episodes: Option<u64>,
@@ -63,6 +63,10 @@ struct TrainArgs {
     /// Override one setting, e.g. --set dqn.gamma=0.9 (repeatable; applied after --config)
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Continue the run in this folder from its last saved state (up to --episodes, by default the
+    /// number it was started with)
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "terrain", "seed", "seeds", "out", "config", "set"])]
+    resume: Option<PathBuf>,
     /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
@@ -126,6 +130,18 @@ fn load_terrain(spec: &str) -> Result<Terrain> {
 }
 
 fn train(a: TrainArgs) -> Result<()> {
+    if let Some(dir) = &a.resume {
+        let stop = interrupt_flag();
+        let episodes = match a.episodes {
+            Some(n) => n,
+            None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
+        };
+        let mut progress = ProgressDisplay::new(episodes);
+        let (summary, _) = run::resume_dir(dir, a.episodes, &mut progress, &stop)
+            .with_context(|| format!("resuming {}", dir.display()))?;
+        progress.finish();
+        return report_single(&summary, dir, a.json);
+    }
     let mut cfg = match &a.config {
         Some(path) => TrainConfig::from_file(path)?,
         None => TrainConfig::default(),
@@ -143,7 +159,7 @@ fn train(a: TrainArgs) -> Result<()> {
         cfg.set(s)?;
     }
     cfg.validate()?;
-    let terrain = load_terrain(&a.terrain)?;
+    let terrain = load_terrain(a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN))?;
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
     let stop = interrupt_flag();
     if a.seeds > 1 {
@@ -173,16 +189,27 @@ fn train(a: TrainArgs) -> Result<()> {
     let (summary, _) =
         run::train_to_dir(&spec, &mut progress, &stop).with_context(|| format!("training into {}", out.display()))?;
     progress.finish();
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+    report_single(&summary, &out, a.json)
+}
+
+fn report_single(summary: &marsnav::report::Summary, out: &Path, json: bool) -> Result<()> {
+    if summary.updates == 0 {
+        eprintln!(
+            "note: no gradient step was taken: the run ended before dqn.learning_starts env steps; \
+             train longer or lower dqn.learning_starts"
+        );
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(summary)?);
     } else {
-        print!("{}", summary_table(&summary));
+        print!("{}", summary_table(summary));
         println!("  results in {}", out.display());
     }
     if summary.interrupted {
         eprintln!(
-            "interrupted: the checkpoint and results of the {} episodes run are in {}",
+            "interrupted: the checkpoint and results of the {} episodes run are in {}; `marsnav train --resume {}` continues",
             summary.episodes,
+            out.display(),
             out.display()
         );
     }

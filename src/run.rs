@@ -1,10 +1,11 @@
 //! A training run on disk, and the evaluation of a saved policy: what `marsnav train` and `marsnav eval`
 //! do, as library calls.
 //!
-//! A run folder holds `config.toml` (the configuration used), `summary.json`, `curve.csv`, `eval.csv`,
-//! `curve.png` and `policy/` (the checkpoint: `model.safetensors`, `policy.json` and the terrain it was
-//! trained on, `terrain.txt`). The checkpoint is rewritten at every periodic evaluation, so an interrupted
-//! run leaves its last policy behind.
+//! A run folder holds `config.toml` (the configuration used), `terrain.txt`, `summary.json`, `curve.csv`,
+//! `eval.csv`, `curve.png`, `policy/` (the checkpoint: `model.safetensors`, `policy.json` and the terrain
+//! it was trained on, `terrain.txt`) and `state.bin` (everything needed to continue training). The
+//! checkpoint and the state are rewritten at every periodic evaluation and when training is stopped
+//! early, so an interrupted run leaves its last policy behind and can resume ([`resume_dir`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -20,10 +21,13 @@ use crate::eval::{EvalReport, EvalStats, evaluate};
 use crate::nn::Mlp;
 use crate::report::{self, SeedsSummary, Summary};
 use crate::terrain::Terrain;
-use crate::train::{Progress, TrainObserver, TrainRun, WindowStats, train};
+use crate::train::{Progress, TrainObserver, TrainRun, TrainState, WindowStats, train_from};
 
-/// File name of the terrain copy inside a policy folder.
+/// File name of the terrain copy inside a run folder and a policy folder.
 const TERRAIN_FILE: &str = "terrain.txt";
+
+/// File name of the training state inside a run folder.
+const STATE_FILE: &str = "state.bin";
 
 /// A training job: where, on what, how.
 #[derive(Clone, Debug)]
@@ -86,6 +90,10 @@ impl TrainObserver for Checkpointing<'_> {
         self.save(net, episode)?;
         self.inner.on_eval(episode, report, net)
     }
+    fn on_state(&mut self, state: &TrainState) -> Result<(), Error> {
+        state.save(&self.spec.out.join(STATE_FILE))?;
+        self.inner.on_state(state)
+    }
 }
 
 /// Trains as `spec` says and writes the run folder; returns the summary and the run.
@@ -94,13 +102,52 @@ pub fn train_to_dir(
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
+    run_in_dir(spec, None, observer, stop)
+}
+
+/// Continues the run in folder `dir` from its last saved state (written at every periodic evaluation
+/// and when training is stopped early), up to `episodes` (by default the number it was started with),
+/// and rewrites its results as if it had never stopped.
+pub fn resume_dir(
+    dir: &Path,
+    episodes: Option<u64>,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<(Summary, TrainRun), Error> {
+    let state_path = dir.join(STATE_FILE);
+    if !state_path.exists() {
+        return Err(Error::Checkpoint {
+            path: dir.into(),
+            reason: format!("no {STATE_FILE}: not a run folder, or stopped before its first evaluation"),
+        });
+    }
+    let state = TrainState::load(&state_path)?;
+    let mut config = TrainConfig::from_file(&dir.join("config.toml"))?;
+    if let Some(n) = episodes {
+        config.episodes = n;
+    }
+    let mut terrain = Terrain::from_file(&dir.join(TERRAIN_FILE))?;
+    if let Ok(c) = Checkpoint::load(dir) {
+        terrain.name = c.meta.terrain;
+    }
+    let spec = RunSpec { terrain, config, out: dir.to_path_buf() };
+    run_in_dir(&spec, Some(state), observer, stop)
+}
+
+fn run_in_dir(
+    spec: &RunSpec,
+    state: Option<TrainState>,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<(Summary, TrainRun), Error> {
     spec.config.validate()?;
     let out = &spec.out;
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
     report::write_text(&out.join("config.toml"), &spec.config.to_toml())?;
+    report::write_text(&out.join(TERRAIN_FILE), &spec.terrain.to_ascii())?;
     let mut env = GridEnv::new(spec.terrain.clone(), spec.config.seed)?.with_encoding(spec.config.obs);
     let mut checkpointing = Checkpointing { dir: out.join("policy"), spec, inner: observer };
-    let run = train(&mut env, &spec.config, &mut checkpointing, stop)?;
+    let run = train_from(&mut env, &spec.config, state, &mut checkpointing, stop)?;
     let summary = Summary::of(&run, &spec.terrain.name, env.kind());
     report::write_json(&out.join("summary.json"), &summary)?;
     report::write_text(&out.join("curve.csv"), &report::curve_csv(&run.windows))?;

@@ -14,7 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{Batch, Dqn, QPolicy};
+use crate::agent::{Batch, Dqn, DqnState, QPolicy};
 use crate::config::{Algo, TrainConfig};
 use crate::env::{Env, Outcome, ResetOptions};
 use crate::error::Error;
@@ -73,6 +73,63 @@ pub trait TrainObserver {
     fn on_eval(&mut self, _episode: u64, _report: &EvalReport, _net: &Mlp) -> Result<(), Error> {
         Ok(())
     }
+    /// After every periodic evaluation and when stopped early: the whole state of the run, from which
+    /// [`train_from`] continues exactly.
+    fn on_state(&mut self, _state: &TrainState) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+/// A training run between two episodes: everything needed to continue it as if it had not stopped.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainState {
+    /// The configuration it runs with.
+    pub config: TrainConfig,
+    /// The learner.
+    pub agent: DqnState,
+    /// The env's random streams ([`Env::random_state`]).
+    pub env_random: Vec<u8>,
+    /// Wall-clock seconds so far.
+    pub elapsed_s: f64,
+    /// Replay, random stream, counters and curves.
+    pub run: RunLog,
+}
+
+/// What the training loop advances besides the learner: the replay buffer, the learner's random stream,
+/// the counters and the curves so far.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunLog {
+    /// The replay buffer.
+    pub buffer: ReplayBuffer,
+    /// The learner's random stream (exploration, replay sampling).
+    pub rng: ChaCha8Rng,
+    /// Episodes done.
+    pub episodes: u64,
+    /// Environment steps done.
+    pub env_steps: u64,
+    /// Episodes that reached the goal.
+    pub successes: u64,
+    /// The curve so far.
+    pub windows: Vec<WindowStats>,
+    /// The periodic evaluations so far.
+    pub evals: Vec<(u64, EvalStats)>,
+    window: WindowAcc,
+}
+
+impl TrainState {
+    /// Writes the state to `path` (a compact binary encoding).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), Error> {
+        let bytes =
+            postcard::to_allocvec(self).map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })?;
+        std::fs::write(path, bytes).map_err(|e| crate::error::io_error(path, e))
+    }
+
+    /// Reads a state written by [`TrainState::save`].
+    pub fn load(path: &std::path::Path) -> Result<Self, Error> {
+        let bytes = std::fs::read(path).map_err(|e| crate::error::io_error(path, e))?;
+        postcard::from_bytes(&bytes)
+            .map_err(|e| Error::Checkpoint { path: path.into(), reason: format!("not a training state: {e}") })
+    }
 }
 
 /// An observer that ignores everything.
@@ -107,7 +164,7 @@ pub struct TrainRun {
 }
 
 /// Accumulates one window of episodes.
-#[derive(Default)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 struct WindowAcc {
     episodes: u64,
     successes: u64,
@@ -155,54 +212,100 @@ pub fn train(
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<TrainRun, Error> {
+    train_from(env, cfg, None, observer, stop)
+}
+
+/// [`train`], continuing from `state` when given (a run stopped early, or one to extend: `cfg` must be
+/// the state's configuration, but for a larger `episodes`).
+pub fn train_from(
+    env: &mut dyn Env,
+    cfg: &TrainConfig,
+    state: Option<TrainState>,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<TrainRun, Error> {
     cfg.validate()?;
     let started = Instant::now();
     let d = &cfg.dqn;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut agent = Dqn::new(d.clone(), env.obs_dim(), env.n_actions(), &mut rng);
+    let mut st = RunLog {
+        buffer: ReplayBuffer::new(d.buffer_size),
+        rng,
+        episodes: 0,
+        env_steps: 0,
+        successes: 0,
+        windows: Vec::new(),
+        evals: Vec::new(),
+        window: WindowAcc::default(),
+    };
+    let mut elapsed_before = 0.0;
+    if let Some(s) = state {
+        let saved = TrainConfig { episodes: cfg.episodes, ..s.config.clone() };
+        if saved != *cfg {
+            return Err(Error::Config(
+                "the configuration differs from the saved run's (only episodes may change)".into(),
+            ));
+        }
+        if s.run.episodes > cfg.episodes {
+            return Err(Error::Config(format!(
+                "the saved run has {} episodes done, more than {}",
+                s.run.episodes, cfg.episodes
+            )));
+        }
+        agent.restore(s.agent)?;
+        env.set_random_state(&s.env_random)?;
+        (st, elapsed_before) = (s.run, s.elapsed_s);
+    }
     let her_cfg = (cfg.algo == Algo::DqnHer).then_some(&cfg.her);
     let shape = (cfg.algo == Algo::DqnShape).then_some(&cfg.shape);
-    let mut buffer = ReplayBuffer::new(d.buffer_size);
 
     let mut x = vec![0.0; env.obs_dim()];
     let mut episode: Vec<Transition> = Vec::with_capacity(env.task().step_limit as usize);
     let mut samples: Vec<Sample> = Vec::with_capacity(d.batch_size);
     let mut batch = Batch::default();
-    let mut window = WindowAcc::default();
-    let (mut windows, mut evals) = (Vec::new(), Vec::new());
-    let (mut env_steps, mut successes, mut done) = (0u64, 0u64, 0u64);
     let mut interrupted = false;
+    let elapsed = |started: &Instant| elapsed_before + started.elapsed().as_secs_f64();
+    let snapshot = |agent: &Dqn, env: &dyn Env, st: &RunLog, elapsed_s: f64| TrainState {
+        config: cfg.clone(),
+        agent: agent.state(),
+        env_random: env.random_state(),
+        elapsed_s,
+        run: st.clone(),
+    };
 
-    while done < cfg.episodes {
+    while st.episodes < cfg.episodes {
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
+            let state = snapshot(&agent, &*env, &st, elapsed(&started));
+            observer.on_state(&state)?;
             break;
         }
-        let progress = done as f64 / cfg.episodes as f64;
+        let progress = st.episodes as f64 / cfg.episodes as f64;
         let epsilon = d.epsilon(progress);
         agent.set_learning_rate(d.learning_rate(progress));
         let mut obs = env.reset(ResetOptions::default())?;
         episode.clear();
         let (outcome, steps) = loop {
             env.encode(&obs, &mut x);
-            let action = agent.act(&x, epsilon, &mut rng);
+            let action = agent.act(&x, epsilon, &mut st.rng);
             let step = env.step(action);
             episode.push(Transition { obs, action: action as u8, next: step.obs.agent, info: step.info });
-            env_steps += 1;
+            st.env_steps += 1;
 
-            if env_steps >= d.learning_starts && env_steps % d.train_freq == 0 && !buffer.is_empty() {
+            if st.env_steps >= d.learning_starts && st.env_steps.is_multiple_of(d.train_freq) && !st.buffer.is_empty() {
                 for _ in 0..d.gradient_steps {
-                    her::sample(&buffer, her_cfg, &*env, d.batch_size, &mut rng, &mut samples);
+                    her::sample(&st.buffer, her_cfg, &*env, d.batch_size, &mut st.rng, &mut samples);
                     batch.clear();
                     for s in &samples {
                         let bonus = shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
                         batch.push(&*env, s, s.reward + bonus);
                     }
-                    window.loss_sum += agent.learn(&batch) as f64;
-                    window.loss_n += 1;
+                    st.window.loss_sum += agent.learn(&batch) as f64;
+                    st.window.loss_n += 1;
                 }
             }
-            if env_steps % d.target_update_interval == 0 {
+            if st.env_steps.is_multiple_of(d.target_update_interval) {
                 agent.update_target();
             }
             obs = step.obs;
@@ -210,49 +313,51 @@ pub fn train(
                 break (outcome, step.info.steps);
             }
         };
-        buffer.push_episode(&episode);
-        done += 1;
-        successes += (outcome == Outcome::Success) as u64;
-        window.add(outcome, steps);
-        if window.episodes == cfg.window {
-            let w = window.finish(done, epsilon, env_steps);
+        st.buffer.push_episode(&episode);
+        st.episodes += 1;
+        st.successes += (outcome == Outcome::Success) as u64;
+        st.window.add(outcome, steps);
+        if st.window.episodes == cfg.window {
+            let w = st.window.finish(st.episodes, epsilon, st.env_steps);
             observer.on_window(&w);
-            windows.push(w);
+            st.windows.push(w);
         }
-        let window_success = windows.last().map_or(successes as f64 / done as f64, |w| w.success_rate);
+        let window_success = st.windows.last().map_or(st.successes as f64 / st.episodes as f64, |w| w.success_rate);
         observer.on_episode(&Progress {
-            episode: done,
+            episode: st.episodes,
             episodes: cfg.episodes,
-            env_steps,
+            env_steps: st.env_steps,
             epsilon,
             window_success,
-            elapsed_s: started.elapsed().as_secs_f64(),
+            elapsed_s: elapsed(&started),
         });
-        if cfg.eval_every > 0 && done % cfg.eval_every == 0 && done < cfg.episodes {
+        if cfg.eval_every > 0 && st.episodes.is_multiple_of(cfg.eval_every) && st.episodes < cfg.episodes {
             let report = evaluate(env, &mut QPolicy::new(agent.network().clone()), None)?;
-            observer.on_eval(done, &report, agent.network())?;
-            evals.push((done, report.stats));
+            observer.on_eval(st.episodes, &report, agent.network())?;
+            st.evals.push((st.episodes, report.stats));
+            let state = snapshot(&agent, &*env, &st, elapsed(&started));
+            observer.on_state(&state)?;
         }
     }
-    if window.episodes > 0 {
-        let w = window.finish(done, d.epsilon(done as f64 / cfg.episodes as f64), env_steps);
+    if st.window.episodes > 0 {
+        let w = st.window.finish(st.episodes, d.epsilon(st.episodes as f64 / cfg.episodes as f64), st.env_steps);
         observer.on_window(&w);
-        windows.push(w);
+        st.windows.push(w);
     }
     let final_eval = evaluate(env, &mut QPolicy::new(agent.network().clone()), None)?;
-    observer.on_eval(done, &final_eval, agent.network())?;
-    evals.push((done, final_eval.stats));
+    observer.on_eval(st.episodes, &final_eval, agent.network())?;
+    st.evals.push((st.episodes, final_eval.stats));
     Ok(TrainRun {
         config: cfg.clone(),
         net: agent.network().clone(),
-        windows,
-        evals,
+        windows: st.windows,
+        evals: st.evals,
         final_eval,
-        episodes: done,
-        env_steps,
-        successes,
+        episodes: st.episodes,
+        env_steps: st.env_steps,
+        successes: st.successes,
         updates: agent.updates(),
-        wall_s: started.elapsed().as_secs_f64(),
+        wall_s: elapsed(&started),
         interrupted,
     })
 }

@@ -53,3 +53,52 @@ fn damaged_checkpoints_say_what_is_wrong() {
     std::fs::write(policy.join("policy.json"), "{").unwrap();
     assert!(Checkpoint::load(d.path()).unwrap_err().to_string().contains("unreadable metadata"));
 }
+
+/// Sets the stop flag once `at` episodes are done, as Ctrl-C does.
+struct StopAt<'a>(u64, &'a std::sync::atomic::AtomicBool);
+
+impl marsnav::train::TrainObserver for StopAt<'_> {
+    fn on_episode(&mut self, p: &marsnav::train::Progress) {
+        if p.episode == self.0 {
+            self.1.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
+}
+
+#[test]
+fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
+    let spec = |dir: &std::path::Path| RunSpec {
+        terrain: Terrain::bundled("paper-10x10").unwrap(),
+        config: TrainConfig { episodes: 2_000, eval_every: 500, seed: 9, ..TrainConfig::default() },
+        out: dir.to_path_buf(),
+    };
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (straight, straight_run) = train_to_dir(&spec(a.path()), &mut Quiet, &AtomicBool::new(false)).unwrap();
+
+    let stop = AtomicBool::new(false);
+    let (stopped, _) = train_to_dir(&spec(b.path()), &mut StopAt(1_250, &stop), &stop).unwrap();
+    assert!(stopped.interrupted);
+    assert_eq!(stopped.episodes, 1_250);
+    assert!(stopped.updates > 0 && straight.updates > stopped.updates, "learning must be under way when stopped");
+    let (resumed, resumed_run) = marsnav::run::resume_dir(b.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap();
+
+    let strip = |mut s: marsnav::report::Summary| {
+        (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
+        s
+    };
+    assert_eq!(strip(resumed), strip(straight));
+    assert_eq!(resumed_run.net, straight_run.net, "weights identical bit for bit");
+    assert_eq!(resumed_run.evals, straight_run.evals);
+    assert_eq!(format!("{:?}", resumed_run.windows), format!("{:?}", straight_run.windows));
+    let csv = |d: &std::path::Path| std::fs::read_to_string(d.join("curve.csv")).unwrap();
+    assert_eq!(csv(a.path()), csv(b.path()));
+
+    // Extending a finished run, and refusing what cannot be resumed.
+    let (longer, _) = marsnav::run::resume_dir(b.path(), Some(2_100), &mut Quiet, &AtomicBool::new(false)).unwrap();
+    assert_eq!(longer.episodes, 2_100);
+    let err = marsnav::run::resume_dir(b.path(), Some(1_000), &mut Quiet, &AtomicBool::new(false)).unwrap_err();
+    assert!(err.to_string().contains("more than 1000"), "{err}");
+    let empty = tempfile::tempdir().unwrap();
+    let err = marsnav::run::resume_dir(empty.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap_err();
+    assert!(err.to_string().contains("state.bin"), "{err}");
+}

@@ -140,6 +140,12 @@ fn ctrl_c_leaves_a_checkpoint_and_a_summary() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
     let o = marsnav(&["eval", "--policy", "run"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
+    let target = (episodes + 100).to_string();
+    let o = marsnav(&["train", "--resume", "run", "--episodes", &target, "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((r["episodes"].as_u64(), r["interrupted"].as_bool()), (Some(episodes + 100), Some(false)));
+    assert_one_line_error(&marsnav(&["train", "--resume", "run", "--algo", "dqn"], d.path()), &["--algo"]);
 }
 
 #[test]

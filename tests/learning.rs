@@ -26,13 +26,14 @@ fn dqn_her_solves_the_10x10_map_within_10000_episodes() {
 
 #[test]
 fn same_seed_same_results() {
-    let cfg = TrainConfig { episodes: 600, eval_every: 200, seed: 5, ..TrainConfig::default() };
+    let cfg = TrainConfig { episodes: 1_500, eval_every: 500, seed: 5, ..TrainConfig::default() };
     let strip = |r: &TrainRun| {
         let mut s = Summary::of(r, "t", "grid");
         (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
         s
     };
     let (a, b) = (run(&cfg, "paper-10x10"), run(&cfg, "paper-10x10"));
+    assert!(a.updates > 0, "learning must have started for the comparison to mean something");
     assert_eq!(strip(&a), strip(&b));
     assert_eq!(a.net, b.net, "weights are identical bit for bit");
     assert_eq!(format!("{:?}", a.windows), format!("{:?}", b.windows));

@@ -212,6 +212,20 @@ impl Batch {
     }
 }
 
+/// What a [`Dqn`] learned: both networks, the optimiser's moments and the update count. Everything
+/// else in a learner is scratch space.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DqnState {
+    /// The online network.
+    pub online: Mlp,
+    /// The target network.
+    pub target: Mlp,
+    /// Adam's moments and step count.
+    pub adam: Adam,
+    /// Gradient steps taken.
+    pub updates: u64,
+}
+
 /// A goal-conditioned DQN learner.
 #[derive(Clone, Debug)]
 pub struct Dqn {
@@ -340,6 +354,29 @@ impl Dqn {
         self.adam.step(&mut self.online, &self.grads);
         self.updates += 1;
         loss
+    }
+
+    /// A copy of what the learner has learned.
+    pub fn state(&self) -> DqnState {
+        DqnState {
+            online: self.online.clone(),
+            target: self.target.clone(),
+            adam: self.adam.clone(),
+            updates: self.updates,
+        }
+    }
+
+    /// Continues from `state`, which must come from a learner of the same shape.
+    pub fn restore(&mut self, state: DqnState) -> Result<(), Error> {
+        if state.online.sizes() != self.online.sizes() || state.target.sizes() != self.online.sizes() {
+            return Err(Error::Config(format!(
+                "saved networks have layer sizes {:?}, this learner {:?}",
+                state.online.sizes(),
+                self.online.sizes()
+            )));
+        }
+        (self.online, self.target, self.adam, self.updates) = (state.online, state.target, state.adam, state.updates);
+        Ok(())
     }
 
     /// Sets Adam's step size (see [`DqnConfig::learning_rate`]).

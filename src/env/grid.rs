@@ -90,6 +90,16 @@ impl Env for GridEnv {
         Ok(self.observation())
     }
 
+    fn random_state(&self) -> Vec<u8> {
+        postcard::to_allocvec(&self.rng).expect("a generator serialises")
+    }
+
+    fn set_random_state(&mut self, state: &[u8]) -> Result<(), Error> {
+        self.rng =
+            postcard::from_bytes(state).map_err(|e| Error::Config(format!("bad random state of the grid env: {e}")))?;
+        Ok(())
+    }
+
     fn step(&mut self, action: Action) -> Step {
         self.steps += 1;
         let grid = &self.task.terrain.grid;

@@ -150,6 +150,11 @@ pub trait Env: GoalReward {
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error>;
     /// Takes one move. Call [`Env::reset`] after a step that ended the episode.
     fn step(&mut self, action: Action) -> Step;
+    /// The state of the env's random streams, so that a training run can stop between episodes and
+    /// continue exactly.
+    fn random_state(&self) -> Vec<u8>;
+    /// Restores what [`Env::random_state`] returned.
+    fn set_random_state(&mut self, state: &[u8]) -> Result<(), Error>;
 }
 
 /// How an observation (agent cell, goal cell) becomes the network's input. Both carry exactly the two

@@ -28,7 +28,7 @@ impl Default for AdamConfig {
 const TINY: f32 = 1e-30;
 
 /// Adam's state for one network.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Adam {
     cfg: AdamConfig,
     m: Vec<f32>,

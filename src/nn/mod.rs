@@ -21,7 +21,7 @@ use rand::RngExt;
 const CHUNK: usize = 64;
 
 /// Where one layer's parameters sit in the flat parameter vector.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 struct Layer {
     n_in: usize,
     n_out: usize,
@@ -32,7 +32,7 @@ struct Layer {
 }
 
 /// A multi-layer perceptron with ReLU on every hidden layer and a linear output.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Mlp {
     sizes: Vec<usize>,
     layers: Vec<Layer>,

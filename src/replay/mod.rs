@@ -11,7 +11,7 @@ use crate::env::{Observation, StepInfo};
 use crate::grid::Cell;
 
 /// One stored step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Transition {
     /// Agent and goal before the move.
     pub obs: Observation,
@@ -24,7 +24,7 @@ pub struct Transition {
 }
 
 /// A transition with the absolute indices of its episode, `[episode_start, episode_end)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Stored {
     /// The transition.
     pub transition: Transition,
@@ -36,7 +36,7 @@ pub struct Stored {
 
 /// A fixed-capacity ring buffer of transitions, addressed by absolute index (0 = the first transition
 /// ever stored); the oldest are overwritten first.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReplayBuffer {
     capacity: usize,
     data: Vec<Stored>,
