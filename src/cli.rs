@@ -131,16 +131,7 @@ fn load_terrain(spec: &str) -> Result<Terrain> {
 
 fn train(a: TrainArgs) -> Result<()> {
     if let Some(dir) = &a.resume {
-        let stop = interrupt_flag();
-        let episodes = match a.episodes {
-            Some(n) => n,
-            None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
-        };
-        let mut progress = ProgressDisplay::new(episodes);
-        let (summary, _) = run::resume_dir(dir, a.episodes, &mut progress, &stop)
-            .with_context(|| format!("resuming {}", dir.display()))?;
-        progress.finish();
-        return report_single(&summary, dir, a.json);
+        return resume(dir, a.episodes, a.json);
     }
     let mut cfg = match &a.config {
         Some(path) => TrainConfig::from_file(path)?,
@@ -161,35 +152,54 @@ fn train(a: TrainArgs) -> Result<()> {
     cfg.validate()?;
     let terrain = load_terrain(a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN))?;
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
-    let stop = interrupt_flag();
+    let spec = RunSpec { terrain, config: cfg, out };
     if a.seeds > 1 {
-        let seeds: Vec<u64> = (cfg.seed..cfg.seed + a.seeds).collect();
         let jobs = a.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize);
-        let episodes = cfg.episodes;
-        let spec = RunSpec { terrain, config: cfg, out: out.clone() };
-        let bars = indicatif::MultiProgress::new();
-        let observer =
-            |seed: u64| -> Box<dyn TrainObserver + Send> { Box::new(ProgressDisplay::for_seed(episodes, seed, &bars)) };
-        let summary = run::train_seeds(&spec, &seeds, jobs, &observer, &stop)
-            .with_context(|| format!("training into {}", out.display()))?;
-        let _ = bars.clear();
-        if a.json {
-            println!("{}", serde_json::to_string_pretty(&summary)?);
-        } else {
-            print!("{}", seeds_table(&summary));
-            println!("  results in {}", out.display());
-        }
-        if summary.interrupted {
-            eprintln!("interrupted: the checkpoints and results of what ran are in {}", out.display());
-        }
-        return Ok(());
+        return train_several(&spec, a.seeds, jobs, a.json);
     }
-    let mut progress = ProgressDisplay::new(cfg.episodes);
-    let spec = RunSpec { terrain, config: cfg, out: out.clone() };
-    let (summary, _) =
-        run::train_to_dir(&spec, &mut progress, &stop).with_context(|| format!("training into {}", out.display()))?;
+    let stop = interrupt_flag();
+    let mut progress = ProgressDisplay::new(spec.config.episodes);
+    let (summary, _) = run::train_to_dir(&spec, &mut progress, &stop)
+        .with_context(|| format!("training into {}", spec.out.display()))?;
     progress.finish();
-    report_single(&summary, &out, a.json)
+    report_single(&summary, &spec.out, a.json)
+}
+
+/// `train --resume DIR`.
+fn resume(dir: &Path, episodes: Option<u64>, json: bool) -> Result<()> {
+    let stop = interrupt_flag();
+    let planned = match episodes {
+        Some(n) => n,
+        None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
+    };
+    let mut progress = ProgressDisplay::new(planned);
+    let (summary, _) =
+        run::resume_dir(dir, episodes, &mut progress, &stop).with_context(|| format!("resuming {}", dir.display()))?;
+    progress.finish();
+    report_single(&summary, dir, json)
+}
+
+/// `train --seeds N`: seeds `spec.config.seed` onwards, `jobs` at a time, a progress bar each.
+fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool) -> Result<()> {
+    let seeds: Vec<u64> = (spec.config.seed..spec.config.seed + n).collect();
+    let stop = interrupt_flag();
+    let bars = indicatif::MultiProgress::new();
+    let episodes = spec.config.episodes;
+    let observer =
+        |seed: u64| -> Box<dyn TrainObserver + Send> { Box::new(ProgressDisplay::for_seed(episodes, seed, &bars)) };
+    let summary = run::train_seeds(spec, &seeds, jobs, &observer, &stop)
+        .with_context(|| format!("training into {}", spec.out.display()))?;
+    let _ = bars.clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print!("{}", seeds_table(&summary));
+        println!("  results in {}", spec.out.display());
+    }
+    if summary.interrupted {
+        eprintln!("interrupted: the checkpoints and results of what ran are in {}", spec.out.display());
+    }
+    Ok(())
 }
 
 fn report_single(summary: &marsnav::report::Summary, out: &Path, json: bool) -> Result<()> {

@@ -207,12 +207,13 @@ pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSumma
 type SeedResult = Result<(Summary, TrainRun), Error>;
 
 /// Makes the observer of one seed's training (called once per seed, from the thread that trains it).
-pub type ObserverFactory<'a> = dyn Fn(u64) -> Box<dyn TrainObserver + Send> + Sync + 'a;
+pub type ObserverFactory<'a> = dyn Fn(u64) -> Box<dyn TrainObserver + Send + 'a> + Sync + 'a;
 
 /// Trains `spec` once per seed of `seeds`, `jobs` at a time in parallel threads, each seed into
 /// `spec.out/seed-S/` as [`train_to_dir`] does; then writes the aggregate into `spec.out`: `summary.json`
 /// ([`SeedsSummary`]), `curve.csv` (mean, min and max per window) and `curve.png` (mean with a shaded
-/// min–max band). Returns the aggregate summary.
+/// min–max band). Returns the aggregate summary. When `stop` is set, the seeds under way stop and save
+/// as single runs do, seeds not yet begun are left out, and the aggregate covers the seeds that ran.
 pub fn train_seeds(
     spec: &RunSpec,
     seeds: &[u64],
@@ -233,7 +234,8 @@ pub fn train_seeds(
     std::thread::scope(|scope| {
         for _ in 0..jobs.clamp(1, seeds.len()) {
             scope.spawn(|| {
-                loop {
+                // Once stopped, seeds not yet begun are left out (those under way stop and save).
+                while !stop.load(std::sync::atomic::Ordering::SeqCst) {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                     let Some(&seed) = seeds.get(i) else { break };
                     let mut config = spec.config.clone();
@@ -248,10 +250,13 @@ pub fn train_seeds(
     });
     let mut summaries = Vec::with_capacity(seeds.len());
     let mut curves = Vec::with_capacity(seeds.len());
-    for r in results.into_inner().expect("threads joined") {
-        let (summary, run) = r.expect("every seed ran")?;
+    for r in results.into_inner().expect("threads joined").into_iter().flatten() {
+        let (summary, run) = r?;
         summaries.push(summary);
         curves.push(run.windows);
+    }
+    if summaries.is_empty() {
+        return Err(Error::Config("stopped before any seed began".into()));
     }
     let summary = SeedsSummary::of(summaries, started.elapsed().as_secs_f64());
     let bands = report::aggregate_windows(&curves.iter().map(Vec::as_slice).collect::<Vec<_>>());

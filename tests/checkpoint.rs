@@ -102,3 +102,21 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     let err = marsnav::run::resume_dir(empty.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap_err();
     assert!(err.to_string().contains("state.bin"), "{err}");
 }
+
+#[test]
+fn stopping_several_seeds_keeps_what_ran() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = RunSpec {
+        terrain: Terrain::bundled("paper-10x10").unwrap(),
+        config: TrainConfig { episodes: 400, eval_every: 100, ..TrainConfig::default() },
+        out: d.path().to_path_buf(),
+    };
+    let stop = AtomicBool::new(false);
+    let observer = |_seed: u64| -> Box<dyn marsnav::train::TrainObserver + Send + '_> { Box::new(StopAt(150, &stop)) };
+    let s = marsnav::run::train_seeds(&spec, &[7, 8, 9], 1, &observer, &stop).unwrap();
+    assert_eq!(s.seeds, vec![7], "one job: the first seed is stopped, the others never begin");
+    assert!(s.interrupted);
+    assert_eq!(s.per_seed[0].episodes, 150);
+    assert!(d.path().join("seed-7/state.bin").is_file() && !d.path().join("seed-8").exists());
+    assert!(d.path().join("curve.png").is_file());
+}

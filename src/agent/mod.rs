@@ -86,7 +86,7 @@ impl Default for DqnConfig {
             lr_decay_start: 0.5,
             batch_size: 64,
             buffer_size: 100_000,
-            learning_starts: 1_000,
+            learning_starts: 256,
             train_freq: 1,
             gradient_steps: 1,
             target_update_interval: 500,
