@@ -55,60 +55,20 @@ fn axes<'a, DB: DrawingBackend>(
 /// Reads one figure's band of a window over seeds.
 type BandOf = fn(&WindowBand) -> Band;
 
-/// Reads one rate of a window.
-type Rate = fn(&WindowStats) -> f64;
-
 /// Plots `windows` (and the greedy evaluations `evals`) into a PNG at `path`, titled `title`.
 pub fn plot_curve(path: &Path, title: &str, windows: &[WindowStats], evals: &[(u64, EvalStats)]) -> Result<(), Error> {
-    register_font();
-    let fail = |e: String| Error::Report { path: path.into(), reason: e };
-    let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-    let (top, bottom) = root.split_vertically(520);
-    let x_max = windows.last().map_or(1, |w| w.episode).max(1) as f64;
-
-    let mut rates = axes(&top, title, x_max, 100.0, "% of episodes per window").map_err(fail)?;
-    let series: [(&str, RGBColor, Rate); 3] = [
-        ("success", RGBColor(30, 140, 60), |w| w.success_rate),
-        ("collision", RGBColor(200, 40, 40), |w| w.collision_rate),
-        ("timeout", RGBColor(230, 150, 20), |w| w.timeout_rate),
-    ];
-    for (name, color, get) in series {
-        rates
-            .draw_series(LineSeries::new(
-                windows.iter().map(|w| (w.episode as f64, 100.0 * get(w))),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| fail(e.to_string()))?
-            .label(format!("{name} (training)"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-    }
-    let blue = RGBColor(40, 80, 200);
-    rates
-        .draw_series(evals.iter().map(|(e, s)| Circle::new((*e as f64, 100.0 * s.success_rate), 4, blue.filled())))
-        .map_err(|e| fail(e.to_string()))?
-        .label("success (greedy eval, all goals)")
-        .legend(move |(x, y)| Circle::new((x + 10, y), 4, blue.filled()));
-    rates
-        .configure_series_labels()
-        .position(SeriesLabelPosition::MiddleRight)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-
-    let y_steps = windows.iter().map(|w| w.mean_steps).fold(1.0, f64::max) * 1.1;
-    let mut steps = axes(&bottom, "", x_max, y_steps, "mean steps per episode").map_err(fail)?;
-    steps
-        .draw_series(LineSeries::new(windows.iter().map(|w| (w.episode as f64, w.mean_steps)), BLACK.stroke_width(2)))
-        .map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))
+    // One run is a band of one seed: its min and max are its mean, and the shading vanishes.
+    plot(path, title, &super::aggregate_windows(&[windows]), evals, " (training)")
 }
 
 /// Plots the curve of several seeds: the mean of every rate with a shaded min–max band, above the mean
 /// steps per window with its band.
 pub fn plot_bands(path: &Path, title: &str, bands: &[WindowBand]) -> Result<(), Error> {
+    plot(path, title, bands, &[], ": mean, min–max over seeds")
+}
+
+/// Rates per window (with their bands, and the evaluations as points) above the mean steps per window.
+fn plot(path: &Path, title: &str, bands: &[WindowBand], evals: &[(u64, EvalStats)], label: &str) -> Result<(), Error> {
     register_font();
     let fail = |e: String| Error::Report { path: path.into(), reason: e };
     let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
@@ -130,8 +90,16 @@ pub fn plot_bands(path: &Path, title: &str, bands: &[WindowBand]) -> Result<(), 
                 color.stroke_width(2),
             ))
             .map_err(|e| fail(e.to_string()))?
-            .label(format!("{name}: mean, min–max over seeds"))
+            .label(format!("{name}{label}"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    if !evals.is_empty() {
+        let blue = RGBColor(40, 80, 200);
+        rates
+            .draw_series(evals.iter().map(|(e, s)| Circle::new((*e as f64, 100.0 * s.success_rate), 4, blue.filled())))
+            .map_err(|e| fail(e.to_string()))?
+            .label("success (greedy eval, all goals)")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, blue.filled()));
     }
     rates
         .configure_series_labels()
