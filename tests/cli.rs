@@ -128,8 +128,9 @@ fn ctrl_c_leaves_a_checkpoint_and_a_summary() {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     assert!(policy.exists(), "no checkpoint within 30 s");
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
+    // SAFETY: sends SIGINT (what Ctrl-C sends) to the child we spawned, which is still running.
+    let sent = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(sent, 0, "SIGINT not delivered");
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s: serde_json::Value =
