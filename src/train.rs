@@ -290,7 +290,7 @@ pub fn train_from(
             env.encode(&obs, &mut x);
             let action = agent.act(&x, epsilon, &mut st.rng);
             let step = env.step(action);
-            episode.push(Transition { obs, action: action as u8, next: step.obs.agent, info: step.info });
+            episode.push(Transition { obs, action: action as u32, next: step.obs.agent, info: step.info });
             st.env_steps += 1;
 
             if st.env_steps >= d.learning_starts && st.env_steps.is_multiple_of(d.train_freq) && !st.buffer.is_empty() {

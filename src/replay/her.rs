@@ -70,7 +70,7 @@ pub struct Sample {
     /// Agent and (possibly relabelled) goal before the move.
     pub obs: Observation,
     /// The action taken.
-    pub action: u8,
+    pub action: u32,
     /// Agent and the same goal after the move.
     pub next: Observation,
     /// Reward for that goal.

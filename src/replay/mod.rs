@@ -16,7 +16,7 @@ pub struct Transition {
     /// Agent and goal before the move.
     pub obs: Observation,
     /// The action taken.
-    pub action: u8,
+    pub action: u32,
     /// The agent's cell after the move (the achieved goal).
     pub next: Cell,
     /// What the world reported; relabelled rewards are recomputed from it.
