@@ -127,8 +127,8 @@ pub fn resume_dir(
         config.episodes = n;
     }
     let mut terrain = Terrain::from_file(&dir.join(TERRAIN_FILE))?;
-    if let Ok(c) = Checkpoint::load(dir) {
-        terrain.name = c.meta.terrain;
+    if let Ok(meta) = PolicyMeta::load(dir) {
+        terrain.name = meta.terrain;
     }
     let spec = RunSpec { terrain, config, out: dir.to_path_buf() };
     run_in_dir(&spec, Some(state), observer, stop)
@@ -174,11 +174,13 @@ pub struct EvalSummary {
 
 /// The terrain a policy was trained on (the copy in its folder).
 pub fn policy_terrain(policy: &Path) -> Result<Terrain, Error> {
-    let path = checkpoint_dir(policy).join(TERRAIN_FILE);
-    let mut t = Terrain::from_file(&path)?;
-    if let Ok(c) = Checkpoint::load(policy) {
-        t.name = c.meta.terrain;
-    }
+    terrain_of(policy, PolicyMeta::load(policy)?.terrain)
+}
+
+/// The terrain copy in a policy folder, under its name at training time.
+fn terrain_of(policy: &Path, name: String) -> Result<Terrain, Error> {
+    let mut t = Terrain::from_file(&checkpoint_dir(policy).join(TERRAIN_FILE))?;
+    t.name = name;
     Ok(t)
 }
 
@@ -188,7 +190,7 @@ pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSumma
     let ckpt = Checkpoint::load(policy)?;
     let terrain = match terrain {
         Some(t) => t,
-        None => policy_terrain(policy)?,
+        None => terrain_of(policy, ckpt.meta.terrain.clone())?,
     };
     let mut env = GridEnv::new(terrain, ckpt.meta.seed)?.with_encoding(ckpt.meta.obs);
     ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), policy)?;

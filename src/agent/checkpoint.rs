@@ -43,26 +43,8 @@ pub struct PolicyMeta {
     pub seed: u64,
 }
 
-/// A policy on disk: metadata and network.
-#[derive(Clone, Debug)]
-pub struct Checkpoint {
-    /// What the network is and where it comes from.
-    pub meta: PolicyMeta,
-    /// The online Q-network.
-    pub net: Mlp,
-}
-
-impl Checkpoint {
-    /// Writes the policy into folder `dir` (created if needed).
-    pub fn save(&self, dir: &Path) -> Result<(), Error> {
-        std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
-        save_safetensors(&self.net, &dir.join(WEIGHTS_FILE))?;
-        let json = serde_json::to_string_pretty(&self.meta).expect("metadata serialises");
-        let meta = dir.join(META_FILE);
-        std::fs::write(&meta, json + "\n").map_err(|e| io_error(meta, e))
-    }
-
-    /// Reads a policy folder: `dir` itself, or a run folder holding it as `policy/`.
+impl PolicyMeta {
+    /// Reads and checks the metadata of a policy folder (`dir`, or `dir/policy`), without the weights.
     pub fn load(dir: &Path) -> Result<Self, Error> {
         let dir = policy_dir(dir);
         let meta_path = dir.join(META_FILE);
@@ -84,7 +66,33 @@ impl Checkpoint {
         if meta.sizes.len() < 2 || meta.sizes.contains(&0) {
             return Err(Error::Checkpoint { path: meta_path, reason: format!("bad layer sizes {:?}", meta.sizes) });
         }
-        let net = load_safetensors(&dir.join(WEIGHTS_FILE), &meta.sizes)?;
+        Ok(meta)
+    }
+}
+
+/// A policy on disk: metadata and network.
+#[derive(Clone, Debug)]
+pub struct Checkpoint {
+    /// What the network is and where it comes from.
+    pub meta: PolicyMeta,
+    /// The online Q-network.
+    pub net: Mlp,
+}
+
+impl Checkpoint {
+    /// Writes the policy into folder `dir` (created if needed).
+    pub fn save(&self, dir: &Path) -> Result<(), Error> {
+        std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+        save_safetensors(&self.net, &dir.join(WEIGHTS_FILE))?;
+        let json = serde_json::to_string_pretty(&self.meta).expect("metadata serialises");
+        let meta = dir.join(META_FILE);
+        std::fs::write(&meta, json + "\n").map_err(|e| io_error(meta, e))
+    }
+
+    /// Reads a policy folder: `dir` itself, or a run folder holding it as `policy/`.
+    pub fn load(dir: &Path) -> Result<Self, Error> {
+        let meta = PolicyMeta::load(dir)?;
+        let net = load_safetensors(&policy_dir(dir).join(WEIGHTS_FILE), &meta.sizes)?;
         Ok(Self { meta, net })
     }
 

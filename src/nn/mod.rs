@@ -224,7 +224,7 @@ impl Mlp {
                 for row in out.chunks_exact_mut(l.n_out) {
                     row.copy_from_slice(bias);
                 }
-                gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), w, (l.n_out, 1), 1.0, out, (l.n_out, 1));
+                gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), w, (l.n_out, 1), 1.0, out);
             }
             if i != last {
                 for v in out.iter_mut() {
@@ -261,7 +261,7 @@ impl Mlp {
                     });
                 }
             } else {
-                gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, gw, (l.n_out, 1));
+                gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, gw);
             }
             // ∂L/∂b = column sums of δ
             let gb = &mut g[l.b..l.b + l.n_out];
@@ -274,18 +274,7 @@ impl Mlp {
             if i > 0 {
                 // δ_prev[batch × n_in] = δ · Wᵀ, masked by ReLU′ of the layer below.
                 let dp = &mut d_prev[..batch * l.n_in];
-                gemm(
-                    batch,
-                    l.n_out,
-                    l.n_in,
-                    d,
-                    (l.n_out, 1),
-                    &self.params[l.w..l.b],
-                    (1, l.n_out),
-                    0.0,
-                    dp,
-                    (l.n_in, 1),
-                );
+                gemm(batch, l.n_out, l.n_in, d, (l.n_out, 1), &self.params[l.w..l.b], (1, l.n_out), 0.0, dp);
                 for (v, &a) in dp.iter_mut().zip(input) {
                     if a <= 0.0 {
                         *v = 0.0;
@@ -355,7 +344,7 @@ fn for_each_set_bit(words: &[u64], mut f: impl FnMut(usize)) {
     }
 }
 
-/// `c[m × n] = beta·c + a[m × k] · b[k × n]`, every operand with its (row, column) strides.
+/// `c[m × n] = beta·c + a[m × k] · b[k × n]`, `a` and `b` with their (row, column) strides, `c` row-major.
 #[allow(clippy::too_many_arguments)]
 fn gemm(
     m: usize,
@@ -367,11 +356,10 @@ fn gemm(
     sb: (usize, usize),
     beta: f32,
     c: &mut [f32],
-    sc: (usize, usize),
 ) {
     assert!(a.len() > (m - 1) * sa.0 + (k - 1) * sa.1, "gemm: a too short");
     assert!(b.len() > (k - 1) * sb.0 + (n - 1) * sb.1, "gemm: b too short");
-    assert!(c.len() > (m - 1) * sc.0 + (n - 1) * sc.1, "gemm: c too short");
+    assert!(c.len() >= m * n, "gemm: c too short");
     // SAFETY: the asserts above keep every index the kernel touches inside the three slices, and `c`
     // is borrowed mutably, so it aliases neither `a` nor `b`.
     unsafe {
@@ -388,8 +376,8 @@ fn gemm(
             sb.1 as isize,
             beta,
             c.as_mut_ptr(),
-            sc.0 as isize,
-            sc.1 as isize,
+            n as isize,
+            1,
         );
     }
 }
