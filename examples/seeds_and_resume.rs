@@ -29,7 +29,7 @@ fn main() -> Result<(), marsnav::Error> {
 
     // Three seeds, two at a time; each into root/seeds/seed-S, the aggregate into root/seeds.
     let spec = RunSpec { terrain: terrain.clone(), config: config.clone(), out: root.join("seeds") };
-    let quiet = |_seed: u64| -> Box<dyn TrainObserver + Send> { Box::new(Quiet) };
+    let quiet = |_: &RunSpec| -> Box<dyn TrainObserver + Send> { Box::new(Quiet) };
     let summary = train_seeds(&spec, &[0, 1, 2], 2, &quiet, &AtomicBool::new(false))?;
     print!("{}", marsnav::report::seeds_table(&summary));
 

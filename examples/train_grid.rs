@@ -5,7 +5,6 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::agent::QPolicy;
 use marsnav::config::{Algo, TrainConfig};
 use marsnav::env::{Env, GridEnv};
 use marsnav::eval::evaluate;
@@ -30,8 +29,9 @@ fn main() -> Result<(), marsnav::Error> {
     let mut env = GridEnv::new(terrain, cfg.seed)?.with_encoding(cfg.obs);
     let run = train(&mut env, &cfg, &mut Every1000, &AtomicBool::new(false))?;
 
-    // The returned network is a greedy policy for any env of the same map.
-    let report = evaluate(&mut env, &mut QPolicy::new(run.net.clone()), None)?;
+    // The returned networks make a greedy policy for any env of the same map.
+    let mut policy = run.policy(env.task().terrain.grid.len());
+    let report = evaluate(&mut env, policy.as_mut(), None)?;
     let s = report.stats;
     println!(
         "{} episodes, {} env steps in {:.1} s; greedy success {:.1} % over {} goals, SPL {:.3}",

@@ -14,6 +14,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use marsnav::config::{Algo, TrainConfig};
 use marsnav::env::Task;
 use marsnav::report::{eval_figures, eval_table, seeds_table, summary_table};
+use marsnav::reproduce::{self, ReproduceSpec};
 use marsnav::run::{self, RunSpec};
 use marsnav::terrain::{DEFAULT_TERRAIN, Terrain};
 use marsnav::train::{Progress, TrainObserver};
@@ -32,13 +33,20 @@ enum Command {
     Train(TrainArgs),
     /// Evaluate a saved policy greedily on every reachable goal.
     Eval(EvalArgs),
+    /// Run the paper's Table 2 or Table 3 experiments on the reference maps and print our table beside
+    /// the paper's.
+    Reproduce(ReproduceArgs),
 }
 
 #[derive(clap::Args)]
 struct TrainArgs {
-    /// Learner: dqn, dqn-shape or dqn-her [default: dqn-her, or the config file's]
+    /// Learner: gdh-dqn, h-dqn, dqn-her, dqn or dqn-shape [default: gdh-dqn, or the config file's]
     #[arg(long)]
     algo: Option<String>,
+    /// Levels of the hierarchy (gdh-dqn, h-dqn): a number from 1 (the low level alone) or "auto"
+    /// (adaptive) [default: auto, or the config file's]
+    #[arg(long)]
+    levels: Option<String>,
     /// Terrain file (ASCII grid) or bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
     #[arg(long)]
     terrain: Option<String>,
@@ -65,7 +73,7 @@ struct TrainArgs {
     set: Vec<String>,
     /// Continue the run in this folder from its last saved state (up to --episodes, by default the
     /// number it was started with)
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "terrain", "seed", "seeds", "out", "config", "set"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "levels", "terrain", "seed", "seeds", "out", "config", "set"])]
     resume: Option<PathBuf>,
     /// Print the summary as JSON on stdout
     #[arg(long)]
@@ -81,6 +89,35 @@ struct EvalArgs {
     #[arg(long)]
     terrain: Option<String>,
     /// Print the results as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// The paper's table: 2 (DQN-HER, DQN, DQN-SHAPE on 10x10 and 20x20) or 3 (GDH-DQN, H-DQN, DQN-HER
+    /// on 10x10, 20x20 and 20x30)
+    #[arg(long)]
+    table: String,
+    /// Seeds per algorithm and map (0, 1, …)
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    seeds: u64,
+    /// Episodes per seed on every map [default: per map, see the README]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    episodes: Option<u64>,
+    /// Training runs at once [default: the number of cores]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: Option<u64>,
+    /// Output folder
+    #[arg(long, default_value = "runs/reproduce")]
+    out: PathBuf,
+    /// TOML file of settings every run starts from
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting of every run (repeatable; applied after --config)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print the table as JSON on stdout
     #[arg(long)]
     json: bool,
 }
@@ -103,6 +140,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Train(a) => train(a),
         Command::Eval(a) => eval(a),
+        Command::Reproduce(a) => reproduce(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -111,6 +149,22 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The configuration of `--config` (or the defaults) with the `--set` overrides applied.
+fn base_config(file: Option<&Path>, set: &[String]) -> Result<TrainConfig> {
+    let mut cfg = match file {
+        Some(path) => TrainConfig::from_file(path)?,
+        None => TrainConfig::default(),
+    };
+    for s in set {
+        cfg.set(s)?;
+    }
+    Ok(cfg)
+}
+
+fn default_jobs(jobs: Option<u64>) -> usize {
+    jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize)
 }
 
 fn load_terrain(spec: &str) -> Result<Terrain> {
@@ -133,12 +187,12 @@ fn train(a: TrainArgs) -> Result<()> {
     if let Some(dir) = &a.resume {
         return resume(dir, a.episodes, a.json);
     }
-    let mut cfg = match &a.config {
-        Some(path) => TrainConfig::from_file(path)?,
-        None => TrainConfig::default(),
-    };
+    let mut cfg = base_config(a.config.as_deref(), &[])?;
     if let Some(algo) = &a.algo {
         cfg.algo = algo.parse::<Algo>()?;
+    }
+    if let Some(levels) = &a.levels {
+        cfg.hier.levels = levels.parse()?;
     }
     if let Some(n) = a.episodes {
         cfg.episodes = n;
@@ -154,8 +208,7 @@ fn train(a: TrainArgs) -> Result<()> {
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
     let spec = RunSpec { terrain, config: cfg, out };
     if a.seeds > 1 {
-        let jobs = a.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize);
-        return train_several(&spec, a.seeds, jobs, a.json);
+        return train_several(&spec, a.seeds, default_jobs(a.jobs), a.json);
     }
     let stop = interrupt_flag();
     let mut progress = ProgressDisplay::new(spec.config.episodes);
@@ -185,8 +238,9 @@ fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool) -> Result<()> 
     let stop = interrupt_flag();
     let bars = indicatif::MultiProgress::new();
     let episodes = spec.config.episodes;
-    let observer =
-        |seed: u64| -> Box<dyn TrainObserver + Send> { Box::new(ProgressDisplay::for_seed(episodes, seed, &bars)) };
+    let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
+        Box::new(ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars))
+    };
     let summary = run::train_seeds(spec, &seeds, jobs, &observer, &stop)
         .with_context(|| format!("training into {}", spec.out.display()))?;
     let _ = bars.clear();
@@ -226,6 +280,36 @@ fn report_single(summary: &marsnav::report::Summary, out: &Path, json: bool) -> 
     Ok(())
 }
 
+fn reproduce(a: ReproduceArgs) -> Result<()> {
+    let spec = ReproduceSpec {
+        table: a.table.parse()?,
+        seeds: (0..a.seeds).collect(),
+        episodes: a.episodes,
+        jobs: default_jobs(a.jobs),
+        out: a.out.clone(),
+        config: base_config(a.config.as_deref(), &a.set)?,
+    };
+    let stop = interrupt_flag();
+    let bars = indicatif::MultiProgress::new();
+    let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
+        let label = format!("{} {} seed {}", one.config.algo, one.terrain.name, one.config.seed);
+        Box::new(ProgressDisplay::labelled(one.config.episodes, &label, &bars).quiet_evals())
+    };
+    let table = reproduce::reproduce(&spec, &observer, &stop)
+        .with_context(|| format!("reproducing table {} into {}", a.table, a.out.display()))?;
+    let _ = bars.clear();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&table)?);
+    } else {
+        print!("{}", reproduce::markdown(&table));
+        println!("\nresults in {}", a.out.display());
+    }
+    if table.interrupted {
+        eprintln!("interrupted: the table covers the runs that ended; their folders are in {}", a.out.display());
+    }
+    Ok(())
+}
+
 fn eval(a: EvalArgs) -> Result<()> {
     let terrain = a.terrain.as_deref().map(load_terrain).transpose()?;
     let (summary, _) = run::eval_policy(&a.policy, terrain)?;
@@ -258,20 +342,29 @@ struct ProgressDisplay {
     every: u64,
     /// Put before plain lines (the seed, in multi-seed runs).
     label: String,
+    /// Print the periodic evaluations.
+    evals: bool,
 }
 
 impl ProgressDisplay {
     fn new(episodes: u64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| Self::bar(episodes, "{elapsed_precise} "));
-        Self { bar, every: (episodes / 20).max(1), label: String::new() }
+        Self { bar, every: (episodes / 20).max(1), label: String::new(), evals: true }
     }
 
-    /// One seed's bar among others.
-    fn for_seed(episodes: u64, seed: u64, bars: &indicatif::MultiProgress) -> Self {
+    /// One job's bar among others.
+    fn labelled(episodes: u64, label: &str, bars: &indicatif::MultiProgress) -> Self {
         let bar = std::io::stderr()
             .is_terminal()
-            .then(|| bars.add(Self::bar(episodes, &format!("seed {seed:<3} {{elapsed_precise}} "))));
-        Self { bar, every: (episodes / 20).max(1), label: format!("seed {seed}: ") }
+            .then(|| bars.add(Self::bar(episodes, &format!("{label} {{elapsed_precise}} "))));
+        Self { bar, every: (episodes / 20).max(1), label: format!("{label}: "), evals: true }
+    }
+
+    /// Without a line per periodic evaluation (many jobs at once).
+    fn quiet_evals(mut self) -> Self {
+        self.evals = false;
+        self.every = self.every.max(self.every * 4);
+        self
     }
 
     fn bar(episodes: u64, prefix: &str) -> ProgressBar {
@@ -313,7 +406,15 @@ impl TrainObserver for ProgressDisplay {
         }
     }
 
-    fn on_eval(&mut self, episode: u64, r: &marsnav::eval::EvalReport, _net: &marsnav::nn::Mlp) -> marsnav::Result<()> {
+    fn on_eval(
+        &mut self,
+        episode: u64,
+        r: &marsnav::eval::EvalReport,
+        _nets: &[marsnav::nn::Mlp],
+    ) -> marsnav::Result<()> {
+        if !self.evals {
+            return Ok(());
+        }
         let line =
             format!("{}eval at episode {episode} ({} goals): {}", self.label, r.stats.goals, eval_figures(&r.stats));
         match &self.bar {

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{DqnConfig, ShapeConfig};
+use crate::agent::{DqnConfig, HierConfig, ShapeConfig};
 use crate::env::ObsEncoding;
 use crate::error::{Error, io_error};
 use crate::replay::her::HerConfig;
@@ -20,11 +20,15 @@ pub enum Algo {
     DqnShape,
     /// DQN with Hindsight Experience Replay ([`HerConfig`]): the low level of GDH-DQN alone.
     DqnHer,
+    /// The hierarchy without hindsight (Kulkarni et al.): subgoal cells above, moves below.
+    HDqn,
+    /// Goal-driven hierarchical DQN: the hierarchy with hindsight in every level ([`HierConfig`]).
+    GdhDqn,
 }
 
 impl Algo {
-    /// Every algorithm, in the order of the paper's tables.
-    pub const ALL: [Algo; 3] = [Algo::DqnHer, Algo::Dqn, Algo::DqnShape];
+    /// Every algorithm: the hierarchical ones, then the paper's Table 2 order.
+    pub const ALL: [Algo; 5] = [Algo::GdhDqn, Algo::HDqn, Algo::DqnHer, Algo::Dqn, Algo::DqnShape];
 
     /// The name used on the command line and in reports.
     pub fn name(self) -> &'static str {
@@ -32,7 +36,19 @@ impl Algo {
             Algo::Dqn => "dqn",
             Algo::DqnShape => "dqn-shape",
             Algo::DqnHer => "dqn-her",
+            Algo::HDqn => "h-dqn",
+            Algo::GdhDqn => "gdh-dqn",
         }
+    }
+
+    /// Whether it uses the hierarchy's levels ([`TrainConfig::hier`]); the others are the low level alone.
+    pub fn is_hierarchical(self) -> bool {
+        matches!(self, Algo::HDqn | Algo::GdhDqn)
+    }
+
+    /// Whether the low level relabels goals with HER.
+    pub fn uses_her(self) -> bool {
+        matches!(self, Algo::DqnHer | Algo::GdhDqn)
     }
 }
 
@@ -69,10 +85,14 @@ pub struct TrainConfig {
     pub eval_every: u64,
     /// How observations become network inputs.
     pub obs: ObsEncoding,
-    /// The DQN learner.
+    /// The DQN learner of the low level (moves): the only level of the flat algorithms.
     pub dqn: DqnConfig,
-    /// Hindsight relabelling (used by `dqn-her`).
+    /// Hindsight relabelling of the low level (used by `dqn-her` and `gdh-dqn`).
     pub her: HerConfig,
+    /// The hierarchy (used by `h-dqn` and `gdh-dqn`).
+    pub hier: HierConfig,
+    /// The DQN learner of every level above the low one (subgoals).
+    pub high: DqnConfig,
     /// Reward shaping (used by `dqn-shape`).
     pub shape: ShapeConfig,
 }
@@ -88,6 +108,8 @@ impl Default for TrainConfig {
             obs: ObsEncoding::default(),
             dqn: DqnConfig::default(),
             her: HerConfig::default(),
+            hier: HierConfig::default(),
+            high: DqnConfig::high_level(),
             shape: ShapeConfig::default(),
         }
     }
@@ -97,7 +119,10 @@ impl TrainConfig {
     /// Parses TOML text; `source` names it in errors. Missing keys keep their defaults; unknown keys are
     /// errors (a typo must not silently train with a default).
     pub fn from_toml(text: &str, source: &str) -> Result<Self, Error> {
-        let cfg: Self = toml::from_str(text).map_err(|e| {
+        // Parsed once as typed to report unknown keys and bad values with their position, then merged
+        // over the defaults as a tree: a section given in part keeps its own defaults for the rest
+        // (`[high]` with only `gamma` keeps the high level's widths, not the low level's).
+        toml::from_str::<Self>(text).map_err(|e| {
             let at = e.span().map_or(String::new(), |span| {
                 let before = &text[..span.start.min(text.len())];
                 let line = before.matches('\n').count() + 1;
@@ -106,6 +131,11 @@ impl TrainConfig {
             });
             Error::Config(format!("{source}:{at}{}", e.message().trim_end()))
         })?;
+        let given: toml::Table = toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {e}")))?;
+        let mut root = toml::Value::try_from(Self::default()).expect("configuration serialises");
+        merge(&mut root, toml::Value::Table(given));
+        let cfg: Self =
+            root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message())))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -166,7 +196,26 @@ impl TrainConfig {
         if !(self.shape.scale.is_finite() && self.shape.scale >= 0.0) {
             return Err(Error::Config(format!("shape.scale must be non-negative, got {}", self.shape.scale)));
         }
+        self.hier.validate()?;
+        self.high.validate_as("high")?;
         self.dqn.validate()
+    }
+}
+
+/// Writes `over` into `base`, table by table.
+fn merge(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
     }
 }
 
@@ -196,6 +245,24 @@ mod tests {
         assert!(cfg.set("episodes").unwrap_err().to_string().contains("KEY=VALUE"));
         let err = TrainConfig::from_toml("[dqn]\nlearning_rate = 0.1\n", "c.toml").unwrap_err().to_string();
         assert!(err.contains("c.toml") && err.contains("learning_rate"), "{err}");
-        assert!("ppo".parse::<Algo>().unwrap_err().to_string().contains("dqn-her, dqn, dqn-shape"));
+        assert!("ppo".parse::<Algo>().unwrap_err().to_string().contains("gdh-dqn, h-dqn, dqn-her, dqn, dqn-shape"));
+        assert!(cfg.set("hier.levels=0").unwrap_err().to_string().contains("hier.levels"));
+        assert!(cfg.set("high.gamma=3").unwrap_err().to_string().contains("high.gamma"));
+    }
+
+    #[test]
+    fn a_partial_section_keeps_its_own_defaults() {
+        let cfg = TrainConfig::from_toml("[high]\ngamma = 0.8\n[hier]\nlevels = 3\n", "c.toml").unwrap();
+        assert_eq!(cfg.high.gamma, 0.8);
+        assert_eq!(cfg.high.hidden, DqnConfig::high_level().hidden, "not the low level's widths");
+        assert_eq!(cfg.hier.levels, crate::agent::Levels::Fixed(3));
+        let auto = TrainConfig::from_toml("[hier]\nlevels = \"auto\"\n", "c.toml").unwrap();
+        assert_eq!(auto.hier.levels, crate::agent::Levels::Auto);
+        assert!(TrainConfig::from_toml("[hier]\nlevels = \"many\"\n", "c.toml").is_err());
+        let mut set = TrainConfig::default();
+        set.set("hier.levels=2").unwrap();
+        set.set("hier.action_space=window").unwrap();
+        assert_eq!(set.hier.levels, crate::agent::Levels::Fixed(2));
+        assert_eq!(set.hier.action_space, crate::agent::ActionSpace::Window);
     }
 }

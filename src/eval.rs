@@ -85,6 +85,7 @@ pub fn evaluate(env: &mut dyn Env, policy: &mut dyn Policy, goals: Option<&[Cell
     for goal in goals {
         let shortest = env.task().shortest_path(goal).unwrap_or(0);
         let mut obs = env.reset(ResetOptions::goal(goal))?;
+        policy.reset();
         let (outcome, steps) = loop {
             let action = policy.act(&*env, &obs);
             let step = env.step(action);

@@ -28,6 +28,7 @@ pub mod grid;
 pub mod nn;
 pub mod replay;
 pub mod report;
+pub mod reproduce;
 pub mod run;
 pub mod terrain;
 pub mod train;

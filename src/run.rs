@@ -13,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::checkpoint_dir;
-use crate::agent::{Checkpoint, PolicyMeta, QPolicy};
+use crate::agent::{Checkpoint, HierSpec, PolicyMeta};
 use crate::config::TrainConfig;
 use crate::env::{Env, GridEnv};
 use crate::error::{Error, io_error};
@@ -21,7 +21,7 @@ use crate::eval::{EvalReport, EvalStats, evaluate};
 use crate::nn::Mlp;
 use crate::report::{self, SeedsSummary, Summary};
 use crate::terrain::Terrain;
-use crate::train::{Progress, TrainObserver, TrainRun, TrainState, WindowStats, train_from};
+use crate::train::{Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
 
 /// File name of the terrain copy inside a run folder and a policy folder.
 const TERRAIN_FILE: &str = "terrain.txt";
@@ -52,16 +52,25 @@ pub fn default_out_dir(root: &Path, cfg: &TrainConfig, terrain: &Terrain) -> Pat
     dir
 }
 
+/// Checks that `spec` can run: a valid configuration, a terrain with goals, a hierarchy that fits it.
+pub fn check(spec: &RunSpec) -> Result<(), Error> {
+    spec.config.validate()?;
+    let env = GridEnv::new(spec.terrain.clone(), spec.config.seed)?.with_encoding(spec.config.obs);
+    hierarchy_of(&spec.config, &env).map(|_| ())
+}
+
 /// Saves the policy at every evaluation, then passes every event on.
 struct Checkpointing<'a> {
     dir: PathBuf,
     spec: &'a RunSpec,
+    hierarchy: HierSpec,
     inner: &'a mut dyn TrainObserver,
 }
 
 impl Checkpointing<'_> {
-    fn save(&self, net: &Mlp, episodes: u64) -> Result<(), Error> {
+    fn save(&self, nets: &[Mlp], episodes: u64) -> Result<(), Error> {
         let t = &self.spec.terrain;
+        let (net, high) = nets.split_first().expect("the low level");
         let meta = PolicyMeta {
             format: crate::agent::CHECKPOINT_FORMAT,
             algo: self.spec.config.algo.name().to_string(),
@@ -73,8 +82,10 @@ impl Checkpointing<'_> {
             start: t.start,
             episodes,
             seed: self.spec.config.seed,
+            hierarchy: (!high.is_empty()).then(|| self.hierarchy.clone()),
+            high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
         };
-        Checkpoint { meta, net: net.clone() }.save(&self.dir)?;
+        Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(&self.dir)?;
         report::write_text(&self.dir.join(TERRAIN_FILE), &t.to_ascii())
     }
 }
@@ -86,9 +97,9 @@ impl TrainObserver for Checkpointing<'_> {
     fn on_window(&mut self, window: &WindowStats) {
         self.inner.on_window(window);
     }
-    fn on_eval(&mut self, episode: u64, report: &EvalReport, net: &Mlp) -> Result<(), Error> {
-        self.save(net, episode)?;
-        self.inner.on_eval(episode, report, net)
+    fn on_eval(&mut self, episode: u64, report: &EvalReport, nets: &[Mlp]) -> Result<(), Error> {
+        self.save(nets, episode)?;
+        self.inner.on_eval(episode, report, nets)
     }
     fn on_state(&mut self, state: &TrainState) -> Result<(), Error> {
         state.save(&self.spec.out.join(STATE_FILE))?;
@@ -141,12 +152,13 @@ fn run_in_dir(
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
     spec.config.validate()?;
+    let mut env = GridEnv::new(spec.terrain.clone(), spec.config.seed)?.with_encoding(spec.config.obs);
+    let hierarchy = hierarchy_of(&spec.config, &env)?;
     let out = &spec.out;
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
     report::write_text(&out.join("config.toml"), &spec.config.to_toml())?;
     report::write_text(&out.join(TERRAIN_FILE), &spec.terrain.to_ascii())?;
-    let mut env = GridEnv::new(spec.terrain.clone(), spec.config.seed)?.with_encoding(spec.config.obs);
-    let mut checkpointing = Checkpointing { dir: out.join("policy"), spec, inner: observer };
+    let mut checkpointing = Checkpointing { dir: out.join("policy"), spec, hierarchy, inner: observer };
     let run = train_from(&mut env, &spec.config, state, &mut checkpointing, stop)?;
     let summary = Summary::of(&run, &spec.terrain.name, env.kind());
     report::write_json(&out.join("summary.json"), &summary)?;
@@ -194,7 +206,8 @@ pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSumma
     };
     let mut env = GridEnv::new(terrain, ckpt.meta.seed)?.with_encoding(ckpt.meta.obs);
     ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), policy)?;
-    let report = evaluate(&mut env, &mut QPolicy::new(ckpt.net), None)?;
+    let mut greedy = ckpt.policy(env.task().terrain.grid.len());
+    let report = evaluate(&mut env, greedy.as_mut(), None)?;
     let summary = EvalSummary {
         policy: checkpoint_dir(policy),
         algo: ckpt.meta.algo,
@@ -208,14 +221,90 @@ pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSumma
 /// What one seed's training gives back.
 type SeedResult = Result<(Summary, TrainRun), Error>;
 
-/// Makes the observer of one seed's training (called once per seed, from the thread that trains it).
-pub type ObserverFactory<'a> = dyn Fn(u64) -> Box<dyn TrainObserver + Send + 'a> + Sync + 'a;
+/// Makes the observer of one training job (called once per job, from the thread that trains it).
+pub type ObserverFactory<'a> = dyn Fn(&RunSpec) -> Box<dyn TrainObserver + Send + 'a> + Sync + 'a;
+
+/// Trains every spec of `specs` as [`train_to_dir`] does, `jobs` at a time in parallel threads, in order.
+/// Once `stop` is set, the jobs under way stop and save as single runs do and the jobs not yet begun are
+/// left out (`None`).
+pub fn train_jobs(
+    specs: &[RunSpec],
+    jobs: usize,
+    observer: &ObserverFactory,
+    stop: &AtomicBool,
+) -> Vec<Option<Result<(Summary, TrainRun), Error>>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<SeedResult>>> =
+        std::sync::Mutex::new(specs.iter().map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, specs.len().max(1)) {
+            scope.spawn(|| {
+                while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(spec) = specs.get(i) else { break };
+                    let result = train_to_dir(spec, observer(spec).as_mut(), stop);
+                    results.lock().expect("no thread panicked holding the lock")[i] = Some(result);
+                }
+            });
+        }
+    });
+    results.into_inner().expect("threads joined")
+}
+
+/// `spec` once per seed of `seeds`, each into `spec.out/seed-S/`.
+pub fn seed_specs(spec: &RunSpec, seeds: &[u64]) -> Vec<RunSpec> {
+    seeds
+        .iter()
+        .map(|&seed| {
+            let config = TrainConfig { seed, ..spec.config.clone() };
+            RunSpec { terrain: spec.terrain.clone(), config, out: spec.out.join(format!("seed-{seed}")) }
+        })
+        .collect()
+}
+
+/// A multi-seed run's aggregate: its summary and its curve over seeds.
+#[derive(Clone, Debug)]
+pub struct SeedsRun {
+    /// `summary.json`.
+    pub summary: SeedsSummary,
+    /// The training curve, mean, min and max over seeds per window.
+    pub bands: Vec<report::WindowBand>,
+}
+
+/// Writes the aggregate of the seeds' `results` into `spec.out`: `summary.json` ([`SeedsSummary`]),
+/// `curve.csv` (mean, min and max per window) and `curve.png` (mean with a shaded min–max band).
+/// Results left out (a stopped run) are skipped; an error of any seed is returned.
+pub fn aggregate_seeds(
+    spec: &RunSpec,
+    results: Vec<Option<Result<(Summary, TrainRun), Error>>>,
+    wall_s: f64,
+) -> Result<SeedsRun, Error> {
+    let mut summaries = Vec::with_capacity(results.len());
+    let mut curves = Vec::with_capacity(results.len());
+    for r in results.into_iter().flatten() {
+        let (summary, run) = r?;
+        summaries.push(summary);
+        curves.push(run.windows);
+    }
+    if summaries.is_empty() {
+        return Err(Error::Config("stopped before any seed began".into()));
+    }
+    let n = summaries.len();
+    let summary = SeedsSummary::of(summaries, wall_s);
+    let bands = report::aggregate_windows(&curves.iter().map(Vec::as_slice).collect::<Vec<_>>());
+    std::fs::create_dir_all(&spec.out).map_err(|e| io_error(&spec.out, e))?;
+    report::write_text(&spec.out.join("config.toml"), &spec.config.to_toml())?;
+    report::write_json(&spec.out.join("summary.json"), &summary)?;
+    report::write_text(&spec.out.join("curve.csv"), &report::band_csv(&bands))?;
+    let title = format!("{} on {} ({n} seeds)", spec.config.algo, spec.terrain.name);
+    report::plot_bands(&spec.out.join("curve.png"), &title, &bands)?;
+    Ok(SeedsRun { summary, bands })
+}
 
 /// Trains `spec` once per seed of `seeds`, `jobs` at a time in parallel threads, each seed into
-/// `spec.out/seed-S/` as [`train_to_dir`] does; then writes the aggregate into `spec.out`: `summary.json`
-/// ([`SeedsSummary`]), `curve.csv` (mean, min and max per window) and `curve.png` (mean with a shaded
-/// min–max band). Returns the aggregate summary. When `stop` is set, the seeds under way stop and save
-/// as single runs do, seeds not yet begun are left out, and the aggregate covers the seeds that ran.
+/// `spec.out/seed-S/` as [`train_to_dir`] does; then writes the aggregate into `spec.out`
+/// ([`aggregate_seeds`]). When `stop` is set, the seeds under way stop and save as single runs do, seeds
+/// not yet begun are left out, and the aggregate covers the seeds that ran.
 pub fn train_seeds(
     spec: &RunSpec,
     seeds: &[u64],
@@ -226,45 +315,10 @@ pub fn train_seeds(
     if seeds.is_empty() {
         return Err(Error::Config("at least one seed is needed".into()));
     }
-    spec.config.validate()?;
+    check(spec)?;
     std::fs::create_dir_all(&spec.out).map_err(|e| io_error(&spec.out, e))?;
     report::write_text(&spec.out.join("config.toml"), &spec.config.to_toml())?;
     let started = std::time::Instant::now();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Option<SeedResult>>> =
-        std::sync::Mutex::new(seeds.iter().map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, seeds.len()) {
-            scope.spawn(|| {
-                // Once stopped, seeds not yet begun are left out (those under way stop and save).
-                while !stop.load(std::sync::atomic::Ordering::SeqCst) {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    let Some(&seed) = seeds.get(i) else { break };
-                    let mut config = spec.config.clone();
-                    config.seed = seed;
-                    let one =
-                        RunSpec { terrain: spec.terrain.clone(), config, out: spec.out.join(format!("seed-{seed}")) };
-                    let result = train_to_dir(&one, observer(seed).as_mut(), stop);
-                    results.lock().expect("no thread panicked holding the lock")[i] = Some(result);
-                }
-            });
-        }
-    });
-    let mut summaries = Vec::with_capacity(seeds.len());
-    let mut curves = Vec::with_capacity(seeds.len());
-    for r in results.into_inner().expect("threads joined").into_iter().flatten() {
-        let (summary, run) = r?;
-        summaries.push(summary);
-        curves.push(run.windows);
-    }
-    if summaries.is_empty() {
-        return Err(Error::Config("stopped before any seed began".into()));
-    }
-    let summary = SeedsSummary::of(summaries, started.elapsed().as_secs_f64());
-    let bands = report::aggregate_windows(&curves.iter().map(Vec::as_slice).collect::<Vec<_>>());
-    report::write_json(&spec.out.join("summary.json"), &summary)?;
-    report::write_text(&spec.out.join("curve.csv"), &report::band_csv(&bands))?;
-    let title = format!("{} on {} ({} seeds)", spec.config.algo, spec.terrain.name, seeds.len());
-    report::plot_bands(&spec.out.join("curve.png"), &title, &bands)?;
-    Ok(summary)
+    let results = train_jobs(&seed_specs(spec, seeds), jobs, observer, stop);
+    Ok(aggregate_seeds(spec, results, started.elapsed().as_secs_f64())?.summary)
 }

@@ -1,11 +1,17 @@
-//! Training: the DQN family (DQN, DQN-SHAPE, DQN-HER) on any [`Env`], read top to bottom.
+//! Training: every algorithm of marsnav on any [`Env`], in one loop read top to bottom.
 //!
-//! Per episode: reset with a random reachable goal, act ε-greedily until the goal, a collision or the
-//! step limit; after every `train_freq` environment steps (once `learning_starts` have passed) draw a
-//! batch from the replay buffer (relabelled by HER for `dqn-her`, shaped for `dqn-shape`) and take a
-//! gradient step; every `target_update_interval` steps update the target network. The finished episode
-//! goes into the replay buffer. Every `window` episodes the windowed rates are recorded, every
-//! `eval_every` episodes the greedy policy is evaluated on every reachable goal, and once more at the end.
+//! The flat algorithms (DQN, DQN-SHAPE, DQN-HER) are the low level alone; H-DQN and GDH-DQN put the
+//! levels of [`crate::agent::hierarchy`] above it. Per episode: reset with a random reachable goal; at
+//! every move, let the [`OptionStack`] end the options that are over and choose new subgoals (ε-greedy
+//! over the valid cells), then move ε-greedily towards the current subgoal (the goal itself for the flat
+//! algorithms) until the goal, a collision or the step limit. Every level counts its own decisions:
+//! after every `train_freq` of them (once `learning_starts` have passed) it draws a batch from its
+//! replay buffer (relabelled by HER at the low level for `dqn-her` and `gdh-dqn`, shaped for
+//! `dqn-shape`; relabelled as [`hindsight`] says at the high levels) and takes a gradient step, and every
+//! `target_update_interval` it updates its target network. A level's episode (the moves under one
+//! subgoal, the subgoals under one subgoal of the level above, or the whole episode) goes into its
+//! buffer when it ends. Every `window` episodes the windowed rates are recorded, every `eval_every`
+//! episodes the greedy policy is evaluated on every reachable goal, and once more at the end.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -14,13 +20,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{Batch, Dqn, DqnState, QPolicy};
+use crate::agent::{
+    Batch, Chooser, Dqn, DqnState, EndedOption, HierPolicy, HierSpec, OptionStack, Policy, QPolicy, ShapeConfig,
+};
 use crate::config::{Algo, TrainConfig};
-use crate::env::{Env, Outcome, ResetOptions};
+use crate::env::{Env, Observation, Outcome, ResetOptions};
 use crate::error::Error;
 use crate::eval::{EvalReport, EvalStats, evaluate};
 use crate::nn::Mlp;
-use crate::replay::her::{self, Sample};
+use crate::replay::her::{self, HerConfig, Sample};
+use crate::replay::hindsight::{self, HighLearning, HighReward, OptionTransition, PathStep};
 use crate::replay::{ReplayBuffer, Transition};
 
 /// The training curve's figures over one window of episodes.
@@ -69,8 +78,8 @@ pub trait TrainObserver {
     fn on_episode(&mut self, _progress: &Progress) {}
     /// After every window of the training curve.
     fn on_window(&mut self, _window: &WindowStats) {}
-    /// After every greedy evaluation (periodic and final), with the network evaluated.
-    fn on_eval(&mut self, _episode: u64, _report: &EvalReport, _net: &Mlp) -> Result<(), Error> {
+    /// After every greedy evaluation (periodic and final), with the networks evaluated (level 0 first).
+    fn on_eval(&mut self, _episode: u64, _report: &EvalReport, _nets: &[Mlp]) -> Result<(), Error> {
         Ok(())
     }
     /// After every periodic evaluation and when stopped early: the whole state of the run, from which
@@ -85,8 +94,8 @@ pub trait TrainObserver {
 pub struct TrainState {
     /// The configuration it runs with.
     pub config: TrainConfig,
-    /// The learner.
-    pub agent: DqnState,
+    /// The learners, level 0 first.
+    pub agents: Vec<DqnState>,
     /// The env's random streams ([`Env::random_state`]).
     pub env_random: Vec<u8>,
     /// Wall-clock seconds so far.
@@ -99,8 +108,14 @@ pub struct TrainState {
 /// the counters and the curves so far.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunLog {
-    /// The replay buffer.
+    /// The low level's replay buffer.
     pub buffer: ReplayBuffer,
+    /// The replay buffers of the levels above, level 1 first.
+    pub option_buffers: Vec<ReplayBuffer<OptionTransition>>,
+    /// The episodes' paths, for the high levels' virtual options (GDH-DQN).
+    pub paths: ReplayBuffer<PathStep>,
+    /// Decisions taken by each level above the low one (level 1 first).
+    pub decisions: Vec<u64>,
     /// The learner's random stream (exploration, replay sampling).
     pub rng: ChaCha8Rng,
     /// Episodes done.
@@ -141,8 +156,12 @@ impl TrainObserver for Quiet {}
 pub struct TrainRun {
     /// The configuration it ran with.
     pub config: TrainConfig,
-    /// The final online Q-network.
+    /// The final online Q-network of the low level.
     pub net: Mlp,
+    /// The final online Q-networks of the levels above, level 1 first.
+    pub high: Vec<Mlp>,
+    /// The hierarchy it trained (one level for the flat algorithms).
+    pub spec: HierSpec,
     /// The training curve, one entry per window.
     pub windows: Vec<WindowStats>,
     /// Periodic greedy evaluations: (episodes done, figures); the final one last.
@@ -155,12 +174,30 @@ pub struct TrainRun {
     pub env_steps: u64,
     /// Episodes that reached the goal.
     pub successes: u64,
-    /// Gradient steps taken.
+    /// Gradient steps taken by the low level.
     pub updates: u64,
+    /// Gradient steps taken by each level above, level 1 first.
+    pub high_updates: Vec<u64>,
     /// Wall-clock seconds.
     pub wall_s: f64,
     /// Whether training stopped early on request.
     pub interrupted: bool,
+}
+
+impl TrainRun {
+    /// The greedy policy it learned.
+    pub fn policy(&self, cells: usize) -> Box<dyn Policy> {
+        greedy_policy(&self.spec, &self.net, &self.high, cells)
+    }
+}
+
+/// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`.
+pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize) -> Box<dyn Policy> {
+    if spec.levels == 1 {
+        return Box::new(QPolicy::new(low.clone()));
+    }
+    let nets = std::iter::once(low).chain(high).cloned().collect();
+    Box::new(HierPolicy::new(spec.clone(), nets, cells))
 }
 
 /// Accumulates one window of episodes.
@@ -215,6 +252,16 @@ pub fn train(
     train_from(env, cfg, None, observer, stop)
 }
 
+/// The hierarchy `cfg` trains on `env`'s task: its levels for `h-dqn` and `gdh-dqn`, the low level
+/// alone for the others.
+pub fn hierarchy_of(cfg: &TrainConfig, env: &dyn Env) -> Result<HierSpec, Error> {
+    if cfg.algo.is_hierarchical() {
+        HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task())
+    } else {
+        Ok(HierSpec::flat())
+    }
+}
+
 /// [`train`], continuing from `state` when given (a run stopped early, or one to extend: `cfg` must be
 /// the state's configuration, but for a larger `episodes`).
 pub fn train_from(
@@ -226,19 +273,8 @@ pub fn train_from(
 ) -> Result<TrainRun, Error> {
     cfg.validate()?;
     let started = Instant::now();
-    let d = &cfg.dqn;
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let mut agent = Dqn::new(d.clone(), env.obs_dim(), env.n_actions(), &mut rng);
-    let mut st = RunLog {
-        buffer: ReplayBuffer::new(d.buffer_size),
-        rng,
-        episodes: 0,
-        env_steps: 0,
-        successes: 0,
-        windows: Vec::new(),
-        evals: Vec::new(),
-        window: WindowAcc::default(),
-    };
+    let spec = hierarchy_of(cfg, &*env)?;
+    let mut t = Trainer::new(cfg, spec, &*env);
     let mut elapsed_before = 0.0;
     if let Some(s) = state {
         let saved = TrainConfig { episodes: cfg.episodes, ..s.config.clone() };
@@ -253,67 +289,65 @@ pub fn train_from(
                 s.run.episodes, cfg.episodes
             )));
         }
-        agent.restore(s.agent)?;
+        if s.agents.len() != t.agents.len() || s.run.option_buffers.len() + 1 != t.agents.len() {
+            return Err(Error::Config(format!(
+                "the saved run has {} levels, this configuration {}",
+                s.agents.len(),
+                t.agents.len()
+            )));
+        }
+        for (agent, saved) in t.agents.iter_mut().zip(s.agents) {
+            agent.restore(saved)?;
+        }
         env.set_random_state(&s.env_random)?;
-        (st, elapsed_before) = (s.run, s.elapsed_s);
+        (t.st, elapsed_before) = (s.run, s.elapsed_s);
     }
-    let her_cfg = (cfg.algo == Algo::DqnHer).then_some(&cfg.her);
-    let shape = (cfg.algo == Algo::DqnShape).then_some(&cfg.shape);
-
-    let mut x = vec![0.0; env.obs_dim()];
-    let mut episode: Vec<Transition> = Vec::with_capacity(env.task().step_limit as usize);
-    let mut samples: Vec<Sample> = Vec::with_capacity(d.batch_size);
-    let mut batch = Batch::default();
+    let grid = env.task().terrain.grid.clone();
     let mut interrupted = false;
     let elapsed = |started: &Instant| elapsed_before + started.elapsed().as_secs_f64();
-    let snapshot = |agent: &Dqn, env: &dyn Env, st: &RunLog, elapsed_s: f64| TrainState {
-        config: cfg.clone(),
-        agent: agent.state(),
-        env_random: env.random_state(),
-        elapsed_s,
-        run: st.clone(),
-    };
 
-    while st.episodes < cfg.episodes {
+    while t.st.episodes < cfg.episodes {
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
-            let state = snapshot(&agent, &*env, &st, elapsed(&started));
-            observer.on_state(&state)?;
+            observer.on_state(&t.snapshot(&*env, elapsed(&started)))?;
             break;
         }
-        let progress = st.episodes as f64 / cfg.episodes as f64;
-        let epsilon = d.epsilon(progress);
-        agent.set_learning_rate(d.learning_rate(progress));
+        let progress = t.st.episodes as f64 / cfg.episodes as f64;
+        let epsilon = cfg.dqn.epsilon(progress);
+        let epsilon_high = cfg.high.epsilon(progress);
+        t.agents[0].set_learning_rate(cfg.dqn.learning_rate(progress));
+        for agent in &mut t.agents[1..] {
+            agent.set_learning_rate(cfg.high.learning_rate(progress));
+        }
         let mut obs = env.reset(ResetOptions::default())?;
-        episode.clear();
+        t.stack.begin();
         let (outcome, steps) = loop {
-            env.encode(&obs, &mut x);
-            let action = agent.act(&x, epsilon, &mut st.rng);
-            let step = env.step(action);
-            episode.push(Transition { obs, action: action as u32, next: step.obs.agent, info: step.info });
-            st.env_steps += 1;
+            // End the options that are over, choose new subgoals: the low level's goal for this move.
+            t.ended.clear();
+            let mut explore =
+                Explore { agents: &mut t.agents, env: &*env, x: &mut t.x, epsilon: epsilon_high, rng: &mut t.st.rng };
+            let target = t.stack.target(&grid, obs.agent, obs.goal, &mut explore, &mut t.ended);
+            t.options_ended(&*env);
 
-            if st.env_steps >= d.learning_starts && st.env_steps.is_multiple_of(d.train_freq) && !st.buffer.is_empty() {
-                for _ in 0..d.gradient_steps {
-                    her::sample(&st.buffer, her_cfg, &*env, d.batch_size, &mut st.rng, &mut samples);
-                    batch.clear();
-                    for s in &samples {
-                        let bonus = shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
-                        batch.push(&*env, s, s.reward + bonus);
-                    }
-                    st.window.loss_sum += agent.learn(&batch) as f64;
-                    st.window.loss_n += 1;
-                }
-            }
-            if st.env_steps.is_multiple_of(d.target_update_interval) {
-                agent.update_target();
-            }
+            let low_obs = Observation { agent: obs.agent, goal: target };
+            env.encode(&low_obs, &mut t.x);
+            let action = t.agents[0].act(&t.x, epsilon, &mut t.st.rng);
+            let step = env.step(action);
+            t.stack.moved(step.reward);
+            t.record_path(obs.agent, obs.goal, &step);
+            t.moves.push(Transition { obs: low_obs, action: action as u32, next: step.obs.agent, info: step.info });
+            t.st.env_steps += 1;
+            t.learn_low(&*env);
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
+                t.ended.clear();
+                t.stack.finish(&grid, obs.agent, step.info.collision.is_some(), step.terminated, &mut t.ended);
+                t.options_ended(&*env);
+                t.flush_all();
                 break (outcome, step.info.steps);
             }
         };
-        st.buffer.push_episode(&episode);
+        let st = &mut t.st;
         st.episodes += 1;
         st.successes += (outcome == Outcome::Success) as u64;
         st.window.add(outcome, steps);
@@ -332,32 +366,273 @@ pub fn train_from(
             elapsed_s: elapsed(&started),
         });
         if cfg.eval_every > 0 && st.episodes.is_multiple_of(cfg.eval_every) && st.episodes < cfg.episodes {
-            let report = evaluate(env, &mut QPolicy::new(agent.network().clone()), None)?;
-            observer.on_eval(st.episodes, &report, agent.network())?;
-            st.evals.push((st.episodes, report.stats));
-            let state = snapshot(&agent, &*env, &st, elapsed(&started));
-            observer.on_state(&state)?;
+            let (report, nets) = t.evaluate(env)?;
+            observer.on_eval(t.st.episodes, &report, &nets)?;
+            t.st.evals.push((t.st.episodes, report.stats));
+            observer.on_state(&t.snapshot(&*env, elapsed(&started)))?;
         }
     }
+    let st = &mut t.st;
     if st.window.episodes > 0 {
-        let w = st.window.finish(st.episodes, d.epsilon(st.episodes as f64 / cfg.episodes as f64), st.env_steps);
+        let w = st.window.finish(st.episodes, cfg.dqn.epsilon(st.episodes as f64 / cfg.episodes as f64), st.env_steps);
         observer.on_window(&w);
         st.windows.push(w);
     }
-    let final_eval = evaluate(env, &mut QPolicy::new(agent.network().clone()), None)?;
-    observer.on_eval(st.episodes, &final_eval, agent.network())?;
-    st.evals.push((st.episodes, final_eval.stats));
+    let (final_eval, nets) = t.evaluate(env)?;
+    observer.on_eval(t.st.episodes, &final_eval, &nets)?;
+    t.st.evals.push((t.st.episodes, final_eval.stats));
+    let mut nets = nets.into_iter();
+    let net = nets.next().expect("the low level");
     Ok(TrainRun {
         config: cfg.clone(),
-        net: agent.network().clone(),
-        windows: st.windows,
-        evals: st.evals,
+        net,
+        high: nets.collect(),
+        spec: t.stack.spec().clone(),
+        windows: t.st.windows,
+        evals: t.st.evals,
         final_eval,
-        episodes: st.episodes,
-        env_steps: st.env_steps,
-        successes: st.successes,
-        updates: agent.updates(),
+        episodes: t.st.episodes,
+        env_steps: t.st.env_steps,
+        successes: t.st.successes,
+        updates: t.agents[0].updates(),
+        high_updates: t.agents[1..].iter().map(Dqn::updates).collect(),
         wall_s: elapsed(&started),
         interrupted,
     })
+}
+
+/// ε-greedy subgoals of the high levels during training.
+struct Explore<'a> {
+    agents: &'a mut [Dqn],
+    env: &'a dyn Env,
+    x: &'a mut [f32],
+    epsilon: f64,
+    rng: &'a mut ChaCha8Rng,
+}
+
+impl Chooser for Explore<'_> {
+    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool]) -> usize {
+        self.env.encode(obs, self.x);
+        self.agents[level].act_masked(self.x, self.epsilon, valid, self.rng)
+    }
+
+    fn low_value(&mut self, obs: &Observation) -> f32 {
+        self.env.encode(obs, self.x);
+        let q = self.agents[0].q_values(self.x);
+        q.iter().copied().fold(f32::NEG_INFINITY, f32::max)
+    }
+}
+
+/// The learners of every level and what the loop keeps between moves.
+struct Trainer<'c> {
+    cfg: &'c TrainConfig,
+    agents: Vec<Dqn>,
+    st: RunLog,
+    stack: OptionStack,
+    /// How each level above the low one learns from its options (level 1 first).
+    learning: Vec<HighLearning>,
+    her: Option<&'c HerConfig>,
+    shape: Option<&'c ShapeConfig>,
+    /// The low level's moves since its current goal was set.
+    moves: Vec<Transition>,
+    /// Each high level's options since its current goal was set (level 1 first).
+    options: Vec<Vec<OptionTransition>>,
+    /// Whether the high levels also learn from virtual options.
+    virtual_options: bool,
+    /// The episode's path so far.
+    path: Vec<PathStep>,
+    extra: Vec<Sample>,
+    ended: Vec<EndedOption>,
+    x: Vec<f32>,
+    samples: Vec<Sample>,
+    batch: Batch,
+    valid: Vec<bool>,
+}
+
+impl<'c> Trainer<'c> {
+    fn new(cfg: &'c TrainConfig, spec: HierSpec, env: &dyn Env) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+        let obs_dim = env.obs_dim();
+        let mut agents = vec![Dqn::new(cfg.dqn.clone(), obs_dim, env.n_actions(), &mut rng)];
+        for level in 1..spec.levels {
+            agents.push(Dqn::new(cfg.high.clone(), obs_dim, spec.space(level).n_actions(), &mut rng));
+        }
+        let high = spec.levels - 1;
+        let reward = HighReward {
+            bonus: cfg.hier.subgoal_bonus,
+            penalty: cfg.hier.revisit_penalty,
+            miss: cfg.hier.miss_penalty,
+        };
+        let learning = (1..spec.levels)
+            .map(|level| match cfg.algo {
+                Algo::GdhDqn => HighLearning::Hindsight { reward, her: cfg.hier.her },
+                _ => HighLearning::Plain { top: level == spec.levels - 1 },
+            })
+            .collect();
+        let cells = env.task().terrain.grid.len();
+        let virtual_options = cfg.algo == Algo::GdhDqn && high > 0 && cfg.hier.virtual_fraction > 0.0;
+        Self {
+            cfg,
+            virtual_options,
+            path: Vec::new(),
+            extra: Vec::new(),
+            st: RunLog {
+                buffer: ReplayBuffer::new(cfg.dqn.buffer_size),
+                option_buffers: (0..high).map(|_| ReplayBuffer::new(cfg.high.buffer_size)).collect(),
+                paths: ReplayBuffer::new(if virtual_options { cfg.high.buffer_size } else { 1 }),
+                decisions: vec![0; high],
+                rng,
+                episodes: 0,
+                env_steps: 0,
+                successes: 0,
+                windows: Vec::new(),
+                evals: Vec::new(),
+                window: WindowAcc::default(),
+            },
+            agents,
+            stack: OptionStack::new(spec, cells),
+            learning,
+            her: cfg.algo.uses_her().then_some(&cfg.her),
+            shape: (cfg.algo == Algo::DqnShape).then_some(&cfg.shape),
+            moves: Vec::with_capacity(env.task().step_limit as usize),
+            options: vec![Vec::new(); high],
+            ended: Vec::new(),
+            x: vec![0.0; obs_dim],
+            samples: Vec::with_capacity(cfg.dqn.batch_size.max(cfg.high.batch_size)),
+            batch: Batch::default(),
+            valid: Vec::new(),
+        }
+    }
+
+    /// Turns the options in `self.ended` (innermost first) into their levels' transitions: the level
+    /// below's episode under the option goes into its buffer, the option joins its own level's episode,
+    /// and the level counts a decision (and may learn).
+    fn options_ended(&mut self, env: &dyn Env) {
+        for i in 0..self.ended.len() {
+            let e = self.ended[i];
+            let level = e.frame.level;
+            self.flush(level - 1);
+            let t = OptionTransition::of(&e, self.stack.spec().space(level));
+            for t in std::iter::once(t).chain(t.missed()) {
+                if self.learning[level - 1].keeps(&t) {
+                    self.options[level - 1].push(t);
+                }
+            }
+            self.st.decisions[level - 1] += 1;
+            self.learn_high(env, level);
+        }
+    }
+
+    /// Commits level `level`'s episode to its replay buffer.
+    fn flush(&mut self, level: usize) {
+        if level == 0 {
+            if !self.moves.is_empty() {
+                self.st.buffer.push_episode(&self.moves);
+                self.moves.clear();
+            }
+        } else if !self.options[level - 1].is_empty() {
+            self.st.option_buffers[level - 1].push_episode(&self.options[level - 1]);
+            self.options[level - 1].clear();
+        }
+    }
+
+    /// Commits every level's episode and the episode's path (the episode is over).
+    fn flush_all(&mut self) {
+        for level in 0..self.agents.len() {
+            self.flush(level);
+        }
+        if self.virtual_options {
+            self.st.paths.push_episode(&self.path);
+        }
+        self.path.clear();
+    }
+
+    /// Records a move of the episode's path.
+    fn record_path(&mut self, agent: crate::grid::Cell, goal: crate::grid::Cell, step: &crate::env::Step) {
+        if self.virtual_options {
+            let collision = step.info.collision.is_some();
+            self.path.push(PathStep { agent, next: step.obs.agent, goal, collision });
+        }
+    }
+
+    /// The low level's gradient and target updates after a move.
+    fn learn_low(&mut self, env: &dyn Env) {
+        let d = &self.cfg.dqn;
+        let st = &mut self.st;
+        if st.env_steps >= d.learning_starts && st.env_steps.is_multiple_of(d.train_freq) && !st.buffer.is_empty() {
+            for _ in 0..d.gradient_steps {
+                her::sample(&st.buffer, self.her, env, d.batch_size, &mut st.rng, &mut self.samples);
+                self.batch.clear();
+                for s in &self.samples {
+                    let bonus = self.shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
+                    self.batch.push(env, s, s.reward + bonus);
+                }
+                st.window.loss_sum += self.agents[0].learn(&self.batch) as f64;
+                st.window.loss_n += 1;
+            }
+        }
+        if st.env_steps.is_multiple_of(d.target_update_interval) {
+            self.agents[0].update_target();
+        }
+    }
+
+    /// Level `level ≥ 1`'s gradient and target updates after one of its decisions.
+    fn learn_high(&mut self, env: &dyn Env, level: usize) {
+        let h = &self.cfg.high;
+        let n = self.st.decisions[level - 1];
+        let buffer = &self.st.option_buffers[level - 1];
+        if n >= h.learning_starts && n.is_multiple_of(h.train_freq) && !buffer.is_empty() {
+            let space = *self.stack.spec().space(level);
+            let reach = self.stack.spec().reach(level - 1);
+            let grid = &env.task().terrain.grid;
+            let top = level + 1 == self.agents.len();
+            let n_virtual = if self.virtual_options {
+                (h.batch_size as f64 * self.cfg.hier.virtual_fraction).round() as usize
+            } else {
+                0
+            };
+            for _ in 0..h.gradient_steps {
+                let learning = &self.learning[level - 1];
+                hindsight::sample(buffer, learning, h.batch_size - n_virtual, &mut self.st.rng, &mut self.samples);
+                if let HighLearning::Hindsight { reward, her } = learning.clone()
+                    && n_virtual > 0
+                {
+                    let (paths, rng) = (&self.st.paths, &mut self.st.rng);
+                    hindsight::sample_paths(paths, &space, reach, top, &reward, &her, n_virtual, rng, &mut self.extra);
+                    self.samples.extend_from_slice(&self.extra);
+                }
+                self.batch.clear();
+                for s in &self.samples {
+                    self.batch.push(env, s, s.reward);
+                    space.valid(grid, s.next.agent, reach, &mut self.valid);
+                    self.batch.next_valid.extend_from_slice(&self.valid);
+                }
+                if !self.batch.is_empty() {
+                    self.agents[level].learn(&self.batch);
+                }
+            }
+        }
+        if n.is_multiple_of(h.target_update_interval) {
+            self.agents[level].update_target();
+        }
+    }
+
+    /// Greedy evaluation of the current networks (level 0 first), which it returns.
+    fn evaluate(&self, env: &mut dyn Env) -> Result<(EvalReport, Vec<Mlp>), Error> {
+        let nets: Vec<Mlp> = self.agents.iter().map(|a| a.network().clone()).collect();
+        let cells = env.task().terrain.grid.len();
+        let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells);
+        Ok((evaluate(env, policy.as_mut(), None)?, nets))
+    }
+
+    /// The whole state of the run between two episodes.
+    fn snapshot(&self, env: &dyn Env, elapsed_s: f64) -> TrainState {
+        TrainState {
+            config: self.cfg.clone(),
+            agents: self.agents.iter().map(Dqn::state).collect(),
+            env_random: env.random_state(),
+            elapsed_s,
+            run: self.st.clone(),
+        }
+    }
 }

@@ -112,7 +112,9 @@ fn stopping_several_seeds_keeps_what_ran() {
         out: d.path().to_path_buf(),
     };
     let stop = AtomicBool::new(false);
-    let observer = |_seed: u64| -> Box<dyn marsnav::train::TrainObserver + Send + '_> { Box::new(StopAt(150, &stop)) };
+    let observer = |_: &marsnav::run::RunSpec| -> Box<dyn marsnav::train::TrainObserver + Send + '_> {
+        Box::new(StopAt(150, &stop))
+    };
     let s = marsnav::run::train_seeds(&spec, &[7, 8, 9], 1, &observer, &stop).unwrap();
     assert_eq!(s.seeds, vec![7], "one job: the first seed is stopped, the others never begin");
     assert!(s.interrupted);

@@ -42,6 +42,44 @@ fn bad_numbers_and_settings() {
 }
 
 #[test]
+fn bad_hierarchies() {
+    let d = tempfile::tempdir().unwrap();
+    assert_one_line_error(
+        &marsnav(&["train", "--algo", "gdh-dqn", "--levels", "0"], d.path()),
+        &["hier.levels", "1 to 8"],
+    );
+    assert_one_line_error(&marsnav(&["train", "--levels", "some"], d.path()), &["levels must be \"auto\" or a number"]);
+    let window = ["train", "--algo", "gdh-dqn", "--set", "hier.action_space=window", "--set", "hier.window_radius=15"];
+    assert_one_line_error(&marsnav(&window, d.path()), &["window_radius 15 is larger than the 10×10 map"]);
+    assert_one_line_error(&marsnav(&["reproduce", "--table", "4"], d.path()), &["unknown table '4'", "2, 3"]);
+    assert!(!d.path().join("runs").exists(), "a rejected command must not create a run folder");
+}
+
+#[test]
+fn reproduce_writes_both_tables_formats_and_the_plots() {
+    let d = tempfile::tempdir().unwrap();
+    let args =
+        ["reproduce", "--table", "3", "--seeds", "2", "--episodes", "60", "--out", "rep", "--set", "eval_every=0"];
+    let o = marsnav(&args, d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = String::from_utf8_lossy(&o.stdout);
+    for needle in ["| 20x30 | gdh-dqn |", "| 10x10 | h-dqn |", "| 20x20 | dqn-her |", "93.0 %", "69 / 50 / 28 %"] {
+        assert!(md.contains(needle), "{needle:?} not in {md}");
+    }
+    let rep = d.path().join("rep");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(rep.join("table-3.json")).unwrap()).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 9);
+    assert_eq!(rows[0]["ours"]["per_seed"].as_array().unwrap().len(), 2);
+    assert_eq!(std::fs::read_to_string(rep.join("table-3.md")).unwrap(), md.split("\nresults in").next().unwrap());
+    for map in ["10x10", "20x20", "20x30"] {
+        assert!(rep.join(format!("table-3-{map}.png")).exists());
+    }
+    assert!(rep.join("table-3/gdh-dqn-paper-20x30/seed-1/policy/level-1.safetensors").exists());
+}
+
+#[test]
 fn missing_and_malformed_files() {
     let d = tempfile::tempdir().unwrap();
     assert_one_line_error(&marsnav(&["train", "--terrain", "nowhere.txt"], d.path()), &["nowhere.txt", "no such file"]);

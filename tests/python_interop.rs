@@ -40,9 +40,11 @@ fn python_reads_the_weights_and_agrees_on_q_values() {
         start: Cell::new(0, 0),
         episodes: 0,
         seed: 3,
+        hierarchy: None,
+        high_sizes: Vec::new(),
     };
     let dir = tempfile::tempdir().unwrap();
-    Checkpoint { meta, net: net.clone() }.save(dir.path()).unwrap();
+    Checkpoint { meta, net: net.clone(), high: Vec::new() }.save(dir.path()).unwrap();
     let x = [0.25f32, -0.5, 0.75, 1.0];
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/forward.py");
     let out = Command::new(&py).arg(script).arg(dir.path()).args(x.iter().map(|v| v.to_string())).output().unwrap();

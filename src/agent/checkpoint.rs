@@ -1,11 +1,13 @@
-//! A saved policy: a folder with `model.safetensors` (the Q-network's weights) and `policy.json` (what
-//! the network is and what it was trained on). Loading checks that both agree and that the policy fits
-//! the terrain it is run on.
+//! A saved policy: a folder with `model.safetensors` (the low level's Q-network), `level-1.safetensors`,
+//! `level-2.safetensors`, … for a hierarchy's higher levels, and `policy.json` (what the networks are and
+//! what they were trained on). Loading checks that files and metadata agree and that the policy fits the
+//! terrain it is run on.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::HierSpec;
 use crate::env::{ObsEncoding, Task};
 use crate::error::{Error, io_error};
 use crate::grid::Cell;
@@ -41,6 +43,12 @@ pub struct PolicyMeta {
     pub episodes: u64,
     /// The training seed.
     pub seed: u64,
+    /// The hierarchy, for `h-dqn` and `gdh-dqn`: levels, budget, action spaces.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hierarchy: Option<HierSpec>,
+    /// Layer widths of the higher levels' Q-networks, level 1 first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub high_sizes: Vec<Vec<usize>>,
 }
 
 impl PolicyMeta {
@@ -63,8 +71,16 @@ impl PolicyMeta {
                 reason: format!("layout version {}, this build reads {CHECKPOINT_FORMAT}", meta.format),
             });
         }
-        if meta.sizes.len() < 2 || meta.sizes.contains(&0) {
+        if std::iter::once(&meta.sizes).chain(&meta.high_sizes).any(|s| s.len() < 2 || s.contains(&0)) {
             return Err(Error::Checkpoint { path: meta_path, reason: format!("bad layer sizes {:?}", meta.sizes) });
+        }
+        let levels = meta.hierarchy.as_ref().map_or(1, |h| h.levels);
+        if levels != meta.high_sizes.len() + 1 || meta.hierarchy.as_ref().is_some_and(|h| h.spaces.len() + 1 != levels)
+        {
+            return Err(Error::Checkpoint {
+                path: meta_path,
+                reason: format!("{levels} levels but {} networks", meta.high_sizes.len() + 1),
+            });
         }
         Ok(meta)
     }
@@ -75,15 +91,24 @@ impl PolicyMeta {
 pub struct Checkpoint {
     /// What the network is and where it comes from.
     pub meta: PolicyMeta,
-    /// The online Q-network.
+    /// The low level's online Q-network.
     pub net: Mlp,
+    /// The higher levels' online Q-networks, level 1 first.
+    pub high: Vec<Mlp>,
+}
+
+/// File name of level `level`'s weights.
+fn weights_file(level: usize) -> String {
+    if level == 0 { WEIGHTS_FILE.to_string() } else { format!("level-{level}.safetensors") }
 }
 
 impl Checkpoint {
     /// Writes the policy into folder `dir` (created if needed).
     pub fn save(&self, dir: &Path) -> Result<(), Error> {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
-        save_safetensors(&self.net, &dir.join(WEIGHTS_FILE))?;
+        for (level, net) in std::iter::once(&self.net).chain(&self.high).enumerate() {
+            save_safetensors(net, &dir.join(weights_file(level)))?;
+        }
         let json = serde_json::to_string_pretty(&self.meta).expect("metadata serialises");
         let meta = dir.join(META_FILE);
         std::fs::write(&meta, json + "\n").map_err(|e| io_error(meta, e))
@@ -92,8 +117,18 @@ impl Checkpoint {
     /// Reads a policy folder: `dir` itself, or a run folder holding it as `policy/`.
     pub fn load(dir: &Path) -> Result<Self, Error> {
         let meta = PolicyMeta::load(dir)?;
-        let net = load_safetensors(&policy_dir(dir).join(WEIGHTS_FILE), &meta.sizes)?;
-        Ok(Self { meta, net })
+        let dir = policy_dir(dir);
+        let net = load_safetensors(&dir.join(WEIGHTS_FILE), &meta.sizes)?;
+        let high = (meta.high_sizes.iter().enumerate())
+            .map(|(i, sizes)| load_safetensors(&dir.join(weights_file(i + 1)), sizes))
+            .collect::<Result<_, _>>()?;
+        Ok(Self { meta, net, high })
+    }
+
+    /// The greedy policy of the networks.
+    pub fn policy(&self, cells: usize) -> Box<dyn super::Policy> {
+        let spec = self.meta.hierarchy.clone().unwrap_or_else(HierSpec::flat);
+        crate::train::greedy_policy(&spec, &self.net, &self.high, cells)
     }
 
     /// Checks that the policy can run on `task` with inputs of `obs_dim` and `n_actions` actions.
@@ -118,6 +153,23 @@ impl Checkpoint {
                 m.sizes[0],
                 m.sizes.last().expect("sizes")
             ));
+        }
+        for (level, (sizes, space)) in m.high_sizes.iter().zip(m.hierarchy.iter().flat_map(|h| &h.spaces)).enumerate() {
+            let level = level + 1;
+            if space.map_size() != (g.width(), g.height()) || sizes.last() != Some(&space.n_actions()) {
+                return bad(format!(
+                    "level {level} picks among {} subgoal actions over a {}×{} map; terrain '{}' is {}×{}",
+                    sizes.last().expect("sizes"),
+                    space.map_size().0,
+                    space.map_size().1,
+                    task.terrain.name,
+                    g.width(),
+                    g.height()
+                ));
+            }
+            if sizes[0] != obs_dim {
+                return bad(format!("level {level} takes {} inputs; this environment has {obs_dim}", sizes[0]));
+            }
         }
         Ok(())
     }

@@ -8,19 +8,23 @@
 //! episode (time limit) is not terminal: its last transition bootstraps.
 
 mod checkpoint;
+pub mod hierarchy;
 mod policy;
 mod shaping;
+mod subgoal;
 
 pub use checkpoint::{CHECKPOINT_FORMAT, Checkpoint, PolicyMeta, policy_dir as checkpoint_dir};
+pub use hierarchy::{ActionSpace, Chooser, EndedOption, Frame, HierConfig, HierPolicy, HierSpec, Levels, OptionStack};
 pub use policy::{Policy, QPolicy};
 pub use shaping::ShapeConfig;
+pub use subgoal::SubgoalSpace;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::env::Env;
 use crate::error::Error;
-use crate::nn::{Adam, AdamConfig, Grads, Mlp, SingleBuffer, Workspace, argmax, clip_grad_norm, huber};
+use crate::nn::{Adam, AdamConfig, Grads, Mlp, SingleBuffer, Workspace, argmax, argmax_masked, clip_grad_norm, huber};
 use crate::replay::her::Sample;
 
 /// Largest accepted hidden-layer width, batch and replay capacity: beyond them a typo would exhaust memory.
@@ -48,13 +52,13 @@ pub struct DqnConfig {
     pub batch_size: usize,
     /// Capacity of the replay buffer, in transitions.
     pub buffer_size: usize,
-    /// Environment steps before the first gradient step.
+    /// Decisions of this level (moves, for the low level) before the first gradient step.
     pub learning_starts: u64,
-    /// Environment steps between gradient phases.
+    /// Decisions of this level between gradient phases.
     pub train_freq: u64,
     /// Gradient steps per phase.
     pub gradient_steps: u32,
-    /// Environment steps between target-network updates.
+    /// Decisions of this level between target-network updates.
     pub target_update_interval: u64,
     /// Target update weight: 1 copies the online network (hard update), below 1 averages (soft, Polyak).
     pub tau: f32,
@@ -104,9 +108,31 @@ impl Default for DqnConfig {
 }
 
 impl DqnConfig {
-    /// Checks ranges; the error names the field.
+    /// The defaults of a high level (a level that picks subgoal cells): wider layers for the larger
+    /// action space, a shorter horizon in decisions (γ per subgoal), and a smaller buffer and faster
+    /// target updates, counted in its own decisions (a few per episode). Random subgoals are drawn among
+    /// the valid cells, so the collision-aware exploration of the low level does not apply.
+    pub fn high_level() -> Self {
+        Self {
+            hidden: vec![256, 128],
+            gamma: 0.9,
+            buffer_size: 100_000,
+            learning_starts: 64,
+            target_update_interval: 200,
+            epsilon_end: 0.05,
+            safe_exploration: false,
+            ..Self::default()
+        }
+    }
+
+    /// Checks ranges; the error names the field as `section.field`.
     pub fn validate(&self) -> Result<(), Error> {
-        let bad = |m: String| Err(Error::Config(m));
+        self.validate_as("dqn")
+    }
+
+    /// [`validate`](Self::validate) for the configuration section `section`.
+    pub fn validate_as(&self, section: &str) -> Result<(), Error> {
+        let bad = |m: String| Err(Error::Config(m.replace("dqn.", &format!("{section}."))));
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return bad(format!("dqn.hidden must be non-empty widths above 0, got {:?}", self.hidden));
         }
@@ -177,6 +203,9 @@ pub struct Batch {
     pub rewards: Vec<f32>,
     /// Whether the transition is terminal (no bootstrap).
     pub terminated: Vec<bool>,
+    /// `[len × n_actions]` actions that may be taken after the move (the bootstrap's max runs over
+    /// them); empty when every action may.
+    pub next_valid: Vec<bool>,
 }
 
 impl Batch {
@@ -187,6 +216,7 @@ impl Batch {
         self.actions.clear();
         self.rewards.clear();
         self.terminated.clear();
+        self.next_valid.clear();
     }
 
     /// Appends `sample`, encoded by `env`, with reward `reward`.
@@ -297,6 +327,24 @@ impl Dqn {
         argmax(self.online.forward_one(x, &mut self.single))
     }
 
+    /// The greedy action for one input among the `valid` actions.
+    pub fn greedy_masked(&mut self, x: &[f32], valid: &[bool]) -> usize {
+        argmax_masked(self.online.forward_one(x, &mut self.single), valid)
+    }
+
+    /// An ε-greedy action among the `valid` actions: a uniformly drawn valid one with probability ε.
+    pub fn act_masked(&mut self, x: &[f32], epsilon: f64, valid: &[bool], rng: &mut impl rand::Rng) -> usize {
+        if !rng.random_bool(epsilon.clamp(0.0, 1.0)) {
+            return self.greedy_masked(x, valid);
+        }
+        let n = valid.iter().filter(|&&v| v).count();
+        if n == 0 {
+            return rng.random_range(0..self.online.n_outputs());
+        }
+        let pick = rng.random_range(0..n);
+        valid.iter().enumerate().filter(|(_, v)| **v).nth(pick).map_or(0, |(i, _)| i)
+    }
+
     /// An ε-greedy action for one input. With [`DqnConfig::safe_exploration`], the random action is
     /// drawn among the moves whose Q-value lies above [`DqnConfig::collision_q_threshold`] (the moves the
     /// network does not expect to end in a collision), and among all moves when there is none.
@@ -337,8 +385,11 @@ impl Dqn {
         let q_all = self.online.forward(&self.stacked[..rows * dim], rows, &mut self.ws_online);
         let (q, q_online_next) = q_all.split_at(n * a_n);
         let q_sel = if self.cfg.double_dqn { q_online_next } else { &self.q_next[..n * a_n] };
+        let masked = !batch.next_valid.is_empty();
         for i in 0..n {
-            let a_star = argmax(&q_sel[i * a_n..(i + 1) * a_n]);
+            let row = i * a_n..(i + 1) * a_n;
+            let a_star =
+                if masked { argmax_masked(&q_sel[row.clone()], &batch.next_valid[row]) } else { argmax(&q_sel[row]) };
             let bootstrap = if batch.terminated[i] { 0.0 } else { self.q_next[i * a_n + a_star] };
             let y = batch.rewards[i] + self.cfg.gamma * bootstrap;
             self.errors[i] = q[i * a_n + batch.actions[i]] - y;
@@ -430,6 +481,7 @@ mod tests {
             actions: vec![0; 4],
             rewards: vec![1.0; 4],
             terminated: vec![terminated; 4],
+            next_valid: Vec::new(),
         };
         for i in 0..3000 {
             dqn.learn(&batch);

@@ -7,6 +7,8 @@ use crate::nn::{Mlp, SingleBuffer, argmax};
 pub trait Policy {
     /// The action for `obs` in `env` (whose encoding turns `obs` into the policy's input).
     fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action;
+    /// Forgets the episode so far (a hierarchy's subgoals under way); called at every episode start.
+    fn reset(&mut self) {}
 }
 
 /// The greedy policy of a Q-network: argmax over its outputs.

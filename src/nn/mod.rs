@@ -393,6 +393,18 @@ pub fn argmax(values: &[f32]) -> usize {
     best
 }
 
+/// Index of the largest of `values` among those where `valid` is set (the first on ties); the plain
+/// [`argmax`] when none is.
+pub fn argmax_masked(values: &[f32], valid: &[bool]) -> usize {
+    let mut best: Option<usize> = None;
+    for (i, (&v, &ok)) in values.iter().zip(valid).enumerate() {
+        if ok && best.is_none_or(|b| v > values[b]) {
+            best = Some(i);
+        }
+    }
+    best.unwrap_or_else(|| argmax(values))
+}
+
 /// Huber loss with threshold `delta`, averaged over `errors`; writes ∂loss/∂error into `grad`.
 pub fn huber(errors: &[f32], delta: f32, grad: &mut [f32]) -> f32 {
     let n = errors.len() as f32;

@@ -81,6 +81,19 @@ pub struct Sample {
     pub relabelled: bool,
 }
 
+/// The absolute index of the transition whose achieved goal replaces the goal of the transition at
+/// index `i` (held in `buffer`) under `strategy`.
+pub fn goal_index<T: Copy>(buffer: &ReplayBuffer<T>, i: u64, strategy: GoalStrategy, rng: &mut impl rand::Rng) -> u64 {
+    let s = buffer.get(i).expect("sampled index is held");
+    let first = s.episode_start.max(buffer.oldest());
+    let last = s.episode_end - 1;
+    match strategy {
+        GoalStrategy::Future => rng.random_range(i..=last),
+        GoalStrategy::Final => last,
+        GoalStrategy::Episode => rng.random_range(first..=last),
+    }
+}
+
 /// Draws `n` transitions uniformly into `out` (cleared first), relabelling goals as `her` says
 /// (`None`: plain replay, every goal kept).
 pub fn sample(
@@ -100,13 +113,7 @@ pub fn sample(
         let mut goal = t.obs.goal;
         let mut relabelled = false;
         if let Some(h) = her.filter(|_| rng.random_bool(p)) {
-            let first = s.episode_start.max(buffer.oldest());
-            let last = s.episode_end - 1;
-            let j = match h.strategy {
-                GoalStrategy::Future => rng.random_range(i..=last),
-                GoalStrategy::Final => last,
-                GoalStrategy::Episode => rng.random_range(first..=last),
-            };
+            let j = goal_index(buffer, i, h.strategy, rng);
             goal = buffer.get(j).expect("index within a held episode").transition.next;
             relabelled = true;
         }

@@ -6,6 +6,7 @@
 //! network inputs: a relabelled goal is a different cell, encoded when the batch is built.
 
 pub mod her;
+pub mod hindsight;
 
 use crate::env::{Observation, StepInfo};
 use crate::grid::Cell;
@@ -25,25 +26,26 @@ pub struct Transition {
 
 /// A transition with the absolute indices of its episode, `[episode_start, episode_end)`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Stored {
+pub struct Stored<T = Transition> {
     /// The transition.
-    pub transition: Transition,
+    pub transition: T,
     /// Absolute index of the episode's first transition.
     pub episode_start: u64,
     /// Absolute index one past the episode's last transition.
     pub episode_end: u64,
 }
 
-/// A fixed-capacity ring buffer of transitions, addressed by absolute index (0 = the first transition
-/// ever stored); the oldest are overwritten first.
+/// A fixed-capacity ring buffer of transitions (moves by default, [`hindsight::OptionTransition`]s for
+/// the high levels), addressed by absolute index (0 = the first transition ever stored); the oldest are
+/// overwritten first.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ReplayBuffer {
+pub struct ReplayBuffer<T = Transition> {
     capacity: usize,
-    data: Vec<Stored>,
+    data: Vec<Stored<T>>,
     total: u64,
 }
 
-impl ReplayBuffer {
+impl<T: Copy> ReplayBuffer<T> {
     /// An empty buffer of `capacity` transitions (at least one).
     pub fn new(capacity: usize) -> Self {
         let capacity = capacity.max(1);
@@ -71,7 +73,7 @@ impl ReplayBuffer {
     }
 
     /// Stores a finished episode, in order.
-    pub fn push_episode(&mut self, episode: &[Transition]) {
+    pub fn push_episode(&mut self, episode: &[T]) {
         let start = self.total;
         let end = start + episode.len() as u64;
         for &transition in episode {
@@ -86,7 +88,7 @@ impl ReplayBuffer {
     }
 
     /// The transition at absolute index `i`, if still held.
-    pub fn get(&self, i: u64) -> Option<&Stored> {
+    pub fn get(&self, i: u64) -> Option<&Stored<T>> {
         (i >= self.oldest() && i < self.total).then(|| &self.data[(i % self.capacity as u64) as usize])
     }
 

@@ -3,7 +3,7 @@
 
 mod plot;
 
-pub use plot::{plot_bands, plot_curve};
+pub use plot::{Series, plot_bands, plot_comparison, plot_curve};
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -135,3 +135,65 @@ fn band_polygon(
     let lower = bands.iter().rev().map(|b| (b.episode as f64, scale * get(b).min));
     Polygon::new(upper.chain(lower).collect::<Vec<_>>(), color.mix(0.2).filled())
 }
+
+/// One algorithm's curve over seeds, for [`plot_comparison`].
+pub struct Series<'a> {
+    /// The algorithm's name.
+    pub name: &'a str,
+    /// Its windows over seeds.
+    pub bands: &'a [WindowBand],
+}
+
+/// Several algorithms' training curves on one map, as the paper's comparison figures: the mean success
+/// per window with a shaded min–max band over seeds, above the mean steps per episode.
+pub fn plot_comparison(path: &Path, title: &str, series: &[Series]) -> Result<(), Error> {
+    register_font();
+    let fail = |e: String| Error::Report { path: path.into(), reason: e };
+    let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let (top, bottom) = root.split_vertically(520);
+    let x_max = series.iter().filter_map(|s| s.bands.last()).map(|b| b.episode).max().unwrap_or(1).max(1) as f64;
+    let palette = [
+        RGBColor(30, 110, 200),
+        RGBColor(220, 110, 20),
+        RGBColor(40, 150, 60),
+        RGBColor(180, 40, 140),
+        RGBColor(110, 110, 110),
+    ];
+    let mut rates = axes(&top, title, x_max, 100.0, "success % per window").map_err(fail)?;
+    for (s, &color) in series.iter().zip(palette.iter().cycle()) {
+        rates
+            .draw_series(std::iter::once(band_polygon(s.bands, 100.0, |b| b.success, color)))
+            .map_err(|e| fail(e.to_string()))?;
+        rates
+            .draw_series(LineSeries::new(
+                s.bands.iter().map(|b| (b.episode as f64, 100.0 * b.success.mean)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| fail(e.to_string()))?
+            .label(format!("{} (mean, min–max over seeds)", s.name))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    rates
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    let y_steps = series.iter().flat_map(|s| s.bands.iter()).map(|b| b.mean_steps.max).fold(1.0, f64::max) * 1.1;
+    let mut steps = axes(&bottom, "", x_max, y_steps, "mean steps per episode").map_err(fail)?;
+    for (s, &color) in series.iter().zip(palette.iter().cycle()) {
+        steps
+            .draw_series(std::iter::once(band_polygon(s.bands, 1.0, |b| b.mean_steps, color)))
+            .map_err(|e| fail(e.to_string()))?;
+        steps
+            .draw_series(LineSeries::new(
+                s.bands.iter().map(|b| (b.episode as f64, b.mean_steps.mean)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    root.present().map_err(|e| fail(e.to_string()))
+}

@@ -1,0 +1,82 @@
+//! The hierarchy end to end: GDH-DQN learns the 10×10 map on a bounded budget, every level count and
+//! both action spaces train and evaluate, a saved hierarchical policy evaluates as it did in training,
+//! and hierarchies that do not fit the terrain are refused.
+
+use std::sync::atomic::AtomicBool;
+
+use marsnav::agent::{ActionSpace, Levels};
+use marsnav::config::{Algo, TrainConfig};
+use marsnav::env::GridEnv;
+use marsnav::run::{RunSpec, eval_policy, train_to_dir};
+use marsnav::terrain::Terrain;
+use marsnav::train::{Quiet, TrainRun, train};
+
+fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
+    let mut env = GridEnv::new(Terrain::bundled(terrain).unwrap(), cfg.seed).unwrap();
+    train(&mut env, cfg, &mut Quiet, &AtomicBool::new(false)).unwrap()
+}
+
+#[test]
+fn gdh_dqn_solves_the_10x10_map_on_a_bounded_budget() {
+    let cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 6_000, seed: 1, eval_every: 0, ..TrainConfig::default() };
+    let r = run(&cfg, "paper-10x10");
+    assert_eq!(r.spec.levels, 2, "the adaptive rule picks two levels on 10×10");
+    let e = r.final_eval.stats;
+    assert!(e.success_rate >= 0.95, "greedy success {:.3} after {} episodes", e.success_rate, r.episodes);
+    assert!(e.collision_rate <= 0.02, "collisions {:.3}", e.collision_rate);
+    assert!(r.high_updates[0] > 1_000, "the high level learned: {:?} gradient steps", r.high_updates);
+}
+
+#[test]
+fn every_level_count_and_both_action_spaces_train() {
+    for (levels, space) in [
+        (Levels::Fixed(1), ActionSpace::Map),
+        (Levels::Fixed(2), ActionSpace::Window),
+        (Levels::Fixed(3), ActionSpace::Map),
+    ] {
+        let mut cfg =
+            TrainConfig { algo: Algo::GdhDqn, episodes: 300, seed: 2, eval_every: 0, ..TrainConfig::default() };
+        cfg.hier.levels = levels;
+        cfg.hier.action_space = space;
+        let r = run(&cfg, "paper-10x10");
+        let Levels::Fixed(n) = levels else { unreachable!() };
+        assert_eq!(r.spec.levels, n as usize);
+        assert_eq!(r.high.len(), n as usize - 1);
+        let outputs = r.high.iter().map(|net| net.n_outputs()).collect::<Vec<_>>();
+        match space {
+            ActionSpace::Map => assert!(outputs.iter().all(|&n| n == 100), "{outputs:?}"),
+            ActionSpace::Window => assert_eq!(outputs, vec![17 * 17]),
+        }
+        let e = r.final_eval.stats;
+        assert!((e.success_rate + e.collision_rate + e.timeout_rate - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_saved_hierarchy_evaluates_as_in_training_and_refuses_other_maps() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = TrainConfig { algo: Algo::GdhDqn, episodes: 400, seed: 3, eval_every: 200, ..TrainConfig::default() };
+    let spec = RunSpec { terrain: Terrain::bundled("paper-10x10").unwrap(), config, out: dir.path().to_path_buf() };
+    let (summary, run) = train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    assert!(dir.path().join("policy/level-1.safetensors").exists());
+    let (eval, report) = eval_policy(dir.path(), None).unwrap();
+    assert_eq!(eval.algo, "gdh-dqn");
+    assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
+    assert_eq!(eval.eval, summary.eval);
+    let err = eval_policy(dir.path(), Some(Terrain::bundled("paper-20x20").unwrap())).unwrap_err().to_string();
+    assert!(err.contains("10×10"), "{err}");
+}
+
+#[test]
+fn hierarchies_that_do_not_fit_are_refused() {
+    let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 10, ..TrainConfig::default() };
+    assert!(cfg.set("hier.levels=0").unwrap_err().to_string().contains("hier.levels"));
+    cfg.hier.action_space = ActionSpace::Window;
+    cfg.hier.window_radius = 12;
+    let mut env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+    let err = train(&mut env, &cfg, &mut Quiet, &AtomicBool::new(false)).unwrap_err().to_string();
+    assert!(err.contains("window_radius 12 is larger than the 10×10 map"), "{err}");
+    // The same window fits the 20×20 map.
+    let mut env = GridEnv::new(Terrain::bundled("paper-20x20").unwrap(), 0).unwrap();
+    assert!(train(&mut env, &cfg, &mut Quiet, &AtomicBool::new(false)).is_ok());
+}
