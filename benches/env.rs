@@ -33,7 +33,11 @@ fn training_throughput(c: &mut Criterion) {
     group.sample_size(10);
     // The paper's network and the settings of a common Python DQN + HER stack (4-256-64-4 on the four
     // coordinates, plain DQN targets), then marsnav's defaults (one-hot input, double DQN).
-    let settings = [("paper net, DQN targets", vec!["obs=coords", "dqn.double_dqn=false"]), ("defaults", vec![])];
+    let settings = [
+        ("paper net, DQN targets", vec!["obs=coords", "dqn.double_dqn=false", "dqn.hidden=[256, 64]"]),
+        ("paper net, one-hot, double DQN", vec!["dqn.hidden=[256, 64]"]),
+        ("defaults", vec![]),
+    ];
     let terrain = "paper-10x10";
     for (name, sets) in settings {
         let mut cfg = TrainConfig { algo: Algo::DqnHer, episodes: 400, eval_every: 0, ..TrainConfig::default() };
@@ -51,6 +55,18 @@ fn training_throughput(c: &mut Criterion) {
         group.throughput(Throughput::Elements(steps));
         group.bench_function(format!("dqn-her {terrain} env steps: {name}"), |b| b.iter(|| run(&cfg).env_steps));
     }
+    // GDH-DQN on the largest reference map: one low-level gradient step per move and one high-level
+    // step (batch 64 over 600 subgoal cells, three quarters virtual options) per subgoal decision.
+    let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 200, eval_every: 0, ..TrainConfig::default() };
+    (cfg.dqn.learning_starts, cfg.high.learning_starts) = (64, 16);
+    let t = Terrain::bundled("paper-20x30").unwrap();
+    let run = |cfg: &TrainConfig| {
+        let mut env = GridEnv::new(t.clone(), cfg.seed).unwrap();
+        train(&mut env, cfg, &mut Quiet, &AtomicBool::new(false)).unwrap()
+    };
+    let steps = run(&cfg).env_steps;
+    group.throughput(Throughput::Elements(steps));
+    group.bench_function("gdh-dqn paper-20x30 env steps: defaults", |b| b.iter(|| run(&cfg).env_steps));
     group.finish();
 }
 

@@ -100,7 +100,7 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     fn default() -> Self {
         Self {
-            algo: Algo::DqnHer,
+            algo: Algo::GdhDqn,
             episodes: 10_000,
             seed: 0,
             window: 100,

@@ -77,15 +77,13 @@ impl PaperTable {
         }
     }
 
-    /// Training episodes per seed on `map` at the default budget: enough for every algorithm's curve to
-    /// settle, and for `reproduce --table 3` with its default seeds to finish within half an hour on two
-    /// cores (the paper trains 100,000 episodes).
+    /// Training episodes per seed on `map` at the default budget, for `reproduce --table 3` with its
+    /// default five seeds to finish within half an hour on two cores (the paper trains 100,000 episodes;
+    /// longer budgets are `--episodes N`).
     pub fn default_episodes(self, map: &str) -> u64 {
-        match (self, map) {
-            (_, "paper-10x10") => 5_000,
-            (Self::Two, _) => 20_000,
-            (Self::Three, "paper-20x20") => 10_000,
-            (Self::Three, _) => 10_000,
+        match map {
+            "paper-10x10" => 2_000,
+            _ => 3_000,
         }
     }
 

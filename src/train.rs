@@ -20,6 +20,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::agent::hierarchy::Discount;
 use crate::agent::{
     Batch, Chooser, Dqn, DqnState, EndedOption, HierPolicy, HierSpec, OptionStack, Policy, QPolicy, ShapeConfig,
 };
@@ -594,7 +595,7 @@ impl<'c> Trainer<'c> {
             for _ in 0..h.gradient_steps {
                 let learning = &self.learning[level - 1];
                 hindsight::sample(buffer, learning, h.batch_size - n_virtual, &mut self.st.rng, &mut self.samples);
-                if let HighLearning::Hindsight { reward, her } = learning.clone()
+                if let HighLearning::Hindsight { reward, her } = *learning
                     && n_virtual > 0
                 {
                     let (paths, rng) = (&self.st.paths, &mut self.st.rng);
@@ -602,10 +603,14 @@ impl<'c> Trainer<'c> {
                     self.samples.extend_from_slice(&self.extra);
                 }
                 self.batch.clear();
+                let per_move = self.cfg.hier.discount == Discount::PerMove;
                 for s in &self.samples {
                     self.batch.push(env, s, s.reward);
                     space.valid(grid, s.next.agent, reach, &mut self.valid);
                     self.batch.next_valid.extend_from_slice(&self.valid);
+                    if per_move {
+                        self.batch.discounts.push(h.gamma.powi(s.moves as i32));
+                    }
                 }
                 if !self.batch.is_empty() {
                     self.agents[level].learn(&self.batch);

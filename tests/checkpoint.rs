@@ -25,7 +25,8 @@ fn a_saved_policy_evaluates_as_it_did_in_training() {
     assert_eq!(e.eval, summary.eval);
     assert_eq!(report.episodes.len(), 75);
     let c = Checkpoint::load(d.path()).unwrap();
-    assert_eq!(c.meta.sizes, vec![40, 256, 64, 4]);
+    assert_eq!(c.meta.sizes, vec![40, 512, 128, 4]);
+    assert_eq!(c.meta.high_sizes, vec![vec![40, 256, 128, 100]], "level 1 picks among the 100 cells");
     assert_eq!((c.meta.width, c.meta.height, c.meta.episodes), (10, 10, 200));
 }
 
@@ -69,7 +70,12 @@ impl marsnav::train::TrainObserver for StopAt<'_> {
 fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     let spec = |dir: &std::path::Path| RunSpec {
         terrain: Terrain::bundled("paper-10x10").unwrap(),
-        config: TrainConfig { episodes: 2_000, eval_every: 500, seed: 9, ..TrainConfig::default() },
+        config: {
+            // Small networks: what is tested is that every level's state resumes exactly.
+            let mut c = TrainConfig { episodes: 2_000, eval_every: 500, seed: 9, ..TrainConfig::default() };
+            (c.dqn.hidden, c.high.hidden) = (vec![128, 32], vec![64, 64]);
+            c
+        },
         out: dir.to_path_buf(),
     };
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
@@ -88,6 +94,8 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     };
     assert_eq!(strip(resumed), strip(straight));
     assert_eq!(resumed_run.net, straight_run.net, "weights identical bit for bit");
+    assert_eq!(resumed_run.high, straight_run.high, "every level's");
+    assert!(!straight_run.high.is_empty(), "the default learner is the hierarchy");
     assert_eq!(resumed_run.evals, straight_run.evals);
     assert_eq!(format!("{:?}", resumed_run.windows), format!("{:?}", straight_run.windows));
     let csv = |d: &std::path::Path| std::fs::read_to_string(d.join("curve.csv")).unwrap();

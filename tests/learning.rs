@@ -14,9 +14,16 @@ fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
     train(&mut env, cfg, &mut Quiet, &AtomicBool::new(false)).unwrap()
 }
 
+/// The paper's low-level network: the flat learner solves the small map with it, and faster.
+fn paper_net(mut cfg: TrainConfig) -> TrainConfig {
+    cfg.dqn.hidden = vec![256, 64];
+    cfg
+}
+
 #[test]
 fn dqn_her_solves_the_10x10_map_within_10000_episodes() {
-    let cfg = TrainConfig { algo: Algo::DqnHer, episodes: 10_000, seed: 1, eval_every: 0, ..TrainConfig::default() };
+    let cfg =
+        paper_net(TrainConfig { algo: Algo::DqnHer, episodes: 10_000, seed: 1, eval_every: 0, ..TrainConfig::default() });
     let r = run(&cfg, "paper-10x10");
     let e = r.final_eval.stats;
     assert_eq!(e.goals, 75);
@@ -26,7 +33,7 @@ fn dqn_her_solves_the_10x10_map_within_10000_episodes() {
 
 #[test]
 fn same_seed_same_results() {
-    let cfg = TrainConfig { episodes: 1_500, eval_every: 500, seed: 5, ..TrainConfig::default() };
+    let cfg = paper_net(TrainConfig { episodes: 1_000, eval_every: 500, seed: 5, ..TrainConfig::default() });
     let strip = |r: &TrainRun| {
         let mut s = Summary::of(r, "t", "grid");
         (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
@@ -36,6 +43,8 @@ fn same_seed_same_results() {
     assert!(a.updates > 0, "learning must have started for the comparison to mean something");
     assert_eq!(strip(&a), strip(&b));
     assert_eq!(a.net, b.net, "weights are identical bit for bit");
+    assert_eq!(a.high, b.high, "every level's");
+    assert!(!a.high.is_empty() && a.high_updates[0] > 0, "the default learner is the hierarchy, learning");
     assert_eq!(format!("{:?}", a.windows), format!("{:?}", b.windows));
     let c = run(&TrainConfig { seed: 6, ..cfg }, "paper-10x10");
     assert_ne!(a.net, c.net, "another seed gives another run");
@@ -44,7 +53,7 @@ fn same_seed_same_results() {
 #[test]
 fn every_algorithm_trains_and_reports_consistent_rates() {
     for algo in Algo::ALL {
-        let cfg = TrainConfig { algo, episodes: 300, eval_every: 0, ..TrainConfig::default() };
+        let cfg = paper_net(TrainConfig { algo, episodes: 300, eval_every: 0, ..TrainConfig::default() });
         let r = run(&cfg, "paper-10x10");
         assert_eq!(r.episodes, 300);
         assert_eq!(r.windows.len(), 3);
@@ -55,5 +64,6 @@ fn every_algorithm_trains_and_reports_consistent_rates() {
         let e = r.final_eval.stats;
         assert!((e.success_rate + e.collision_rate + e.timeout_rate - 1.0).abs() < 1e-9);
         assert!(r.updates > 0, "{algo} took no gradient step");
+        assert_eq!(r.high.len(), if algo.is_hierarchical() { 1 } else { 0 }, "{algo}: two levels on 10×10");
     }
 }

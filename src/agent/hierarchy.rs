@@ -108,6 +108,19 @@ pub enum ActionSpace {
     Window,
 }
 
+/// How a high level discounts the value after an option.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Discount {
+    /// `high.gamma` once per decision, however many moves the option took.
+    #[default]
+    PerDecision,
+    /// `high.gamma` per move of the option (semi-Markov): values measure moves, which is what the
+    /// episode's step limit counts, but far goals' values shrink towards γ^moves and learning slows
+    /// (measured in the README; set `high.gamma` near 0.98 with it).
+    PerMove,
+}
+
 /// The hierarchy's settings; each level's learner has its own [`crate::agent::DqnConfig`]
 /// (`dqn` for level 0, `high` for the levels above).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -133,6 +146,8 @@ pub struct HierConfig {
     pub miss_penalty: f32,
     /// Goal relabelling of the high levels (GDH-DQN), on top of hindsight actions.
     pub her: HerConfig,
+    /// How the high levels discount.
+    pub discount: Discount,
     /// Fraction of a high level's batch drawn as virtual options, stretches of the episodes' paths
     /// (GDH-DQN; 0: only the options actually taken, the paper's recipe).
     pub virtual_fraction: f64,
@@ -149,6 +164,7 @@ impl Default for HierConfig {
             revisit_penalty: 0.05,
             miss_penalty: 0.1,
             her: HerConfig::default(),
+            discount: Discount::PerDecision,
             virtual_fraction: 0.75,
         }
     }
@@ -328,6 +344,8 @@ pub struct OptionStack {
     frames: Vec<Frame>,
     moves: u32,
     first_visit: Vec<u32>,
+    /// Per cell: the move count at the agent's latest visit.
+    last_visit: Vec<u32>,
     /// Per level above 0 (level 1 first): (start, subgoal) of the options of this level that the level
     /// below missed in this episode.
     missed: Vec<Vec<(Cell, Cell)>>,
@@ -338,7 +356,8 @@ impl OptionStack {
     /// An empty stack for `spec` on a map of `cells` cells.
     pub fn new(spec: HierSpec, cells: usize) -> Self {
         let missed = vec![Vec::new(); spec.levels.saturating_sub(1)];
-        Self { spec, frames: Vec::new(), moves: 0, first_visit: vec![u32::MAX; cells], missed, valid: Vec::new() }
+        let (first_visit, last_visit) = (vec![u32::MAX; cells], vec![u32::MAX; cells]);
+        Self { spec, frames: Vec::new(), moves: 0, first_visit, last_visit, missed, valid: Vec::new() }
     }
 
     /// The hierarchy.
@@ -356,14 +375,16 @@ impl OptionStack {
         self.frames.clear();
         self.moves = 0;
         self.first_visit.fill(u32::MAX);
+        self.last_visit.fill(u32::MAX);
         for m in &mut self.missed {
             m.clear();
         }
     }
 
     /// The goal of level 0 for an agent at `agent` heading for `goal`: ends the options that are over
-    /// (subgoal reached, or the level below out of decisions), appending them to `ended` innermost
-    /// first, then chooses new subgoals from the top down as needed.
+    /// (subgoal reached, the level below out of decisions, or level 0 back on a cell it already stood on
+    /// under the innermost option: a loop, certain under a greedy low level), appending them to `ended`
+    /// innermost first, then chooses new subgoals from the top down as needed.
     pub fn target(
         &mut self,
         grid: &Grid,
@@ -372,11 +393,17 @@ impl OptionStack {
         chooser: &mut dyn Chooser,
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
-        let visit = &mut self.first_visit[grid.index(agent)];
-        *visit = (*visit).min(self.moves);
+        let cell = grid.index(agent);
+        self.first_visit[cell] = self.first_visit[cell].min(self.moves);
+        let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
+        let innermost = self.frames.len().wrapping_sub(1);
+        let looped = |i: usize, f: &Frame| i == innermost && f.moves > 0 && last != u32::MAX && last >= f.started_at;
         // The outermost finished option ends with every option below it; its parent then counts one
         // decision more, and may be finished in turn.
-        while let Some(k) = self.frames.iter().position(|f| f.subgoal == agent || f.used >= self.spec.subgoal_steps) {
+        let h = self.spec.subgoal_steps;
+        while let Some(k) =
+            self.frames.iter().enumerate().position(|(i, f)| f.subgoal == agent || f.used >= h || looped(i, f))
+        {
             self.end_from(k, grid, agent, false, false, ended);
             if let Some(parent) = k.checked_sub(1) {
                 self.frames[parent].used += 1;
@@ -643,6 +670,13 @@ mod tests {
         let cfg = HierConfig { action_space: ActionSpace::Window, window_radius: 10, ..HierConfig::default() };
         let err = HierSpec::resolve(&cfg, 0.95, &task).unwrap_err().to_string();
         assert!(err.contains("larger than the 10×10 map"), "{err}");
+        // A map of 300 × 300 cells is too large for a high level over every cell, not for a window.
+        let row = ".".repeat(300) + "\n";
+        let big = Task::new(crate::terrain::ascii::parse(&("S".to_string() + &row[1..] + &row.repeat(299)), "big").unwrap()).unwrap();
+        let err = HierSpec::resolve(&HierConfig::default(), 0.95, &big).unwrap_err().to_string();
+        assert!(err.contains("90000 actions") && err.contains("window"), "{err}");
+        let window = HierConfig { action_space: ActionSpace::Window, levels: Levels::Fixed(2), ..HierConfig::default() };
+        assert_eq!(HierSpec::resolve(&window, 0.95, &big).unwrap().space(1).n_actions(), 289);
         assert!("two".parse::<Levels>().is_err());
         assert_eq!("3".parse::<Levels>().unwrap(), Levels::Fixed(3));
     }

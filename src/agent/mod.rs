@@ -36,7 +36,8 @@ const MAX_BUFFER: usize = 100_000_000;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DqnConfig {
-    /// Hidden layer widths of the Q-network (the paper's low level: 256, 64).
+    /// Hidden layer widths of the Q-network (the paper's low level: 256, 64; on the 20×30 map the wider
+    /// default learns the goal-conditioned values of 451 × 451 cell pairs markedly better).
     pub hidden: Vec<usize>,
     /// Discount factor γ.
     pub gamma: f32,
@@ -83,7 +84,7 @@ pub struct DqnConfig {
 impl Default for DqnConfig {
     fn default() -> Self {
         Self {
-            hidden: vec![256, 64],
+            hidden: vec![512, 128],
             gamma: 0.95,
             adam: AdamConfig::default(),
             lr_final_fraction: 0.1,
@@ -108,9 +109,9 @@ impl Default for DqnConfig {
 }
 
 impl DqnConfig {
-    /// The defaults of a high level (a level that picks subgoal cells): wider layers for the larger
-    /// action space, a shorter horizon in decisions (γ per subgoal), and a smaller buffer and faster
-    /// target updates, counted in its own decisions (a few per episode). Random subgoals are drawn among
+    /// The defaults of a high level (a level that picks subgoal cells): a wider last hidden layer for
+    /// the larger action space, a shorter horizon in decisions (γ per subgoal, `hier.discount`), faster
+    /// target updates counted in its own decisions (a few per episode). Random subgoals are drawn among
     /// the valid cells, so the collision-aware exploration of the low level does not apply.
     pub fn high_level() -> Self {
         Self {
@@ -206,6 +207,8 @@ pub struct Batch {
     /// `[len × n_actions]` actions that may be taken after the move (the bootstrap's max runs over
     /// them); empty when every action may.
     pub next_valid: Vec<bool>,
+    /// Discount of each transition's bootstrap; empty: γ for every one.
+    pub discounts: Vec<f32>,
 }
 
 impl Batch {
@@ -217,6 +220,7 @@ impl Batch {
         self.rewards.clear();
         self.terminated.clear();
         self.next_valid.clear();
+        self.discounts.clear();
     }
 
     /// Appends `sample`, encoded by `env`, with reward `reward`.
@@ -391,7 +395,8 @@ impl Dqn {
             let a_star =
                 if masked { argmax_masked(&q_sel[row.clone()], &batch.next_valid[row]) } else { argmax(&q_sel[row]) };
             let bootstrap = if batch.terminated[i] { 0.0 } else { self.q_next[i * a_n + a_star] };
-            let y = batch.rewards[i] + self.cfg.gamma * bootstrap;
+            let gamma = batch.discounts.get(i).copied().unwrap_or(self.cfg.gamma);
+            let y = batch.rewards[i] + gamma * bootstrap;
             self.errors[i] = q[i * a_n + batch.actions[i]] - y;
         }
         let loss = huber(&self.errors[..n], self.cfg.huber_delta, &mut self.d_errors[..n]);
@@ -472,6 +477,10 @@ mod tests {
     /// One input, reward 1 every step, the next state the same input: Q converges to the fixed point
     /// of its target, 1 / (1 − γ) when the step bootstraps and 1 when it is terminal.
     fn fixed_point(terminated: bool) -> f32 {
+        fixed_point_with(terminated, Vec::new())
+    }
+
+    fn fixed_point_with(terminated: bool, discounts: Vec<f32>) -> f32 {
         let cfg = DqnConfig { hidden: vec![8], gamma: 0.5, batch_size: 4, double_dqn: true, ..DqnConfig::default() };
         let mut dqn = Dqn::new(cfg, 2, 2, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0));
         let x = [0.5f32, -0.5];
@@ -482,6 +491,7 @@ mod tests {
             rewards: vec![1.0; 4],
             terminated: vec![terminated; 4],
             next_valid: Vec::new(),
+            discounts,
         };
         for i in 0..3000 {
             dqn.learn(&batch);
@@ -498,6 +508,24 @@ mod tests {
         assert!((q - 2.0).abs() < 0.05, "bootstrapped Q {q}, expected 1 / (1 − 0.5) = 2");
         let q = fixed_point(true);
         assert!((q - 1.0).abs() < 0.05, "terminal Q {q}, expected the reward alone");
+        // A per-transition discount (an option of two moves at γ = 0.5 per move: 0.25) replaces γ.
+        let q = fixed_point_with(false, vec![0.25; 4]);
+        assert!((q - 4.0 / 3.0).abs() < 0.05, "Q {q}, expected 1 / (1 − 0.25)");
+    }
+
+    #[test]
+    fn masked_choices_never_pick_an_invalid_action() {
+        let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
+        let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
+        let last = dqn.online.n_layers() - 1;
+        let (w, b) = dqn.online.layer_mut(last);
+        w.fill(0.0);
+        b.copy_from_slice(&[0.9, 0.1, 0.5, 0.2]);
+        let valid = [false, true, false, true];
+        assert_eq!(dqn.greedy_masked(&[0.0], &valid), 3, "the best valid action, not the best one");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let picks: Vec<usize> = (0..200).map(|_| dqn.act_masked(&[0.0], 1.0, &valid, &mut rng)).collect();
+        assert!(picks.iter().all(|&a| valid[a]) && picks.contains(&1) && picks.contains(&3));
     }
 
     #[test]

@@ -93,9 +93,24 @@ impl SubgoalSpace {
     /// away (Manhattan distance).
     pub fn valid(&self, grid: &Grid, agent: Cell, reach: u64, out: &mut Vec<bool>) {
         out.clear();
-        out.extend((0..self.n_actions()).map(|a| {
-            self.cell(agent, a).is_some_and(|c| c != agent && !grid.is_blocked(c) && agent.manhattan(c) as u64 <= reach)
-        }));
+        out.resize(self.n_actions(), false);
+        // Only the cells within reach can be valid: visit those, not every action (this runs for every
+        // sample of every high-level batch).
+        let (w, h) = self.map_size();
+        let r = reach.min(w as u64 + h as u64) as i64;
+        let (ax, ay) = (agent.x as i64, agent.y as i64);
+        for y in (ay - r).max(0)..=(ay + r).min(h as i64 - 1) {
+            let span = r - (y - ay).abs();
+            for x in (ax - span).max(0)..=(ax + span).min(w as i64 - 1) {
+                let c = Cell::new(x as u16, y as u16);
+                if c != agent
+                    && !grid.is_blocked(c)
+                    && let Some(a) = self.index(agent, c)
+                {
+                    out[a as usize] = true;
+                }
+            }
+        }
     }
 }
 

@@ -79,6 +79,9 @@ pub struct Sample {
     pub terminated: bool,
     /// Whether the goal was relabelled.
     pub relabelled: bool,
+    /// Moves from `obs` to `next`: 1 for a move, the option's moves for a high level (the bootstrap's
+    /// discount is γ per decision, or γ per move for a high level with `hier.discount = "per-move"`).
+    pub moves: u32,
 }
 
 /// The absolute index of the transition whose achieved goal replaces the goal of the transition at
@@ -124,6 +127,7 @@ pub fn sample(
             reward: reward.compute_reward(t.next, goal, &t.info),
             terminated: reward.compute_terminated(t.next, goal, &t.info),
             relabelled,
+            moves: 1,
         });
     }
 }

@@ -209,6 +209,7 @@ pub fn sample_paths(
             reward: reached_goal as u8 as f32 + progress,
             terminated: reached_goal,
             relabelled: goal != start.goal,
+            moves: k as u32,
         });
     }
 }
@@ -244,6 +245,7 @@ pub fn sample(
             reward,
             terminated,
             relabelled,
+            moves: t.moves.max(1),
         });
     }
 }

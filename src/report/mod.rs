@@ -77,8 +77,12 @@ pub struct Summary {
     pub episodes_planned: u64,
     /// Environment steps run.
     pub env_steps: u64,
-    /// Gradient steps taken.
+    /// Gradient steps taken by the low level.
     pub updates: u64,
+    /// Levels of the learner (1: the low level alone).
+    pub levels: usize,
+    /// Gradient steps taken by each level above the low one, level 1 first.
+    pub high_updates: Vec<u64>,
     /// Wall-clock seconds of training and evaluation.
     pub wall_s: f64,
     /// Environment steps per wall-clock second.
@@ -104,6 +108,8 @@ impl Summary {
             episodes_planned: run.config.episodes,
             env_steps: run.env_steps,
             updates: run.updates,
+            levels: run.spec.levels,
+            high_updates: run.high_updates.clone(),
             wall_s: run.wall_s,
             env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-9),
             interrupted: run.interrupted,
