@@ -43,7 +43,13 @@ fn main() -> Result<(), marsnav::Error> {
         let frame = *policy.frames().last().expect("an option under way");
         if last != Some((frame.start, frame.subgoal)) {
             let how = if frame.handed_down { "goal handed down" } else { "subgoal" };
-            println!("  at {} level {} gives level {}: {how} {}", frame.start, frame.level, frame.level - 1, frame.subgoal);
+            println!(
+                "  at {} level {} gives level {}: {how} {}",
+                frame.start,
+                frame.level,
+                frame.level - 1,
+                frame.subgoal
+            );
             last = Some((frame.start, frame.subgoal));
         }
         let step = env.step(action);

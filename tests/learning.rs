@@ -22,8 +22,13 @@ fn paper_net(mut cfg: TrainConfig) -> TrainConfig {
 
 #[test]
 fn dqn_her_solves_the_10x10_map_within_10000_episodes() {
-    let cfg =
-        paper_net(TrainConfig { algo: Algo::DqnHer, episodes: 10_000, seed: 1, eval_every: 0, ..TrainConfig::default() });
+    let cfg = paper_net(TrainConfig {
+        algo: Algo::DqnHer,
+        episodes: 10_000,
+        seed: 1,
+        eval_every: 0,
+        ..TrainConfig::default()
+    });
     let r = run(&cfg, "paper-10x10");
     let e = r.final_eval.stats;
     assert_eq!(e.goals, 75);

@@ -672,10 +672,13 @@ mod tests {
         assert!(err.contains("larger than the 10×10 map"), "{err}");
         // A map of 300 × 300 cells is too large for a high level over every cell, not for a window.
         let row = ".".repeat(300) + "\n";
-        let big = Task::new(crate::terrain::ascii::parse(&("S".to_string() + &row[1..] + &row.repeat(299)), "big").unwrap()).unwrap();
+        let big =
+            Task::new(crate::terrain::ascii::parse(&("S".to_string() + &row[1..] + &row.repeat(299)), "big").unwrap())
+                .unwrap();
         let err = HierSpec::resolve(&HierConfig::default(), 0.95, &big).unwrap_err().to_string();
         assert!(err.contains("90000 actions") && err.contains("window"), "{err}");
-        let window = HierConfig { action_space: ActionSpace::Window, levels: Levels::Fixed(2), ..HierConfig::default() };
+        let window =
+            HierConfig { action_space: ActionSpace::Window, levels: Levels::Fixed(2), ..HierConfig::default() };
         assert_eq!(HierSpec::resolve(&window, 0.95, &big).unwrap().space(1).n_actions(), 289);
         assert!("two".parse::<Levels>().is_err());
         assert_eq!("3".parse::<Levels>().unwrap(), Levels::Fixed(3));
