@@ -52,6 +52,43 @@ fn axes<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// Draws the chart's legend at `position`.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// The lower panel: mean steps per episode of each curve, with its min–max band.
+fn steps_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    x_max: f64,
+    curves: &[(&[WindowBand], RGBColor)],
+) -> Result<(), String> {
+    let y_max = curves.iter().flat_map(|(b, _)| b.iter()).map(|b| b.mean_steps.max).fold(1.0, f64::max) * 1.1;
+    let mut steps = axes(area, "", x_max, y_max, "mean steps per episode")?;
+    for &(bands, color) in curves {
+        steps
+            .draw_series(std::iter::once(band_polygon(bands, 1.0, |b| b.mean_steps, color)))
+            .map_err(|e| e.to_string())?;
+        steps
+            .draw_series(LineSeries::new(
+                bands.iter().map(|b| (b.episode as f64, b.mean_steps.mean)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 /// Reads one figure's band of a window over seeds.
 type BandOf = fn(&WindowBand) -> Band;
 
@@ -101,26 +138,8 @@ fn plot(path: &Path, title: &str, bands: &[WindowBand], evals: &[(u64, EvalStats
             .label("success (greedy eval, all goals)")
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, blue.filled()));
     }
-    rates
-        .configure_series_labels()
-        .position(SeriesLabelPosition::MiddleRight)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-
-    let y_steps = bands.iter().map(|b| b.mean_steps.max).fold(1.0, f64::max) * 1.1;
-    let mut steps = axes(&bottom, "", x_max, y_steps, "mean steps per episode").map_err(fail)?;
-    steps
-        .draw_series(std::iter::once(band_polygon(bands, 1.0, |b| b.mean_steps, BLACK)))
-        .map_err(|e| fail(e.to_string()))?;
-    steps
-        .draw_series(LineSeries::new(
-            bands.iter().map(|b| (b.episode as f64, b.mean_steps.mean)),
-            BLACK.stroke_width(2),
-        ))
-        .map_err(|e| fail(e.to_string()))?;
+    legend(&mut rates, SeriesLabelPosition::MiddleRight).map_err(fail)?;
+    steps_panel(&bottom, x_max, &[(bands, BLACK)]).map_err(fail)?;
     root.present().map_err(|e| fail(e.to_string()))
 }
 
@@ -174,26 +193,8 @@ pub fn plot_comparison(path: &Path, title: &str, series: &[Series]) -> Result<()
             .label(format!("{} (mean, min–max over seeds)", s.name))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
-    rates
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    let y_steps = series.iter().flat_map(|s| s.bands.iter()).map(|b| b.mean_steps.max).fold(1.0, f64::max) * 1.1;
-    let mut steps = axes(&bottom, "", x_max, y_steps, "mean steps per episode").map_err(fail)?;
-    for (s, &color) in series.iter().zip(palette.iter().cycle()) {
-        steps
-            .draw_series(std::iter::once(band_polygon(s.bands, 1.0, |b| b.mean_steps, color)))
-            .map_err(|e| fail(e.to_string()))?;
-        steps
-            .draw_series(LineSeries::new(
-                s.bands.iter().map(|b| (b.episode as f64, b.mean_steps.mean)),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| fail(e.to_string()))?;
-    }
+    legend(&mut rates, SeriesLabelPosition::LowerRight).map_err(fail)?;
+    let curves: Vec<_> = series.iter().zip(palette.iter().cycle()).map(|(s, &c)| (s.bands, c)).collect();
+    steps_panel(&bottom, x_max, &curves).map_err(fail)?;
     root.present().map_err(|e| fail(e.to_string()))
 }
