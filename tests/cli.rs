@@ -109,7 +109,7 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     }
     assert_eq!(
         (s["algo"].as_str(), s["terrain"].as_str(), s["env"].as_str()),
-        (Some("dqn-her"), Some("paper-10x10"), Some("grid"))
+        (Some("gdh-dqn"), Some("paper-10x10"), Some("grid"))
     );
     assert_eq!(s["eval"]["goals"], 75);
     let run = d.path().join("run");
@@ -120,6 +120,7 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
         "curve.png",
         "config.toml",
         "policy/model.safetensors",
+        "policy/level-1.safetensors",
         "policy/policy.json",
         "policy/terrain.txt",
     ] {

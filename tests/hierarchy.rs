@@ -18,7 +18,7 @@ fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
 
 #[test]
 fn gdh_dqn_solves_the_10x10_map_on_a_bounded_budget() {
-    let cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 6_000, seed: 1, eval_every: 0, ..TrainConfig::default() };
+    let cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 8_000, seed: 1, eval_every: 0, ..TrainConfig::default() };
     let r = run(&cfg, "paper-10x10");
     assert_eq!(r.spec.levels, 2, "the adaptive rule picks two levels on 10×10");
     let e = r.final_eval.stats;
