@@ -217,7 +217,6 @@ pub struct HierSpec {
     /// Action space of level `i` at index `i − 1`.
     pub spaces: Vec<SubgoalSpace>,
     /// Lowest greedy Q-value of the low level at which level 1 hands its goal down (adaptive mode).
-    #[serde(default)]
     pub hand_down_value: f32,
 }
 
