@@ -13,11 +13,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use marsnav::config::{Algo, TrainConfig};
 use marsnav::env::Task;
-use marsnav::report::{eval_figures, eval_table, seeds_table, summary_table};
+use marsnav::report::{eval_figures, eval_table, seeds_table, summary_table, transfer_table};
 use marsnav::reproduce::{self, ReproduceSpec};
 use marsnav::run::{self, RunSpec};
-use marsnav::terrain::{DEFAULT_TERRAIN, Terrain};
+use marsnav::terrain::{DEFAULT_TERRAIN, RasterConfig, Terrain};
 use marsnav::train::{Progress, TrainObserver};
+use marsnav::transfer::{self, Goals, TransferSpec};
 
 /// Train and check map-less navigation policies for a Mars rover.
 #[derive(Parser)]
@@ -33,6 +34,8 @@ enum Command {
     Train(TrainArgs),
     /// Evaluate a saved policy greedily on every reachable goal.
     Eval(EvalArgs),
+    /// Evaluate a policy greedily in the grid world and the physics world on the same goals, side by side.
+    Transfer(TransferArgs),
     /// Run the paper's Table 2 or Table 3 experiments on the reference maps and print our table beside
     /// the paper's.
     Reproduce(ReproduceArgs),
@@ -47,9 +50,13 @@ struct TrainArgs {
     /// (adaptive) [default: auto, or the config file's]
     #[arg(long)]
     levels: Option<String>,
-    /// Terrain file (ASCII grid) or bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
+    /// Terrain file (ASCII grid, or a continuous field as .json) or bundled terrain name (paper-10x10,
+    /// paper-20x20, paper-20x30)
     #[arg(long)]
     terrain: Option<String>,
+    /// World to train in: grid or physics [default: grid, or the config file's]
+    #[arg(long)]
+    env: Option<String>,
     /// Training episodes [default: 10000, or the config file's]
     #[arg(long)]
     episodes: Option<u64>,
@@ -73,7 +80,7 @@ struct TrainArgs {
     set: Vec<String>,
     /// Continue the run in this folder from its last saved state (up to --episodes, by default the
     /// number it was started with)
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "levels", "terrain", "seed", "seeds", "out", "config", "set"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "levels", "terrain", "env", "seed", "seeds", "out", "config", "set"])]
     resume: Option<PathBuf>,
     /// Print the summary as JSON on stdout
     #[arg(long)]
@@ -88,7 +95,47 @@ struct EvalArgs {
     /// Terrain file or bundled name [default: the terrain the policy was trained on]
     #[arg(long)]
     terrain: Option<String>,
+    /// World to evaluate in: grid or physics
+    #[arg(long, default_value = "grid")]
+    env: String,
+    /// TOML file of settings; its [physics] section configures the physics world
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting, e.g. --set physics.drive.max_speed=1.0 (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Print the results as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct TransferArgs {
+    /// Policy folder, or a run folder holding policy/
+    #[arg(long)]
+    policy: PathBuf,
+    /// Terrain file or bundled name [default: the terrain the policy was trained on]
+    #[arg(long)]
+    terrain: Option<String>,
+    /// Episodes: goals drawn from the goal set (shuffled, repeated when needed) [default: every goal once]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..), conflicts_with = "all_goals")]
+    episodes: Option<u64>,
+    /// One episode per reachable goal (the default)
+    #[arg(long)]
+    all_goals: bool,
+    /// Seed of the goal draw of --episodes
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder for transfer.json and transfer.png [default: TRANSFER next to the policy folder]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// TOML file of settings; its [physics] section configures the physics world
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting, e.g. --set physics.raster.margin=0 (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print the report as JSON on stdout
     #[arg(long)]
     json: bool,
 }
@@ -140,6 +187,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Train(a) => train(a),
         Command::Eval(a) => eval(a),
+        Command::Transfer(a) => transfer(a),
         Command::Reproduce(a) => reproduce(a),
     };
     match result {
@@ -167,8 +215,8 @@ fn default_jobs(jobs: Option<u64>) -> usize {
     jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize)
 }
 
-fn load_terrain(spec: &str) -> Result<Terrain> {
-    let terrain = Terrain::resolve(spec)?;
+fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain> {
+    let terrain = Terrain::resolve(spec, raster)?;
     let task = Task::new(terrain.clone())?;
     if !task.unreachable.is_empty() {
         let shown: Vec<String> = task.unreachable.iter().take(8).map(ToString::to_string).collect();
@@ -194,6 +242,9 @@ fn train(a: TrainArgs) -> Result<()> {
     if let Some(levels) = &a.levels {
         cfg.hier.levels = levels.parse()?;
     }
+    if let Some(env) = &a.env {
+        cfg.env = env.parse()?;
+    }
     if let Some(n) = a.episodes {
         cfg.episodes = n;
     }
@@ -204,7 +255,7 @@ fn train(a: TrainArgs) -> Result<()> {
         cfg.set(s)?;
     }
     cfg.validate()?;
-    let terrain = load_terrain(a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN))?;
+    let terrain = load_terrain(a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN), &cfg.physics.raster)?;
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
     let spec = RunSpec { terrain, config: cfg, out };
     if a.seeds > 1 {
@@ -311,13 +362,42 @@ fn reproduce(a: ReproduceArgs) -> Result<()> {
 }
 
 fn eval(a: EvalArgs) -> Result<()> {
-    let terrain = a.terrain.as_deref().map(load_terrain).transpose()?;
-    let (summary, _) = run::eval_policy(&a.policy, terrain)?;
+    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
+    let spec = run::EvalSpec { terrain, env: a.env.parse()?, physics: cfg.physics };
+    let (summary, _) = run::eval_policy(&a.policy, &spec)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         println!("{} policy {} on {} ({} world)", summary.algo, summary.policy.display(), summary.terrain, summary.env);
         print!("{}", eval_table(&summary.eval));
+    }
+    Ok(())
+}
+
+fn transfer(a: TransferArgs) -> Result<()> {
+    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
+    let goals = match a.episodes {
+        Some(n) => Goals::Sample { n: n as usize, seed: a.seed },
+        None => Goals::All,
+    };
+    let spec = TransferSpec { policy: a.policy.clone(), terrain, goals, physics: cfg.physics };
+    let report = transfer::transfer(&spec)?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        let dir = if a.policy.join("policy").is_dir() { a.policy.clone() } else { a.policy.join("..") };
+        dir.join("transfer")
+    });
+    let shown = match &spec.terrain {
+        Some(t) => t.clone(),
+        None => run::policy_terrain(&a.policy)?,
+    };
+    transfer::write_transfer(&out, &report, &shown).with_context(|| format!("writing {}", out.display()))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", transfer_table(&report));
+        println!("  results in {}", out.display());
     }
     Ok(())
 }

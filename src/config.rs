@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{DqnConfig, HierConfig, ShapeConfig};
 use crate::env::ObsEncoding;
 use crate::error::{Error, io_error};
+use crate::physics::PhysicsConfig;
 use crate::replay::her::HerConfig;
 
 /// The learners marsnav trains.
@@ -69,12 +70,55 @@ impl std::str::FromStr for Algo {
     }
 }
 
+/// The world a policy trains or is evaluated in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EnvKind {
+    /// The paper's grid: moves between cells, collisions by lookup.
+    #[default]
+    Grid,
+    /// The rapier2d world: moves are drives of the rover body, collisions are contacts ([`PhysicsConfig`]).
+    Physics,
+}
+
+impl EnvKind {
+    /// Both worlds.
+    pub const ALL: [EnvKind; 2] = [EnvKind::Grid, EnvKind::Physics];
+
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EnvKind::Grid => "grid",
+            EnvKind::Physics => "physics",
+        }
+    }
+}
+
+impl std::fmt::Display for EnvKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for EnvKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Self::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| Error::Unknown {
+            what: "env",
+            given: s.to_string(),
+            valid: Self::ALL.map(EnvKind::name).join(", "),
+        })
+    }
+}
+
 /// Everything a training run needs besides the terrain.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainConfig {
     /// The learner.
     pub algo: Algo,
+    /// The world trained in.
+    pub env: EnvKind,
     /// Training episodes.
     pub episodes: u64,
     /// Seed of every random stream (weights, exploration, goals, replay sampling).
@@ -95,6 +139,9 @@ pub struct TrainConfig {
     pub high: DqnConfig,
     /// Reward shaping (used by `dqn-shape`).
     pub shape: ShapeConfig,
+    /// The physics world (used with `env = "physics"`; its `raster` section also makes the grid of a
+    /// continuous field in either world).
+    pub physics: PhysicsConfig,
 }
 
 impl Default for TrainConfig {
@@ -111,6 +158,8 @@ impl Default for TrainConfig {
             hier: HierConfig::default(),
             high: DqnConfig::high_level(),
             shape: ShapeConfig::default(),
+            physics: PhysicsConfig::default(),
+            env: EnvKind::default(),
         }
     }
 }
@@ -197,6 +246,7 @@ impl TrainConfig {
             return Err(Error::Config(format!("shape.scale must be non-negative, got {}", self.shape.scale)));
         }
         self.hier.validate()?;
+        self.physics.raster.validate(crate::terrain::CELL_SIZE_M)?;
         self.high.validate_as("high")?;
         self.dqn.validate()
     }

@@ -26,11 +26,13 @@ pub mod error;
 pub mod eval;
 pub mod grid;
 pub mod nn;
+pub mod physics;
 pub mod replay;
 pub mod report;
 pub mod reproduce;
 pub mod run;
 pub mod terrain;
 pub mod train;
+pub mod transfer;
 
 pub use error::{Error, Result};

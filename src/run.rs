@@ -14,17 +14,21 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::checkpoint_dir;
 use crate::agent::{Checkpoint, HierSpec, PolicyMeta};
-use crate::config::TrainConfig;
-use crate::env::{Env, GridEnv};
+use crate::config::{EnvKind, TrainConfig};
+use crate::env::{Env, GridEnv, ObsEncoding, PhysicsEnv};
 use crate::error::{Error, io_error};
 use crate::eval::{EvalReport, EvalStats, evaluate};
 use crate::nn::Mlp;
+use crate::physics::PhysicsConfig;
 use crate::report::{self, SeedsSummary, Summary};
 use crate::terrain::Terrain;
 use crate::train::{Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
 
 /// File name of the terrain copy inside a run folder and a policy folder.
 const TERRAIN_FILE: &str = "terrain.txt";
+
+/// File name of the continuous field copy beside it, for a terrain made from a field file.
+const FIELD_FILE: &str = "terrain.json";
 
 /// File name of the training state inside a run folder.
 const STATE_FILE: &str = "state.bin";
@@ -52,11 +56,57 @@ pub fn default_out_dir(root: &Path, cfg: &TrainConfig, terrain: &Terrain) -> Pat
     dir
 }
 
-/// Checks that `spec` can run: a valid configuration, a terrain with goals, a hierarchy that fits it.
+/// The world `kind` on `terrain`, observations encoded as `obs`, its random streams seeded by `seed`.
+pub fn make_env(
+    kind: EnvKind,
+    terrain: Terrain,
+    physics: &PhysicsConfig,
+    obs: ObsEncoding,
+    seed: u64,
+) -> Result<Box<dyn Env>, Error> {
+    Ok(match kind {
+        EnvKind::Grid => Box::new(GridEnv::new(terrain, seed)?.with_encoding(obs)),
+        EnvKind::Physics => Box::new(PhysicsEnv::new(terrain, physics, seed)?.with_encoding(obs)),
+    })
+}
+
+/// The world `spec` trains in.
+fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
+    let c = &spec.config;
+    make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, c.seed)
+}
+
+/// Checks that `spec` can run: a valid configuration, a terrain with goals, a world that can be built on
+/// it, a hierarchy that fits it.
 pub fn check(spec: &RunSpec) -> Result<(), Error> {
     spec.config.validate()?;
-    let env = GridEnv::new(spec.terrain.clone(), spec.config.seed)?.with_encoding(spec.config.obs);
-    hierarchy_of(&spec.config, &env).map(|_| ())
+    let env = env_of(spec)?;
+    hierarchy_of(&spec.config, &*env).map(|_| ())
+}
+
+/// Writes `terrain` into `dir`: its grid as `terrain.txt` and, when it was made from a continuous field,
+/// the field as `terrain.json`.
+pub fn write_terrain(dir: &Path, terrain: &Terrain) -> Result<(), Error> {
+    report::write_text(&dir.join(TERRAIN_FILE), &terrain.to_ascii())?;
+    if let Some(field) = &terrain.field {
+        report::write_text(&dir.join(FIELD_FILE), &field.to_json())?;
+    }
+    Ok(())
+}
+
+/// Reads what [`write_terrain`] wrote, under the name `name`: the grid exactly as trained on (not
+/// rasterised again), with its field when there is one.
+pub fn read_terrain(dir: &Path, name: String) -> Result<Terrain, Error> {
+    let mut t = Terrain::from_file(&dir.join(TERRAIN_FILE), &Default::default())?;
+    let field_path = dir.join(FIELD_FILE);
+    if field_path.exists() {
+        let text = std::fs::read_to_string(&field_path).map_err(|e| io_error(&field_path, e))?;
+        let field = crate::terrain::Field::from_json(&text, &field_path.display().to_string())?;
+        t.cell_size = field.cell_size;
+        t.field = Some(field);
+    }
+    t.name = name;
+    Ok(t)
 }
 
 /// Saves the policy at every evaluation, then passes every event on.
@@ -86,7 +136,7 @@ impl Checkpointing<'_> {
             high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
         };
         Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(&self.dir)?;
-        report::write_text(&self.dir.join(TERRAIN_FILE), &t.to_ascii())
+        write_terrain(&self.dir, t)
     }
 }
 
@@ -137,10 +187,10 @@ pub fn resume_dir(
     if let Some(n) = episodes {
         config.episodes = n;
     }
-    let mut terrain = Terrain::from_file(&dir.join(TERRAIN_FILE))?;
-    if let Ok(meta) = PolicyMeta::load(dir) {
-        terrain.name = meta.terrain;
-    }
+    let name = PolicyMeta::load(dir)
+        .map(|m| m.terrain)
+        .unwrap_or_else(|_| dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+    let terrain = read_terrain(dir, name)?;
     let spec = RunSpec { terrain, config, out: dir.to_path_buf() };
     run_in_dir(&spec, Some(state), observer, stop)
 }
@@ -152,14 +202,14 @@ fn run_in_dir(
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
     spec.config.validate()?;
-    let mut env = GridEnv::new(spec.terrain.clone(), spec.config.seed)?.with_encoding(spec.config.obs);
-    let hierarchy = hierarchy_of(&spec.config, &env)?;
+    let mut env = env_of(spec)?;
+    let hierarchy = hierarchy_of(&spec.config, &*env)?;
     let out = &spec.out;
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
     report::write_text(&out.join("config.toml"), &spec.config.to_toml())?;
-    report::write_text(&out.join(TERRAIN_FILE), &spec.terrain.to_ascii())?;
+    write_terrain(out, &spec.terrain)?;
     let mut checkpointing = Checkpointing { dir: out.join("policy"), spec, hierarchy, inner: observer };
-    let run = train_from(&mut env, &spec.config, state, &mut checkpointing, stop)?;
+    let run = train_from(&mut *env, &spec.config, state, &mut checkpointing, stop)?;
     let summary = Summary::of(&run, &spec.terrain.name, env.kind());
     report::write_json(&out.join("summary.json"), &summary)?;
     report::write_text(&out.join("curve.csv"), &report::curve_csv(&run.windows))?;
@@ -191,23 +241,38 @@ pub fn policy_terrain(policy: &Path) -> Result<Terrain, Error> {
 
 /// The terrain copy in a policy folder, under its name at training time.
 fn terrain_of(policy: &Path, name: String) -> Result<Terrain, Error> {
-    let mut t = Terrain::from_file(&checkpoint_dir(policy).join(TERRAIN_FILE))?;
-    t.name = name;
-    Ok(t)
+    read_terrain(&checkpoint_dir(policy), name)
 }
 
-/// Evaluates the policy in folder `policy` greedily on every reachable goal of `terrain` (by default
-/// the terrain it was trained on).
-pub fn eval_policy(policy: &Path, terrain: Option<Terrain>) -> Result<(EvalSummary, EvalReport), Error> {
+/// Where and how [`eval_policy`] evaluates.
+#[derive(Clone, Debug, Default)]
+pub struct EvalSpec {
+    /// The terrain (by default the one the policy was trained on).
+    pub terrain: Option<Terrain>,
+    /// The world.
+    pub env: EnvKind,
+    /// The physics world's settings (with `env` physics).
+    pub physics: PhysicsConfig,
+}
+
+/// A saved policy and the world it is to run in, checked to fit each other.
+pub(crate) fn load_for(policy: &Path, spec: &EvalSpec) -> Result<(Checkpoint, Box<dyn Env>), Error> {
     let ckpt = Checkpoint::load(policy)?;
-    let terrain = match terrain {
-        Some(t) => t,
+    let terrain = match &spec.terrain {
+        Some(t) => t.clone(),
         None => terrain_of(policy, ckpt.meta.terrain.clone())?,
     };
-    let mut env = GridEnv::new(terrain, ckpt.meta.seed)?.with_encoding(ckpt.meta.obs);
+    let env = make_env(spec.env, terrain, &spec.physics, ckpt.meta.obs, ckpt.meta.seed)?;
     ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), policy)?;
+    Ok((ckpt, env))
+}
+
+/// Evaluates the policy in folder `policy` greedily on every reachable goal, in the world and on the
+/// terrain `spec` says.
+pub fn eval_policy(policy: &Path, spec: &EvalSpec) -> Result<(EvalSummary, EvalReport), Error> {
+    let (ckpt, mut env) = load_for(policy, spec)?;
     let mut greedy = ckpt.policy(env.task().terrain.grid.len());
-    let report = evaluate(&mut env, greedy.as_mut(), None)?;
+    let report = evaluate(&mut *env, greedy.as_mut(), None)?;
     let summary = EvalSummary {
         policy: checkpoint_dir(policy),
         algo: ckpt.meta.algo,

@@ -25,7 +25,7 @@ use crate::agent::{
     Batch, Chooser, Dqn, DqnState, EndedOption, HierPolicy, HierSpec, OptionStack, Policy, QPolicy, ShapeConfig,
 };
 use crate::config::{Algo, TrainConfig};
-use crate::env::{Env, Observation, Outcome, ResetOptions};
+use crate::env::{Env, Observation, Outcome, ResetOptions, StepInfo};
 use crate::error::Error;
 use crate::eval::{EvalReport, EvalStats, evaluate};
 use crate::nn::Mlp;
@@ -336,7 +336,12 @@ pub fn train_from(
             let step = env.step(action);
             t.stack.moved(step.reward);
             t.record_path(obs.agent, obs.goal, &step);
-            t.moves.push(Transition { obs: low_obs, action: action as u32, next: step.obs.agent, info: step.info });
+            t.moves.push(Transition {
+                obs: low_obs,
+                action: action as u32,
+                next: step.obs.agent,
+                info: StepInfo { physics: None, ..step.info },
+            });
             t.st.env_steps += 1;
             t.learn_low(&*env);
             obs = step.obs;

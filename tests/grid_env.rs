@@ -83,7 +83,7 @@ fn a_goal_outside_the_goal_set_is_refused() {
 fn reward_is_a_function_of_achieved_desired_and_info() {
     let e = env();
     let free = StepInfo::default();
-    let hit = StepInfo { collision: Some(Collision::Border), steps: 1 };
+    let hit = StepInfo { collision: Some(Collision::Border), steps: 1, physics: None };
     let (a, b) = (Cell::new(2, 2), Cell::new(0, 2));
     assert_eq!((e.compute_reward(a, a, &free), e.compute_terminated(a, a, &free)), (1.0, true));
     assert_eq!((e.compute_reward(a, b, &free), e.compute_terminated(a, b, &free)), (0.0, false));

@@ -111,7 +111,7 @@ impl Env for GridEnv {
                 None
             }
         };
-        let info = StepInfo { collision, steps: self.steps };
+        let info = StepInfo { collision, steps: self.steps, physics: None };
         let terminated = self.compute_terminated(self.agent, self.goal, &info);
         Step {
             obs: self.observation(),

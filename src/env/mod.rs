@@ -12,8 +12,10 @@
 //! The achieved goal is the agent's cell: a goal is reached when the agent stands on it.
 
 mod grid;
+mod physics;
 
 pub use grid::GridEnv;
+pub use physics::PhysicsEnv;
 
 use serde::{Deserialize, Serialize};
 
@@ -43,12 +45,31 @@ pub enum Collision {
 }
 
 /// What happened in one step, besides the observation and reward.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StepInfo {
-    /// Set when the move ended in a collision; the agent then stays in its cell and the episode ends.
+    /// Set when the move ended in a collision; the episode then ends (in the grid world the agent stays
+    /// in its cell).
     pub collision: Option<Collision>,
     /// Steps taken in the episode so far, this one included.
     pub steps: u32,
+    /// The physics world's details of the move; `None` in the grid world.
+    pub physics: Option<PhysicsInfo>,
+}
+
+/// What the physics world adds to a step's info.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhysicsInfo {
+    /// The rover's continuous pose at the end of the move.
+    pub pose: crate::physics::Pose2d,
+    /// Simulated time since the episode began, s.
+    pub sim_time: f32,
+    /// The highest slip level met during the move.
+    pub slip: f32,
+    /// Whether the rover reached the target cell centre (rather than stopping on a contact or the move's
+    /// time limit).
+    pub arrived: bool,
+    /// The contact that ended the move, if one did.
+    pub contact: Option<crate::physics::Contact>,
 }
 
 /// One transition as returned by [`Env::step`].

@@ -157,7 +157,7 @@ mod tests {
                 obs: Observation { agent: Cell::new(x, 0), goal: Cell::new(9, 9) },
                 action: 3,
                 next: Cell::new(x + 1, 0),
-                info: StepInfo { collision: None, steps: x as u32 + 1 },
+                info: StepInfo { collision: None, steps: x as u32 + 1, physics: None },
             })
             .collect()
     }

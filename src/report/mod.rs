@@ -3,7 +3,7 @@
 
 mod plot;
 
-pub use plot::{Series, plot_bands, plot_comparison, plot_curve};
+pub use plot::{Series, plot_bands, plot_comparison, plot_curve, plot_transfer};
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -202,6 +202,35 @@ pub fn summary_table(s: &Summary) -> String {
 /// A table line of greedy-evaluation figures for people.
 pub fn eval_table(e: &EvalStats) -> String {
     format!("  greedy eval over {} goals: {}\n", e.goals, eval_figures(e))
+}
+
+/// The transfer check side by side, for people.
+pub fn transfer_table(r: &crate::transfer::TransferReport) -> String {
+    let pct = |v: f64| format!("{:6.1} %", 100.0 * v);
+    let mut t = format!("{} policy on {}: {} episodes per world\n", r.algo, r.terrain, r.grid.goals);
+    t.push_str(&format!(
+        "  {:<10}{:>10}{:>10}{:>10}{:>12}{:>8}\n",
+        "world", "success", "collision", "timeout", "mean steps", "SPL"
+    ));
+    for (name, e) in [("grid", &r.grid), ("physics", &r.physics)] {
+        t.push_str(&format!(
+            "  {:<10}{:>10}{:>10}{:>10}{:>12.1}{:>8.3}\n",
+            name,
+            pct(e.success_rate),
+            pct(e.collision_rate),
+            pct(e.timeout_rate),
+            e.mean_steps,
+            e.spl
+        ));
+    }
+    t.push_str(&format!(
+        "  agreement {:.1} %, transfer gap {:+.1} pp; physics fails where the grid succeeds on {} goal(s), the reverse on {}\n",
+        100.0 * r.agreement,
+        r.gap_pp(),
+        r.physics_only_failures.len(),
+        r.grid_only_failures.len()
+    ));
+    t
 }
 
 /// Greedy-evaluation figures on one line: success, collision, timeout, mean steps, SPL.

@@ -198,3 +198,64 @@ pub fn plot_comparison(path: &Path, title: &str, series: &[Series]) -> Result<()
     steps_panel(&bottom, x_max, &curves).map_err(fail)?;
     root.present().map_err(|e| fail(e.to_string()))
 }
+
+/// The transfer check's map: every goal cell coloured by what the two worlds did there (both succeed,
+/// only physics fails, only the grid fails, both fail), obstacles dark, the start marked.
+pub fn plot_transfer(
+    path: &Path,
+    title: &str,
+    terrain: &crate::terrain::Terrain,
+    episodes: &[crate::transfer::TransferEpisode],
+) -> Result<(), Error> {
+    use crate::env::Outcome::Success;
+    register_font();
+    let fail = |e: String| Error::Report { path: path.into(), reason: e };
+    let g = &terrain.grid;
+    let (w, h) = (g.width() as i32, g.height() as i32);
+    let px = (900 / w.max(h)).clamp(8, 60);
+    let legend_h = 150;
+    let size = ((w * px + 40) as u32, (h * px + 70 + legend_h) as u32);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    root.draw(&Text::new(title.to_string(), (20, 12), ("sans-serif", 22))).map_err(|e| fail(e.to_string()))?;
+    let both = RGBColor(60, 160, 80);
+    let physics_only = RGBColor(210, 50, 40);
+    let grid_only = RGBColor(40, 110, 210);
+    let neither = RGBColor(150, 150, 150);
+    let cell_rect = |x: i32, y: i32, color: RGBColor| {
+        let (x0, y0) = (20 + x * px, 50 + (h - 1 - y) * px);
+        Rectangle::new([(x0, y0), (x0 + px - 1, y0 + px - 1)], color.filled())
+    };
+    for i in 0..g.len() {
+        let c = g.cell(i);
+        let color = if g.is_blocked(c) { RGBColor(60, 45, 40) } else { RGBColor(235, 225, 210) };
+        root.draw(&cell_rect(c.x as i32, c.y as i32, color)).map_err(|e| fail(e.to_string()))?;
+    }
+    for e in episodes {
+        let color = match (e.grid == Success, e.physics == Success) {
+            (true, true) => both,
+            (true, false) => physics_only,
+            (false, true) => grid_only,
+            (false, false) => neither,
+        };
+        root.draw(&cell_rect(e.goal.x as i32, e.goal.y as i32, color)).map_err(|e| fail(e.to_string()))?;
+    }
+    let s = terrain.start;
+    let (sx, sy) = (20 + s.x as i32 * px + px / 2, 50 + (h - 1 - s.y as i32) * px + px / 2);
+    root.draw(&Circle::new((sx, sy), (px / 3).max(3), BLACK.filled())).map_err(|e| fail(e.to_string()))?;
+    let count =
+        |a: bool, b: bool| episodes.iter().filter(|e| (e.grid == Success) == a && (e.physics == Success) == b).count();
+    let rows = [
+        (both, format!("both worlds succeed ({})", count(true, true))),
+        (physics_only, format!("grid succeeds, physics fails ({})", count(true, false))),
+        (grid_only, format!("physics succeeds, grid fails ({})", count(false, true))),
+        (neither, format!("both fail ({})", count(false, false))),
+    ];
+    let y0 = 60 + h * px;
+    for (k, (color, label)) in rows.iter().enumerate() {
+        let y = y0 + 10 + 32 * k as i32;
+        root.draw(&Rectangle::new([(20, y), (42, y + 22)], color.filled())).map_err(|e| fail(e.to_string()))?;
+        root.draw(&Text::new(label.clone(), (52, y + 2), ("sans-serif", 18))).map_err(|e| fail(e.to_string()))?;
+    }
+    root.present().map_err(|e| fail(e.to_string()))
+}

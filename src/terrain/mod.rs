@@ -1,11 +1,19 @@
 //! Terrains: the field a rover drives on, as read from terrain files or bundled with marsnav.
 //!
-//! For now a terrain is an occupancy grid of 3 m cells with a start cell, read from the ASCII grid format
-//! ([`ascii`]). Continuous terrains (rock polygons, craters, sand) rasterise to the same [`Terrain`].
+//! A [`Terrain`] is what every world runs on: an occupancy grid of 3 m cells with a start cell, and the
+//! continuous field under it. It comes from the ASCII grid format ([`ascii`], every `#` cell becoming a
+//! rock) or from a continuous field file ([`field`], rocks, craters and sand in metres) rasterised to the
+//! grid ([`raster`]).
 
 pub mod ascii;
+pub mod field;
+pub mod raster;
 
+use std::borrow::Cow;
 use std::path::Path;
+
+pub use field::{Field, ObstacleSource};
+pub use raster::{RasterConfig, rasterise};
 
 use crate::error::{Error, io_error};
 use crate::grid::{Cell, Grid};
@@ -24,6 +32,9 @@ pub struct Terrain {
     pub start: Cell,
     /// Edge of one cell in metres.
     pub cell_size: f32,
+    /// The continuous field the grid was rasterised from; `None` for an ASCII map, whose field is built
+    /// on demand ([`Terrain::field`]).
+    pub field: Option<Field>,
 }
 
 /// The terrains shipped with marsnav: the three reference maps of the paper's experiments.
@@ -46,7 +57,45 @@ impl Terrain {
         if grid.is_blocked(start) {
             return Err(Error::Terrain { name, reason: format!("start {start} is on an obstacle") });
         }
-        Ok(Self { name, grid, start, cell_size: CELL_SIZE_M })
+        Ok(Self { name, grid, start, cell_size: CELL_SIZE_M, field: None })
+    }
+
+    /// The terrain of a continuous field: its grid rasterised under `raster`, the start the cell of the
+    /// field's start position (which must be free).
+    pub fn from_field(field: Field, raster: &RasterConfig) -> Result<Self, Error> {
+        let name = field.name.clone();
+        field.validate(&name)?;
+        raster.validate(field.cell_size)?;
+        let grid = rasterise(&field, raster);
+        let start = field.cell_of(field.start.position);
+        if grid.is_blocked(start) {
+            return Err(Error::Terrain {
+                name,
+                reason: format!(
+                    "the start cell {start} is blocked: an obstacle lies within the raster margin of {} m",
+                    raster.margin
+                ),
+            });
+        }
+        let mut t = Self::new(name, grid, start)?;
+        t.cell_size = field.cell_size;
+        t.field = Some(field);
+        Ok(t)
+    }
+
+    /// The continuous field: the one the terrain was made from, or for an ASCII map one rock per blocked
+    /// cell ([`Field::from_grid`], seeded with [`field::ASCII_ROCK_SEED`]).
+    pub fn field(&self) -> Cow<'_, Field> {
+        match &self.field {
+            Some(f) => Cow::Borrowed(f),
+            None => Cow::Owned(Field::from_grid(
+                self.name.clone(),
+                &self.grid,
+                self.start,
+                self.cell_size,
+                field::ASCII_ROCK_SEED,
+            )),
+        }
     }
 
     /// A bundled terrain by name (see [`BUNDLED`]).
@@ -59,19 +108,33 @@ impl Terrain {
         ascii::parse(text, n)
     }
 
-    /// Reads a terrain file (ASCII grid format).
-    pub fn from_file(path: &Path) -> Result<Self, Error> {
+    /// Reads a terrain file: a continuous field (`.json`, rasterised under `raster`) or an ASCII grid.
+    pub fn from_file(path: &Path, raster: &RasterConfig) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
-        let mut t = ascii::parse(&text, &path.display().to_string())?;
-        t.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or(t.name);
+        let source = path.display().to_string();
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        let mut t = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
+            let mut field = Field::from_json(&text, &source)?;
+            if field.name.is_empty() {
+                field.name = stem.clone().unwrap_or_default();
+            }
+            Self::from_field(field, raster).map_err(|e| match e {
+                Error::Terrain { reason, .. } => Error::Terrain { name: source.clone(), reason },
+                e => e,
+            })?
+        } else {
+            ascii::parse(&text, &source)?
+        };
+        t.name = stem.unwrap_or(t.name);
         Ok(t)
     }
 
-    /// A terrain from what a user typed: the path of a terrain file, or the name of a bundled terrain.
-    pub fn resolve(spec: &str) -> Result<Self, Error> {
+    /// A terrain from what a user typed: the path of a terrain file (a field file rasterised under
+    /// `raster`), or the name of a bundled terrain.
+    pub fn resolve(spec: &str, raster: &RasterConfig) -> Result<Self, Error> {
         let path = Path::new(spec);
         if path.exists() {
-            return Self::from_file(path);
+            return Self::from_file(path, raster);
         }
         if BUNDLED.iter().any(|(n, _)| *n == spec) {
             return Self::bundled(spec);

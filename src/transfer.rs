@@ -1,0 +1,157 @@
+//! The grid-to-physics transfer check: one policy, evaluated greedily in the grid world and in the
+//! physics world on the same terrain and the same goals, side by side.
+//!
+//! [`transfer`] runs both evaluations and compares them episode by episode: `agreement` is the fraction
+//! of goals whose outcome (success, collision, timeout) is the same in both worlds, and the goals where
+//! one world succeeds and the other does not are listed both ways. [`write_transfer`] writes
+//! `transfer.json` (objects `grid` and `physics` with the fields of `eval` in `summary.json`, and
+//! `agreement`) and `transfer.png`, a map of where the worlds agree and where they do not.
+
+use std::path::{Path, PathBuf};
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::config::EnvKind;
+use crate::env::Outcome;
+use crate::error::Error;
+use crate::eval::{EpisodeResult, EvalStats, evaluate};
+use crate::grid::Cell;
+use crate::physics::PhysicsConfig;
+use crate::report;
+use crate::run::{EvalSpec, load_for};
+use crate::terrain::Terrain;
+
+/// Which goals the check runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Goals {
+    /// Every reachable goal once.
+    All,
+    /// `n` goals: the goal set shuffled by `seed`, repeated as often as `n` needs.
+    Sample {
+        /// Episodes.
+        n: usize,
+        /// Seed of the shuffle.
+        seed: u64,
+    },
+}
+
+/// What [`transfer`] needs.
+#[derive(Clone, Debug)]
+pub struct TransferSpec {
+    /// The policy folder.
+    pub policy: PathBuf,
+    /// The terrain (by default the policy's own).
+    pub terrain: Option<Terrain>,
+    /// Which goals.
+    pub goals: Goals,
+    /// The physics world's settings.
+    pub physics: PhysicsConfig,
+}
+
+/// One goal in both worlds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransferEpisode {
+    /// The goal.
+    pub goal: Cell,
+    /// Moves along a shortest path.
+    pub shortest: u32,
+    /// How it ended on the grid, and its moves.
+    pub grid: Outcome,
+    /// Moves taken on the grid.
+    pub grid_steps: u32,
+    /// How it ended in physics.
+    pub physics: Outcome,
+    /// Moves taken in physics.
+    pub physics_steps: u32,
+}
+
+/// The transfer check's results (`transfer.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransferReport {
+    /// The policy folder.
+    pub policy: PathBuf,
+    /// The algorithm that trained it.
+    pub algo: String,
+    /// The terrain.
+    pub terrain: String,
+    /// The grid world's figures.
+    pub grid: EvalStats,
+    /// The physics world's figures.
+    pub physics: EvalStats,
+    /// Fraction of episodes with the same outcome in both worlds.
+    pub agreement: f64,
+    /// Goals where physics fails and the grid succeeds.
+    pub physics_only_failures: Vec<Cell>,
+    /// Goals where the grid fails and physics succeeds.
+    pub grid_only_failures: Vec<Cell>,
+    /// Every episode.
+    pub episodes: Vec<TransferEpisode>,
+}
+
+impl TransferReport {
+    /// Success in physics minus success on the grid, in percentage points.
+    pub fn gap_pp(&self) -> f64 {
+        100.0 * (self.physics.success_rate - self.grid.success_rate)
+    }
+}
+
+/// Evaluates the policy of `spec` in both worlds on the same goals.
+pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
+    let eval = |env| EvalSpec { terrain: spec.terrain.clone(), env, physics: spec.physics };
+    let (ckpt, mut grid) = load_for(&spec.policy, &eval(EnvKind::Grid))?;
+    let (_, mut physics) = load_for(&spec.policy, &eval(EnvKind::Physics))?;
+    let all = grid.task().goals.clone();
+    let goals = match spec.goals {
+        Goals::All => all,
+        Goals::Sample { n, seed } => {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut out = Vec::with_capacity(n);
+            while out.len() < n {
+                let mut round = all.clone();
+                round.shuffle(&mut rng);
+                out.extend(round.into_iter().take(n - out.len()));
+            }
+            out
+        }
+    };
+    let cells = grid.task().terrain.grid.len();
+    let g = evaluate(&mut *grid, ckpt.policy(cells).as_mut(), Some(&goals))?;
+    let p = evaluate(&mut *physics, ckpt.policy(cells).as_mut(), Some(&goals))?;
+    let episodes: Vec<TransferEpisode> = g
+        .episodes
+        .iter()
+        .zip(&p.episodes)
+        .map(|(a, b): (&EpisodeResult, &EpisodeResult)| TransferEpisode {
+            goal: a.goal,
+            shortest: a.shortest,
+            grid: a.outcome,
+            grid_steps: a.steps,
+            physics: b.outcome,
+            physics_steps: b.steps,
+        })
+        .collect();
+    let n = episodes.len().max(1) as f64;
+    let only = |fails: fn(&TransferEpisode) -> bool| episodes.iter().filter(|e| fails(e)).map(|e| e.goal).collect();
+    Ok(TransferReport {
+        policy: spec.policy.clone(),
+        algo: ckpt.meta.algo.clone(),
+        terrain: grid.task().terrain.name.clone(),
+        grid: g.stats,
+        physics: p.stats,
+        agreement: episodes.iter().filter(|e| e.grid == e.physics).count() as f64 / n,
+        physics_only_failures: only(|e| e.grid == Outcome::Success && e.physics != Outcome::Success),
+        grid_only_failures: only(|e| e.physics == Outcome::Success && e.grid != Outcome::Success),
+        episodes,
+    })
+}
+
+/// Writes `transfer.json` and `transfer.png` (on `terrain`) into `out`.
+pub fn write_transfer(out: &Path, report: &TransferReport, terrain: &Terrain) -> Result<(), Error> {
+    std::fs::create_dir_all(out).map_err(|e| crate::error::io_error(out, e))?;
+    report::write_json(&out.join("transfer.json"), report)?;
+    let title = format!("{} on {}: grid vs physics", report.algo, report.terrain);
+    report::plot_transfer(&out.join("transfer.png"), &title, terrain, &report.episodes)
+}
