@@ -219,3 +219,105 @@ fn several_seeds_aggregate_into_one_summary() {
     assert_eq!(single["eval"], per_seed[1]["eval"]);
     assert_one_line_error(&marsnav(&["train", "--seeds", "0"], d.path()), &["--seeds"]);
 }
+
+/// A small continuous field: 5×5 cells with two rocks and a sand patch.
+fn field_json(dir: &Path, name: &str, start: [f32; 2]) -> std::path::PathBuf {
+    let text = format!(
+        r#"{{
+  "format": "marsnav-field", "version": 1,
+  "size": [15.0, 15.0], "cell_size": 3.0,
+  "start": {{ "position": [{}, {}], "heading": 0.0 }},
+  "rocks": [
+    {{ "vertices": [[7.0, 7.0], [8.2, 6.8], [8.0, 8.1], [7.1, 8.3]], "height": 0.9 }},
+    {{ "vertices": [[10.0, 1.0], [11.0, 1.2], [10.5, 2.0]], "height": 0.2 }}
+  ],
+  "sand": [ {{ "vertices": [[0.0, 9.0], [15.0, 9.0], [15.0, 12.0], [0.0, 12.0]], "slip": 0.3 }} ]
+}}
+"#,
+        start[0], start[1]
+    );
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn physics_training_eval_and_transfer_on_a_field_file() {
+    let d = tempfile::tempdir().unwrap();
+    field_json(d.path(), "field.json", [1.5, 1.5]);
+    let o = marsnav(
+        &[
+            "train",
+            "--terrain",
+            "field.json",
+            "--env",
+            "physics",
+            "--algo",
+            "dqn-her",
+            "--episodes",
+            "200",
+            "--out",
+            "run",
+            "--json",
+        ],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((s["env"].as_str(), s["terrain"].as_str()), (Some("physics"), Some("field")));
+    assert_eq!(s["eval"]["goals"], 23, "25 cells less the start and the tall rock's cell");
+    for f in ["terrain.json", "policy/terrain.json", "policy/terrain.txt"] {
+        assert!(d.path().join("run").join(f).is_file(), "{f} missing");
+    }
+    let o = marsnav(&["eval", "--policy", "run", "--env", "physics", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["env"], "physics");
+    assert_eq!(e["eval"], s["eval"], "the saved policy evaluates as the run's final evaluation did");
+
+    let o = marsnav(&["transfer", "--policy", "run", "--out", "t", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in ["success_rate", "collision_rate", "timeout_rate", "mean_steps", "spl", "goals"] {
+        assert!(t["grid"][key].is_number() && t["physics"][key].is_number(), "{key}");
+    }
+    let agreement = t["agreement"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&agreement));
+    assert_eq!(t["physics"], s["eval"], "physics side = the physics run's own evaluation");
+    let png = std::fs::read(d.path().join("t/transfer.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("t/transfer.json")).unwrap()).unwrap();
+    assert_eq!(written, t);
+    let o = marsnav(&["transfer", "--policy", "run", "--episodes", "7", "--out", "t7", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t7: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(t7["grid"]["goals"], 7);
+}
+
+#[test]
+fn bad_physics_input() {
+    let d = tempfile::tempdir().unwrap();
+    field_json(d.path(), "in-rock.json", [7.5, 7.5]);
+    let o = marsnav(&["train", "--terrain", "in-rock.json", "--episodes", "10"], d.path());
+    assert_one_line_error(&o, &["in-rock.json", "start.position", "inside rocks[0]"]);
+    std::fs::write(
+        d.path().join("broken.json"),
+        "{\n  \"format\": \"marsnav-field\",\n  \"version\": 1,\n  \"size\": [15.0]\n}\n",
+    )
+    .unwrap();
+    let o = marsnav(&["eval", "--policy", "x", "--terrain", "broken.json"], d.path());
+    assert_one_line_error(&o, &["broken.json:4:"]);
+    let o = marsnav(
+        &["train", "--env", "physics", "--episodes", "10", "--set", "physics.rover.width=3.2", "--out", "r"],
+        d.path(),
+    );
+    assert_one_line_error(&o, &["larger than a cell"]);
+    assert!(!d.path().join("r").exists(), "nothing written for a refused run");
+    let o = marsnav(&["train", "--env", "water", "--episodes", "10"], d.path());
+    assert_one_line_error(&o, &["unknown env 'water'", "grid, physics"]);
+    let o = marsnav(&["train", "--algo", "dqn", "--episodes", "50", "--out", "small"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = marsnav(&["transfer", "--policy", "small", "--terrain", "paper-20x20"], d.path());
+    assert_one_line_error(&o, &["10×10", "20×20"]);
+}
