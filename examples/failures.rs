@@ -5,13 +5,13 @@
 
 use marsnav::env::Outcome;
 use marsnav::grid::Cell;
-use marsnav::run::{eval_policy, policy_terrain};
+use marsnav::run::{EvalSpec, eval_policy, policy_terrain};
 
 fn main() -> Result<(), marsnav::Error> {
     let dir = std::env::args().nth(1).unwrap_or_else(|| "runs/gdh-dqn-paper-10x10-s0".into());
     let dir = std::path::Path::new(&dir);
     let terrain = policy_terrain(dir)?;
-    let (summary, report) = eval_policy(dir, Some(terrain.clone()))?;
+    let (summary, report) = eval_policy(dir, &EvalSpec { terrain: Some(terrain.clone()), ..EvalSpec::default() })?;
     let g = &terrain.grid;
     for y in (0..g.height()).rev() {
         let row: String = (0..g.width())

@@ -4,7 +4,7 @@ use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::Checkpoint;
 use marsnav::config::TrainConfig;
-use marsnav::run::{RunSpec, eval_policy, train_to_dir};
+use marsnav::run::{EvalSpec, RunSpec, eval_policy, train_to_dir};
 use marsnav::terrain::Terrain;
 use marsnav::train::Quiet;
 
@@ -21,7 +21,7 @@ fn trained(dir: &std::path::Path) -> marsnav::report::Summary {
 fn a_saved_policy_evaluates_as_it_did_in_training() {
     let d = tempfile::tempdir().unwrap();
     let summary = trained(d.path());
-    let (e, report) = eval_policy(d.path(), None).unwrap();
+    let (e, report) = eval_policy(d.path(), &EvalSpec::default()).unwrap();
     assert_eq!(e.eval, summary.eval);
     assert_eq!(report.episodes.len(), 75);
     let c = Checkpoint::load(d.path()).unwrap();
@@ -34,7 +34,12 @@ fn a_saved_policy_evaluates_as_it_did_in_training() {
 fn a_checkpoint_for_another_map_size_is_refused() {
     let d = tempfile::tempdir().unwrap();
     trained(d.path());
-    let err = eval_policy(d.path(), Some(Terrain::bundled("paper-20x30").unwrap())).unwrap_err().to_string();
+    let err = eval_policy(
+        d.path(),
+        &EvalSpec { terrain: Some(Terrain::bundled("paper-20x30").unwrap()), ..EvalSpec::default() },
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("10×10") && err.contains("30×20") && err.contains("paper-20x30"), "{err}");
 }
 

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use marsnav::agent::{ActionSpace, Levels};
 use marsnav::config::{Algo, TrainConfig};
 use marsnav::env::GridEnv;
-use marsnav::run::{RunSpec, eval_policy, train_to_dir};
+use marsnav::run::{EvalSpec, RunSpec, eval_policy, train_to_dir};
 use marsnav::terrain::Terrain;
 use marsnav::train::{Quiet, TrainRun, train};
 
@@ -59,11 +59,16 @@ fn a_saved_hierarchy_evaluates_as_in_training_and_refuses_other_maps() {
     let spec = RunSpec { terrain: Terrain::bundled("paper-10x10").unwrap(), config, out: dir.path().to_path_buf() };
     let (summary, run) = train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
     assert!(dir.path().join("policy/level-1.safetensors").exists());
-    let (eval, report) = eval_policy(dir.path(), None).unwrap();
+    let (eval, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
     assert_eq!(eval.algo, "gdh-dqn");
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
     assert_eq!(eval.eval, summary.eval);
-    let err = eval_policy(dir.path(), Some(Terrain::bundled("paper-20x20").unwrap())).unwrap_err().to_string();
+    let err = eval_policy(
+        dir.path(),
+        &EvalSpec { terrain: Some(Terrain::bundled("paper-20x20").unwrap()), ..EvalSpec::default() },
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("10×10"), "{err}");
 }
 

@@ -44,7 +44,7 @@ fn driving_into_a_rock_off_the_cell_centres_is_a_contact() {
     let mut f = field(Cell::new(0, 1));
     // A rock in the east part of cell (2, 1): its west face at x = 8.2, not on any cell boundary.
     f.rocks.push(Rock { vertices: vec![[8.2, 3.6], [9.0, 3.4], [9.3, 5.3], [8.2, 5.1]], height: 0.8 });
-    let mut env = physics_env(f.clone(), 0.55, 0);
+    let mut env = physics_env(f.clone(), RasterConfig::default().margin, 0);
     let steps = go(&mut env, Cell::new(4, 1), &[Move::Right, Move::Right, Move::Right]);
     assert_eq!(steps.len(), 2, "the first move is free, the second hits the rock");
     let hit = steps[1];

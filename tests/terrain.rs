@@ -104,11 +104,11 @@ fn files_and_names_resolve() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("mine.txt");
     std::fs::write(&path, "S.\n..\n").unwrap();
-    assert_eq!(Terrain::resolve(path.to_str().unwrap()).unwrap().name, "mine");
-    assert_eq!(Terrain::resolve("paper-20x30").unwrap().grid.width(), 30);
-    let err = Terrain::resolve("nowhere.txt").unwrap_err().to_string();
+    assert_eq!(Terrain::resolve(path.to_str().unwrap(), &Default::default()).unwrap().name, "mine");
+    assert_eq!(Terrain::resolve("paper-20x30", &Default::default()).unwrap().grid.width(), 30);
+    let err = Terrain::resolve("nowhere.txt", &Default::default()).unwrap_err().to_string();
     assert!(err.contains("nowhere.txt") && err.contains("paper-10x10"), "{err}");
     std::fs::write(&path, "S.\n.?\n").unwrap();
-    let err = Terrain::from_file(&path).unwrap_err().to_string();
+    let err = Terrain::from_file(&path, &Default::default()).unwrap_err().to_string();
     assert!(err.starts_with(&format!("{}:2:2:", path.display())), "{err}");
 }

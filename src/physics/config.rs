@@ -37,7 +37,7 @@ pub struct DriveConfig {
     pub max_turn_accel: f32,
     /// A move turns in place until the heading is within this of the move's direction, rad.
     pub heading_tolerance: f32,
-    /// A move ends when the rover's centre is within this of the target cell centre, m.
+    /// A move ends when the rover's centre is within this of the target cell centre along the move, m.
     pub position_tolerance: f32,
     /// Steering gain towards the target while driving, (rad/s) per rad of heading error.
     pub steer_gain: f32,

@@ -4,9 +4,10 @@
 //! Both phases use a bang-bang profile within the acceleration limits: the commanded rate is the
 //! smaller of the top rate and √(2·a·remaining), so the rover slows to arrive. While driving, the
 //! heading is steered towards the target (gain [`DriveConfig::steer_gain`]), which takes out the
-//! sideways drift of slip. A move ends when the centre is within the position tolerance of the target
-//! (the rover then stops at once: wheels brake far harder than they accelerate), at the first contact,
-//! or after the move's time limit, wherever the rover is then.
+//! sideways drift of slip. A move ends when the centre has come within the position tolerance of the
+//! target along the move's direction (the rover then stops at once: wheels brake far harder than they
+//! accelerate; a sideways offset slip left stays, and shows in the pose), at the first contact, or after
+//! the move's time limit, wherever the rover is then.
 
 use serde::{Deserialize, Serialize};
 
@@ -57,11 +58,13 @@ pub fn drive_to(sim: &mut RoverSim, target: Point, heading: f32) -> MoveReport {
     let mut slip: f32 = 0.0;
     let mut periods = 0;
     let mut turning = true;
+    let (c, sn) = (heading.cos(), heading.sin());
     let end = loop {
         let pose = sim.pose();
         let (dx, dy) = (target[0] - pose.x, target[1] - pose.y);
-        let dist = (dx * dx + dy * dy).sqrt();
-        if !turning && dist <= d.position_tolerance {
+        // Distance still to go along the move's direction.
+        let along = dx * c + dy * sn;
+        if !turning && along <= d.position_tolerance {
             break MoveEnd::Arrived;
         }
         if sim.time() - start_time >= d.move_time_limit {
@@ -74,11 +77,10 @@ pub fn drive_to(sim: &mut RoverSim, target: Point, heading: f32) -> MoveReport {
         let cmd = if turning {
             Command { forward: 0.0, turn: profile(err, d.max_turn_rate, d.max_turn_accel) }
         } else {
-            // Distance still to go along the move's direction; steer at the target while well short of it.
-            let along = dx * heading.cos() + dy * heading.sin();
+            // Steer at the target while well short of it, then hold the move's heading.
             let aim = if along > 0.5 { angle_diff(dy.atan2(dx), pose.heading) } else { err };
             Command {
-                forward: profile(along, d.max_speed, d.max_accel).max(if along > 0.0 { 0.1 } else { -0.1 }),
+                forward: profile(along, d.max_speed, d.max_accel).max(0.1),
                 turn: (d.steer_gain * aim).clamp(-d.max_turn_rate, d.max_turn_rate),
             }
         };

@@ -397,10 +397,10 @@ impl RoverSim {
 }
 
 /// How far outside the field the boundary walls stand, m: the rover's turning sweep beyond half a cell,
-/// plus 5 cm.
+/// plus the drive's position tolerance (a move may end that far off the centre), plus 5 cm.
 pub fn wall_gap(cfg: &PhysicsConfig, cell_size: f32) -> f32 {
     let r = cfg.rover;
-    (0.5 * r.length.hypot(r.width) - 0.5 * cell_size).max(0.0) + 0.05
+    (0.5 * r.length.hypot(r.width) - 0.5 * cell_size).max(0.0) + cfg.drive.position_tolerance + 0.05
 }
 
 /// `from` moved towards `to` by at most `step`.

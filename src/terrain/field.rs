@@ -187,9 +187,9 @@ impl Field {
     }
 
     /// The continuous form of an occupancy grid: every blocked cell holds one irregular convex rock
-    /// (8 vertices at 0.2–0.3 cell sizes from the centre, 1 m high) drawn from `seed`, so that it stays
-    /// more than 0.2 cell sizes away from the cell's edges and the grid rasterises back to itself for
-    /// any margin below that (0.6 m for 3 m cells).
+    /// (8 vertices at 0.18–0.26 cell sizes from the centre, 1 m high) drawn from `seed`, so that it stays
+    /// more than 0.24 cell sizes away from the cell's edges and the grid rasterises back to itself for
+    /// any margin below that (0.72 m for 3 m cells).
     pub fn from_grid(name: impl Into<String>, grid: &Grid, start: Cell, cell_size: f32, seed: u64) -> Self {
         let mut field = Self::empty(name, grid.width(), grid.height(), cell_size, start);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -204,7 +204,7 @@ impl Field {
             let vertices = (0..n)
                 .map(|k| {
                     let a = phase + std::f32::consts::TAU * (k as f32 + rng.random_range(-0.3..0.3)) / n as f32;
-                    let r = cell_size * rng.random_range(0.2..0.3);
+                    let r = cell_size * rng.random_range(0.18..0.26);
                     [cx + r * a.cos(), cy + r * a.sin()]
                 })
                 .collect();

@@ -4,9 +4,10 @@
 //! [`RasterConfig::margin`] on every side, tested with exact shape queries (convex polygon or disc
 //! against a box), not by sampling points. The margin is how much of the rover's footprint beyond the
 //! cell counts: a rover of 3.0 m × 2.7 m turning in place on a cell centre sweeps a disc of radius
-//! ½·√(3.0² + 2.7²) ≈ 2.02 m, 0.52 m past a 3 m cell's edge, so the default 0.55 m blocks every cell
-//! in which turning could touch a rock. A margin of 0 blocks only the cells an obstacle enters, and
-//! leaves moves that graze a rock to the physics world to judge.
+//! ½·√(3.0² + 2.7²) ≈ 2.02 m, 0.52 m past a 3 m cell's edge, and a move arrives within the drive's
+//! position tolerance (0.1 m) of the centre, so the default 0.65 m blocks every cell in which turning
+//! could touch a rock. A margin of 0 blocks only the cells an obstacle enters, and leaves moves that
+//! graze a rock to the physics world to judge.
 
 use rapier2d::math::{Pose, Vector};
 use rapier2d::parry::query::intersection_test;
@@ -30,7 +31,7 @@ pub struct RasterConfig {
 
 impl Default for RasterConfig {
     fn default() -> Self {
-        Self { margin: 0.55, hazard_height: 0.35 }
+        Self { margin: 0.65, hazard_height: 0.35 }
     }
 }
 
