@@ -20,6 +20,29 @@ use marsnav::terrain::{DEFAULT_TERRAIN, RasterConfig, Terrain};
 use marsnav::train::{Progress, TrainObserver};
 use marsnav::transfer::{self, Goals, TransferSpec};
 
+/// `print!` to stdout, except that a closed pipe (`marsnav … | head`) ends the program quietly instead of
+/// panicking.
+macro_rules! out {
+    ($($arg:tt)*) => { emit(&format!($($arg)*)) };
+}
+
+/// `println!` as [`out!`] does it.
+macro_rules! outln {
+    ($($arg:tt)*) => { emit(&format!("{}\n", format!($($arg)*))) };
+}
+
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
+    }
+}
+
 /// Train and check map-less navigation policies for a Mars rover.
 #[derive(Parser)]
 #[command(name = "marsnav", version, about)]
@@ -296,10 +319,10 @@ fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool) -> Result<()> 
         .with_context(|| format!("training into {}", spec.out.display()))?;
     let _ = bars.clear();
     if json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        print!("{}", seeds_table(&summary));
-        println!("  results in {}", spec.out.display());
+        out!("{}", seeds_table(&summary));
+        outln!("  results in {}", spec.out.display());
     }
     if summary.interrupted {
         eprintln!("interrupted: the checkpoints and results of what ran are in {}", spec.out.display());
@@ -315,10 +338,10 @@ fn report_single(summary: &marsnav::report::Summary, out: &Path, json: bool) -> 
         );
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(summary)?);
+        outln!("{}", serde_json::to_string_pretty(summary)?);
     } else {
-        print!("{}", summary_table(summary));
-        println!("  results in {}", out.display());
+        out!("{}", summary_table(summary));
+        outln!("  results in {}", out.display());
     }
     if summary.interrupted {
         eprintln!(
@@ -350,10 +373,10 @@ fn reproduce(a: ReproduceArgs) -> Result<()> {
         .with_context(|| format!("reproducing table {} into {}", a.table, a.out.display()))?;
     let _ = bars.clear();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&table)?);
+        outln!("{}", serde_json::to_string_pretty(&table)?);
     } else {
-        print!("{}", reproduce::markdown(&table));
-        println!("\nresults in {}", a.out.display());
+        out!("{}", reproduce::markdown(&table));
+        outln!("\nresults in {}", a.out.display());
     }
     if table.interrupted {
         eprintln!("interrupted: the table covers the runs that ended; their folders are in {}", a.out.display());
@@ -367,10 +390,10 @@ fn eval(a: EvalArgs) -> Result<()> {
     let spec = run::EvalSpec { terrain, env: a.env.parse()?, physics: cfg.physics };
     let (summary, _) = run::eval_policy(&a.policy, &spec)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        println!("{} policy {} on {} ({} world)", summary.algo, summary.policy.display(), summary.terrain, summary.env);
-        print!("{}", eval_table(&summary.eval));
+        outln!("{} policy {} on {} ({} world)", summary.algo, summary.policy.display(), summary.terrain, summary.env);
+        out!("{}", eval_table(&summary.eval));
     }
     Ok(())
 }
@@ -394,10 +417,10 @@ fn transfer(a: TransferArgs) -> Result<()> {
     };
     transfer::write_transfer(&out, &report, &shown).with_context(|| format!("writing {}", out.display()))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", transfer_table(&report));
-        println!("  results in {}", out.display());
+        out!("{}", transfer_table(&report));
+        outln!("  results in {}", out.display());
     }
     Ok(())
 }

@@ -321,3 +321,17 @@ fn bad_physics_input() {
     let o = marsnav(&["transfer", "--policy", "small", "--terrain", "paper-20x20"], d.path());
     assert_one_line_error(&o, &["10×10", "20×20"]);
 }
+
+#[test]
+fn a_closed_stdout_pipe_is_no_panic() {
+    let d = tempfile::tempdir().unwrap();
+    let bin = env!("CARGO_BIN_EXE_marsnav");
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!("'{bin}' train --algo dqn --episodes 30 --out r | true"))
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.path().join("r/summary.json").is_file(), "the run itself completed");
+}
