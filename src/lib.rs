@@ -1,11 +1,13 @@
 //! marsnav: training and checking map-less navigation policies for a Mars rover.
 //!
 //! The modules follow the data flow:
-//! [`terrain`] (files, bundled maps) → [`grid`] (cells, moves, shortest paths) → [`env`] (the episode
-//! contract and the grid world) → [`agent`] (the DQN learner and its [`nn`] Q-network, fed by [`replay`]
-//! with hindsight relabelling) → [`train`] and [`eval`] → [`report`] (summary, curves, plots), tied
-//! together on disk by [`run`]; [`config`] holds every hyper-parameter. The `marsnav` binary is a thin
-//! command line over these calls.
+//! [`terrain`] (files, bundled maps, continuous fields and their rasterisation) → [`grid`] (cells, moves,
+//! shortest paths) and [`physics`] (the rapier2d rover) → [`env`](mod@env) (the episode contract, the grid world
+//! and the physics world's discrete-action wrapper) → [`agent`] (the DQN learner and its [`nn`]
+//! Q-network, fed by [`replay`] with hindsight relabelling) → [`train`] and [`eval`] → [`report`]
+//! (summary, curves, plots), tied together on disk by [`run`], with [`transfer`] comparing one policy in
+//! both worlds and [`reproduce`] rerunning the paper's tables; [`config`] holds every hyper-parameter. The
+//! `marsnav` binary is a thin command line over these calls.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
