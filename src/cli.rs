@@ -11,12 +11,15 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use marsnav::config::{Algo, TrainConfig};
+use marsnav::config::{Algo, TrainConfig, merge_toml, set_key};
 use marsnav::env::Task;
 use marsnav::report::{eval_figures, eval_table, seeds_table, summary_table, transfer_table};
 use marsnav::reproduce::{self, ReproduceSpec};
 use marsnav::run::{self, RunSpec};
-use marsnav::terrain::{DEFAULT_TERRAIN, RasterConfig, Terrain};
+use marsnav::report::plot_field;
+use marsnav::terrain::generate::{GeneratorConfig, generate};
+use marsnav::terrain::survey::survey;
+use marsnav::terrain::{DEFAULT_TERRAIN, RasterConfig, Terrain, parse_cells};
 use marsnav::train::{Progress, TrainObserver};
 use marsnav::transfer::{self, Goals, TransferSpec};
 
@@ -59,6 +62,9 @@ enum Command {
     Eval(EvalArgs),
     /// Evaluate a policy greedily in the grid world and the physics world on the same goals, side by side.
     Transfer(TransferArgs),
+    /// Generate Mars-like fields and look at terrains.
+    #[command(subcommand)]
+    Terrain(TerrainCommand),
     /// Run the paper's Table 2 or Table 3 experiments on the reference maps and print our table beside
     /// the paper's.
     Reproduce(ReproduceArgs),
@@ -128,6 +134,60 @@ struct EvalArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Print the results as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum TerrainCommand {
+    /// Generate a field from a site preset and write it as a field file (JSON).
+    Generate(GenerateArgs),
+    /// Summarise a terrain (obstacles, reachable cells, measured rock abundance) and draw it.
+    Show(ShowArgs),
+}
+
+#[derive(clap::Args)]
+struct GenerateArgs {
+    /// Site preset: phoenix, insight, gusev, jezero or pathfinder
+    #[arg(long)]
+    preset: String,
+    /// Size in cells, WIDTHxHEIGHT [default: 30x30]
+    #[arg(long)]
+    cells: Option<String>,
+    /// Rock abundance k, in (0, 1) [default: the preset's]
+    #[arg(long)]
+    rock_abundance: Option<f64>,
+    /// Seed of the generator
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The field file to write
+    #[arg(long)]
+    out: PathBuf,
+    /// TOML file of generator settings, over the preset's (see the README for every key)
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one generator setting, e.g. --set rocks.placement=clustered (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Rasterisation margin the start cell is kept free under, m
+    #[arg(long, default_value_t = RasterConfig::default().margin)]
+    margin: f32,
+}
+
+#[derive(clap::Args)]
+struct ShowArgs {
+    /// Terrain file, gen:PRESET[:WxH][:SEED] or bundled name
+    terrain: String,
+    /// Draw it into this PNG
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// TOML file of settings; its [physics.raster] section rasterises a field
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting, e.g. --set physics.raster.margin=0.3 (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
 }
@@ -211,6 +271,8 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train(a),
         Command::Eval(a) => eval(a),
         Command::Transfer(a) => transfer(a),
+        Command::Terrain(TerrainCommand::Generate(a)) => terrain_generate(a),
+        Command::Terrain(TerrainCommand::Show(a)) => terrain_show(a),
         Command::Reproduce(a) => reproduce(a),
     };
     match result {
@@ -421,6 +483,78 @@ fn transfer(a: TransferArgs) -> Result<()> {
     } else {
         out!("{}", transfer_table(&report));
         outln!("  results in {}", out.display());
+    }
+    Ok(())
+}
+
+fn terrain_generate(a: GenerateArgs) -> Result<()> {
+    let mut cfg = GeneratorConfig::preset(&a.preset)?;
+    if let Some(path) = &a.config {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        cfg = merge_toml(&cfg, &text, &path.display().to_string())?;
+    }
+    for s in &a.set {
+        cfg = set_key(&cfg, s)?;
+    }
+    if let Some(cells) = &a.cells {
+        cfg.cells = parse_cells(cells).map_err(|e| anyhow::anyhow!("--cells {e}"))?;
+    }
+    if let Some(k) = a.rock_abundance {
+        cfg.rocks.abundance = k;
+    }
+    let raster = RasterConfig { margin: a.margin, ..RasterConfig::default() };
+    let name = a.out.file_stem().map_or_else(|| a.preset.clone(), |s| s.to_string_lossy().into_owned());
+    let field = generate(&cfg, a.seed, &raster, &name)?;
+    let rocks = field.rocks.len();
+    let craters = field.craters.len();
+    let json = field.to_json();
+    std::fs::write(&a.out, json).with_context(|| format!("writing {}", a.out.display()))?;
+    eprintln!(
+        "{}: {}×{} cells ({} m × {} m), {rocks} rocks, {craters} craters, {} sand patches",
+        a.out.display(),
+        cfg.cells[0],
+        cfg.cells[1],
+        field.size[0],
+        field.size[1],
+        field.sand.len()
+    );
+    Ok(())
+}
+
+fn terrain_show(a: ShowArgs) -> Result<()> {
+    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let raster = cfg.physics.raster;
+    let terrain = Terrain::resolve(&a.terrain, &raster)?;
+    let s = survey(&terrain, raster.hazard_height);
+    if let Some(png) = &a.png {
+        plot_field(png, &terrain.name, &terrain, raster.hazard_height)?;
+    }
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&s)?);
+        return Ok(());
+    }
+    outln!("{}: {}×{} cells, {} m × {} m", s.name, s.cells[0], s.cells[1], s.size_m[0], s.size_m[1]);
+    outln!(
+        "  rocks {} ({} obstacles, ≥ {} m high), rock cover {:.2} %{}",
+        s.rocks,
+        s.hazard_rocks,
+        raster.hazard_height,
+        100.0 * s.rock_area_fraction,
+        s.estimated_abundance.map_or(String::new(), |k| format!(
+            ", rock abundance k ≈ {k:.3} (Golombek–Rapp, from the cover of rocks ≥ {:.2} m)",
+            s.smallest_rock_m
+        ))
+    );
+    outln!("  craters {}, sand patches {}", s.craters, s.sand_patches);
+    outln!(
+        "  blocked cells {:.1} % (margin {} m), reachable cells {}, unreachable free cells {}",
+        100.0 * s.obstacle_fraction,
+        raster.margin,
+        s.reachable_cells,
+        s.unreachable_cells
+    );
+    if let Some(png) = &a.png {
+        outln!("  picture in {}", png.display());
     }
     Ok(())
 }

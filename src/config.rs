@@ -203,32 +203,7 @@ impl TrainConfig {
     /// Sets one value by its dotted path, e.g. `dqn.adam.lr=3e-4`; the value is read as TOML (a bare
     /// word that is not valid TOML is taken as a string, so `her.strategy=final` works).
     pub fn set(&mut self, assignment: &str) -> Result<(), Error> {
-        let (key, raw) = assignment
-            .split_once('=')
-            .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
-        let (key, raw) = (key.trim(), raw.trim());
-        let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-        let mut root = toml::Value::try_from(&*self).expect("configuration serialises");
-        let mut node = &mut root;
-        let parts: Vec<&str> = key.split('.').collect();
-        for (i, part) in parts.iter().enumerate() {
-            let table = node
-                .as_table_mut()
-                .ok_or_else(|| Error::Config(format!("'{key}': {} is not a section", parts[..i].join("."))))?;
-            if i + 1 == parts.len() {
-                if !table.contains_key(*part) {
-                    return Err(Error::Config(format!("unknown setting '{key}'")));
-                }
-                table.insert(part.to_string(), value.clone());
-                break;
-            }
-            node = table.get_mut(*part).ok_or_else(|| Error::Config(format!("unknown setting '{key}'")))?;
-        }
-        let cfg: Self =
-            root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("'{assignment}': {}", e.message())))?;
+        let cfg: Self = set_key(&*self, assignment)?;
         cfg.validate()?;
         *self = cfg;
         Ok(())
@@ -250,6 +225,45 @@ impl TrainConfig {
         self.high.validate_as("high")?;
         self.dqn.validate()
     }
+}
+
+/// `cfg` with one value set by its dotted path (`KEY=VALUE`, the value read as TOML, a bare word taken
+/// as a string): the `--set` of every command, for any settings struct.
+pub fn set_key<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignment: &str) -> Result<T, Error> {
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
+    let (key, raw) = (key.trim(), raw.trim());
+    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    let mut root = toml::Value::try_from(cfg).expect("configuration serialises");
+    let mut node = &mut root;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let table = node
+            .as_table_mut()
+            .ok_or_else(|| Error::Config(format!("'{key}': {} is not a section", parts[..i].join("."))))?;
+        if i + 1 == parts.len() {
+            if !table.contains_key(*part) {
+                return Err(Error::Config(format!("unknown setting '{key}'")));
+            }
+            table.insert(part.to_string(), value.clone());
+            break;
+        }
+        node = table.get_mut(*part).ok_or_else(|| Error::Config(format!("unknown setting '{key}'")))?;
+    }
+    root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("'{assignment}': {}", e.message())))
+}
+
+/// `base` with the TOML `text` written over it (`source` names it in errors): keys it does not give keep
+/// `base`'s values; unknown keys are errors with their position.
+pub fn merge_toml<T: Serialize + serde::de::DeserializeOwned>(base: &T, text: &str, source: &str) -> Result<T, Error> {
+    let given: toml::Table = toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {}", e.message().trim_end())))?;
+    let mut root = toml::Value::try_from(base).expect("configuration serialises");
+    merge(&mut root, toml::Value::Table(given));
+    root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message().trim_end())))
 }
 
 /// Writes `over` into `base`, table by table.

@@ -3,7 +3,7 @@
 
 mod plot;
 
-pub use plot::{Series, plot_bands, plot_comparison, plot_curve, plot_transfer};
+pub use plot::{Series, plot_bands, plot_comparison, plot_curve, plot_field, plot_transfer};
 
 use std::fmt::Write as _;
 use std::path::Path;

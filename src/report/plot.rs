@@ -259,3 +259,78 @@ pub fn plot_transfer(
     }
     root.present().map_err(|e| fail(e.to_string()))
 }
+
+/// Firm ground and the tint of blocked cells in [`plot_field`].
+const GROUND: RGBColor = RGBColor(214, 160, 120);
+const BLOCKED: RGBColor = RGBColor(40, 50, 120);
+
+/// A picture of a terrain in metres: firm ground, sand patches (shaded by slip), crater interiors and rims,
+/// the blocked cells of the grid, rocks (dark when they are obstacles, light when the rover drives over
+/// them) and the start.
+pub fn plot_field(path: &Path, title: &str, terrain: &crate::terrain::Terrain, hazard_height: f32) -> Result<(), Error> {
+    use crate::terrain::field::CraterObstacle;
+    register_font();
+    let fail = |e: String| Error::Report { path: path.into(), reason: e };
+    let field = terrain.field();
+    let [sx, sy] = field.size;
+    let scale = (1000.0 / sx.max(sy)).min(30.0);
+    let (w, h) = ((sx * scale).ceil() as i32, (sy * scale).ceil() as i32);
+    let legend_h = 40;
+    let root = BitMapBackend::new(path, ((w + 40) as u32, (h + 60 + legend_h) as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    root.draw(&Text::new(title.to_string(), (20, 10), ("sans-serif", 22))).map_err(|e| fail(e.to_string()))?;
+    let px = |p: [f32; 2]| (20 + (p[0] * scale) as i32, 45 + h - (p[1] * scale) as i32);
+    let poly = |v: &[[f32; 2]], c: RGBAColor| Polygon::new(v.iter().map(|&p| px(p)).collect::<Vec<_>>(), c.filled());
+    root.draw(&Rectangle::new([px([0.0, sy]), px([sx, 0.0])], GROUND.filled())).map_err(|e| fail(e.to_string()))?;
+    for s in &field.sand {
+        let shade = RGBColor(240, 215, 150).mix(0.5 + 0.5 * s.slip as f64);
+        root.draw(&poly(&s.vertices, shade)).map_err(|e| fail(e.to_string()))?;
+    }
+    let g = &terrain.grid;
+    let cs = terrain.cell_size;
+    for i in 0..g.len() {
+        let c = g.cell(i);
+        if g.is_blocked(c) {
+            let (x0, y0) = (c.x as f32 * cs, c.y as f32 * cs);
+            let rect = Rectangle::new([px([x0, y0 + cs]), px([x0 + cs, y0])], BLOCKED.mix(0.3).filled());
+            root.draw(&rect).map_err(|e| fail(e.to_string()))?;
+        }
+    }
+    for c in &field.craters {
+        let centre = px(c.centre);
+        let r = (c.radius * scale).max(1.0) as i32;
+        let dark = RGBColor(110, 70, 50);
+        match c.obstacle {
+            CraterObstacle::Interior => root.draw(&Circle::new(centre, r, dark.mix(0.8).filled())),
+            CraterObstacle::Rim => {
+                let width = (c.rim_width * scale).max(1.0) as u32;
+                root.draw(&Circle::new(centre, r - width as i32 / 2, dark.stroke_width(width)))
+            }
+        }
+        .map_err(|e| fail(e.to_string()))?;
+    }
+    for rock in &field.rocks {
+        let color = if rock.height >= hazard_height { RGBColor(45, 30, 25) } else { RGBColor(160, 120, 95) };
+        root.draw(&poly(&rock.vertices, color.to_rgba())).map_err(|e| fail(e.to_string()))?;
+    }
+    let start = px(field.start.position);
+    root.draw(&Circle::new(start, 6, RGBColor(30, 90, 220).filled())).map_err(|e| fail(e.to_string()))?;
+    let items: [(RGBColor, &str); 5] = [
+        (RGBColor(45, 30, 25), "rock (obstacle)"),
+        (RGBColor(160, 120, 95), "rock (driven over)"),
+        (RGBColor(110, 70, 50), "crater"),
+        (RGBColor(240, 215, 150), "sand"),
+        (RGBColor(30, 90, 220), "start"),
+    ];
+    let y = 55 + h;
+    let mut x = 20;
+    for (color, label) in items {
+        root.draw(&Rectangle::new([(x, y), (x + 18, y + 18)], color.filled())).map_err(|e| fail(e.to_string()))?;
+        root.draw(&Text::new(label, (x + 24, y), ("sans-serif", 16))).map_err(|e| fail(e.to_string()))?;
+        x += 40 + 9 * label.len() as i32;
+    }
+    root.draw(&Rectangle::new([(x, y), (x + 18, y + 18)], GROUND.filled())).map_err(|e| fail(e.to_string()))?;
+    root.draw(&Rectangle::new([(x, y), (x + 18, y + 18)], BLOCKED.mix(0.3).filled())).map_err(|e| fail(e.to_string()))?;
+    root.draw(&Text::new("blocked cell", (x + 24, y), ("sans-serif", 16))).map_err(|e| fail(e.to_string()))?;
+    root.present().map_err(|e| fail(e.to_string()))
+}

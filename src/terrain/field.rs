@@ -42,6 +42,9 @@ pub const FIELD_VERSION: u32 = 1;
 /// same physics world.
 pub const ASCII_ROCK_SEED: u64 = 0;
 
+/// Fields with more rocks, craters and sand patches than this are written as compact JSON.
+pub const PRETTY_MAX_ITEMS: usize = 5_000;
+
 /// A point or a vector in metres, `[x, y]`.
 pub type Point = [f32; 2];
 
@@ -226,9 +229,19 @@ impl Field {
         Ok(field)
     }
 
-    /// The field as pretty-printed JSON (what [`Field::from_json`] reads).
+    /// The field as JSON (what [`Field::from_json`] reads): pretty-printed up to [`PRETTY_MAX_ITEMS`]
+    /// rocks, craters and sand patches, compact beyond (a 1,000 × 1,000-cell field holds about a million
+    /// rocks, and indentation would double its size).
     pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a field serialises")
+        let items = self.rocks.len() + self.craters.len() + self.sand.len();
+        let mut text = if items <= PRETTY_MAX_ITEMS {
+            serde_json::to_string_pretty(self)
+        } else {
+            serde_json::to_string(self)
+        }
+        .expect("a field serialises");
+        text.push('\n');
+        text
     }
 
     /// Grid columns and rows.

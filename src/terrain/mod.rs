@@ -7,7 +7,9 @@
 
 pub mod ascii;
 pub mod field;
+pub mod generate;
 pub mod raster;
+pub mod survey;
 
 use std::borrow::Cow;
 use std::path::Path;
@@ -130,8 +132,12 @@ impl Terrain {
     }
 
     /// A terrain from what a user typed: the path of a terrain file (a field file rasterised under
-    /// `raster`), or the name of a bundled terrain.
+    /// `raster`), a generator spec `gen:PRESET[:WxH][:SEED]` ([`GenSpec`]), or the name of a bundled
+    /// terrain.
     pub fn resolve(spec: &str, raster: &RasterConfig) -> Result<Self, Error> {
+        if let Some(g) = GenSpec::parse(spec)? {
+            return g.terrain(raster);
+        }
         let path = Path::new(spec);
         if path.exists() {
             return Self::from_file(path, raster);
@@ -154,6 +160,63 @@ impl Terrain {
     pub fn step_limit(&self) -> u32 {
         self.grid.width() as u32 + self.grid.height() as u32
     }
+}
+
+/// A generated field named on the command line: `gen:PRESET[:WxH][:SEED]`, e.g. `gen:gusev:30x30:7`
+/// (defaults: 30×30 cells, seed 0, start cell (0, 0)).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenSpec {
+    /// The site preset.
+    pub preset: String,
+    /// Columns and rows.
+    pub cells: [u16; 2],
+    /// The generator's seed.
+    pub seed: u64,
+}
+
+impl GenSpec {
+    /// Parses `spec`; `None` when it does not start with `gen:`.
+    pub fn parse(spec: &str) -> Result<Option<Self>, Error> {
+        let Some(rest) = spec.strip_prefix("gen:") else { return Ok(None) };
+        let bad = |why: String| Error::Terrain { name: spec.to_string(), reason: why };
+        let mut parts = rest.split(':');
+        let preset = parts.next().unwrap_or_default().to_string();
+        generate::GeneratorConfig::preset(&preset)?;
+        let mut g = Self { preset, cells: [30, 30], seed: 0 };
+        if let Some(size) = parts.next() {
+            g.cells = parse_cells(size).map_err(bad)?;
+        }
+        if let Some(seed) = parts.next() {
+            g.seed = seed.parse().map_err(|_| bad(format!("seed '{seed}' is not a whole number")))?;
+        }
+        if let Some(extra) = parts.next() {
+            return Err(bad(format!("unexpected '{extra}': expected gen:PRESET[:WxH][:SEED]")));
+        }
+        Ok(Some(g))
+    }
+
+    /// The field's name: `PRESET-WxH-sSEED`.
+    pub fn name(&self) -> String {
+        format!("{}-{}x{}-s{}", self.preset, self.cells[0], self.cells[1], self.seed)
+    }
+
+    /// Generates the field and rasterises it under `raster`.
+    pub fn terrain(&self, raster: &RasterConfig) -> Result<Terrain, Error> {
+        let mut cfg = generate::GeneratorConfig::preset(&self.preset)?;
+        cfg.cells = self.cells;
+        let field = generate::generate(&cfg, self.seed, raster, &self.name())?;
+        Terrain::from_field(field, raster)
+    }
+}
+
+/// `WxH` cells, each side from 1 to 65,535.
+pub fn parse_cells(text: &str) -> Result<[u16; 2], String> {
+    let (w, h) = text.split_once(['x', '×']).ok_or_else(|| format!("'{text}': expected WIDTHxHEIGHT, e.g. 30x30"))?;
+    let side = |v: &str| match v.trim().parse::<u16>() {
+        Ok(n) if n > 0 => Ok(n),
+        _ => Err(format!("'{text}': each side must be a whole number from 1 to {}", u16::MAX)),
+    };
+    Ok([side(w)?, side(h)?])
 }
 
 fn bundled_names() -> String {
