@@ -13,13 +13,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use marsnav::config::{Algo, TrainConfig, merge_toml, set_key};
 use marsnav::env::Task;
+use marsnav::report::plot_field;
 use marsnav::report::{eval_figures, eval_table, seeds_table, summary_table, transfer_table};
 use marsnav::reproduce::{self, ReproduceSpec};
 use marsnav::run::{self, RunSpec};
-use marsnav::report::plot_field;
 use marsnav::terrain::generate::{GeneratorConfig, generate};
 use marsnav::terrain::survey::survey;
-use marsnav::terrain::{DEFAULT_TERRAIN, RasterConfig, Terrain, parse_cells};
+use marsnav::terrain::{DEFAULT_TERRAIN, GenSpec, RasterConfig, Terrain, parse_cells};
 use marsnav::train::{Progress, TrainObserver};
 use marsnav::transfer::{self, Goals, TransferSpec};
 
@@ -79,8 +79,9 @@ struct TrainArgs {
     /// (adaptive) [default: auto, or the config file's]
     #[arg(long)]
     levels: Option<String>,
-    /// Terrain file (ASCII grid, or a continuous field as .json) or bundled terrain name (paper-10x10,
-    /// paper-20x20, paper-20x30)
+    /// Terrain file (ASCII grid, or a continuous field as .json), generator spec gen:PRESET[:WxH][:SEED]
+    /// (SEED may be a range A-B: a pool of fields, a new one every pool.episodes_per_field episodes), or
+    /// bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
     #[arg(long)]
     terrain: Option<String>,
     /// World to train in: grid or physics [default: grid, or the config file's]
@@ -340,7 +341,15 @@ fn train(a: TrainArgs) -> Result<()> {
         cfg.set(s)?;
     }
     cfg.validate()?;
-    let terrain = load_terrain(a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN), &cfg.physics.raster)?;
+    let spec = a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
+    // A generator spec with a seed range is a pool: train on its fields, starting with the first.
+    let terrain = match GenSpec::parse(spec)? {
+        Some(g) if g.last_seed.is_some() => {
+            cfg.pool.fields = spec.to_string();
+            g.terrain(&cfg.physics.raster)?
+        }
+        _ => load_terrain(spec, &cfg.physics.raster)?,
+    };
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
     let spec = RunSpec { terrain, config: cfg, out };
     if a.seeds > 1 {

@@ -111,6 +111,16 @@ impl std::str::FromStr for EnvKind {
     }
 }
 
+/// A pool of generated fields to train on (see [`crate::env::PoolEnv`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PoolConfig {
+    /// A generator spec with a seed range, `gen:PRESET:WxH:A-B`; empty: train on the terrain alone.
+    pub fields: String,
+    /// Training episodes on one field before the next is drawn (default 100).
+    pub episodes_per_field: u64,
+}
+
 /// Everything a training run needs besides the terrain.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -142,6 +152,8 @@ pub struct TrainConfig {
     /// The physics world (used with `env = "physics"`; its `raster` section also makes the grid of a
     /// continuous field in either world).
     pub physics: PhysicsConfig,
+    /// A pool of generated fields, drawn from batch by batch (the terrain is then the pool's first field).
+    pub pool: PoolConfig,
 }
 
 impl Default for TrainConfig {
@@ -160,6 +172,7 @@ impl Default for TrainConfig {
             shape: ShapeConfig::default(),
             physics: PhysicsConfig::default(),
             env: EnvKind::default(),
+            pool: PoolConfig { fields: String::new(), episodes_per_field: 100 },
         }
     }
 }
@@ -260,7 +273,8 @@ pub fn set_key<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignment: 
 /// `base` with the TOML `text` written over it (`source` names it in errors): keys it does not give keep
 /// `base`'s values; unknown keys are errors with their position.
 pub fn merge_toml<T: Serialize + serde::de::DeserializeOwned>(base: &T, text: &str, source: &str) -> Result<T, Error> {
-    let given: toml::Table = toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {}", e.message().trim_end())))?;
+    let given: toml::Table =
+        toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {}", e.message().trim_end())))?;
     let mut root = toml::Value::try_from(base).expect("configuration serialises");
     merge(&mut root, toml::Value::Table(given));
     root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message().trim_end())))

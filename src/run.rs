@@ -70,10 +70,21 @@ pub fn make_env(
     })
 }
 
-/// The world `spec` trains in.
+/// The world `spec` trains in: its terrain's, or a pool of generated fields ([`crate::config::PoolConfig`]).
 fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
     let c = &spec.config;
-    make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, c.seed)
+    if c.pool.fields.is_empty() {
+        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, c.seed);
+    }
+    let pool = crate::terrain::GenSpec::parse(&c.pool.fields)?.ok_or_else(|| {
+        Error::Config(format!("pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B", c.pool.fields))
+    })?;
+    let envs = pool
+        .pool(&c.physics.raster)?
+        .into_iter()
+        .map(|t| make_env(c.env, t, &c.physics, c.obs, c.seed))
+        .collect::<Result<Vec<_>, Error>>()?;
+    Ok(Box::new(crate::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?))
 }
 
 /// Checks that `spec` can run: a valid configuration, a terrain with goals, a world that can be built on

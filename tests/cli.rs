@@ -335,3 +335,79 @@ fn a_closed_stdout_pipe_is_no_panic() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(d.path().join("r/summary.json").is_file(), "the run itself completed");
 }
+
+#[test]
+fn terrain_generate_and_show() {
+    let d = tempfile::tempdir().unwrap();
+    let generate = |extra: &[&str]| {
+        let mut args = vec!["terrain", "generate", "--preset", "gusev", "--cells", "20x15", "--seed", "4"];
+        args.extend_from_slice(extra);
+        marsnav(&args, d.path())
+    };
+    assert!(generate(&["--out", "a.json"]).status.success());
+    let a = std::fs::read(d.path().join("a.json")).unwrap();
+    assert!(generate(&["--out", "a.json"]).status.success());
+    assert!(a == std::fs::read(d.path().join("a.json")).unwrap(), "same seed, same bytes");
+    let f: serde_json::Value = serde_json::from_slice(&a).unwrap();
+    assert_eq!(
+        (f["format"].as_str(), f["size"][0].as_f64(), f["size"][1].as_f64()),
+        (Some("marsnav-field"), Some(60.0), Some(45.0))
+    );
+    let o = marsnav(&["terrain", "show", "a.json", "--png", "a.png", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["cells"], serde_json::json!([20, 15]));
+    for key in ["obstacle_fraction", "reachable_cells", "rock_area_fraction", "estimated_abundance", "rocks", "craters"]
+    {
+        assert!(s[key].is_number(), "{key}");
+    }
+    assert_eq!(&std::fs::read(d.path().join("a.png")).unwrap()[1..4], b"PNG");
+    let o = marsnav(&["terrain", "show", "gen:gusev:20x15:4"], d.path());
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("rock abundance k ≈"));
+    // A generator spec trains directly, and a pool of seeds draws a field per batch of episodes.
+    let o = marsnav(
+        &["train", "--algo", "dqn", "--terrain", "gen:phoenix:10x10:1", "--episodes", "50", "--out", "g", "--json"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["terrain"], "phoenix-10x10-s1");
+    assert!(d.path().join("g/policy/terrain.json").is_file());
+    let o = marsnav(
+        &["train", "--algo", "dqn", "--terrain", "gen:phoenix:10x10:1-3", "--episodes", "50", "--out", "p"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cfg = std::fs::read_to_string(d.path().join("p/config.toml")).unwrap();
+    assert!(cfg.contains("fields = \"gen:phoenix:10x10:1-3\""), "{cfg}");
+}
+
+#[test]
+fn bad_generator_input() {
+    let d = tempfile::tempdir().unwrap();
+    let generate = |extra: &[&str]| {
+        let mut args = vec!["terrain", "generate", "--out", "x.json"];
+        args.extend_from_slice(extra);
+        marsnav(&args, d.path())
+    };
+    assert_one_line_error(
+        &generate(&["--preset", "gusev", "--rock-abundance", "1.5"]),
+        &["rock abundance k", "(0, 1)"],
+    );
+    assert_one_line_error(&generate(&["--preset", "gusev", "--rock-abundance", "0"]), &["(0, 1)"]);
+    assert_one_line_error(&generate(&["--preset", "gusev", "--cells", "0x10"]), &["--cells", "from 1 to"]);
+    assert_one_line_error(
+        &generate(&["--preset", "gusev", "--set", "rocks.d_min=5"]),
+        &["rocks.d_min (5 m) must be below rocks.d_max"],
+    );
+    assert_one_line_error(&generate(&["--preset", "olympus"]), &["unknown terrain preset 'olympus'", "jezero"]);
+    assert_one_line_error(
+        &generate(&["--preset", "gusev", "--set", "rocks.size=1"]),
+        &["unknown setting 'rocks.size'"],
+    );
+    assert!(!d.path().join("x.json").exists(), "nothing written");
+    let o = marsnav(&["terrain", "show", "gen:gusev:30x30:2-1"], d.path());
+    assert_one_line_error(&o, &["seed range 2-1"]);
+    let o = marsnav(&["eval", "--policy", "x", "--terrain", "gen:gusev:30x30:0-4"], d.path());
+    assert_one_line_error(&o, &["make a pool", "name one seed"]);
+}

@@ -13,8 +13,7 @@ fn field(cfg: &GeneratorConfig, seed: u64) -> marsnav::terrain::Field {
 #[test]
 fn rocks_follow_the_golombek_rapp_cumulative_area() {
     for k in [0.05, 0.15] {
-        let mut cfg = GeneratorConfig::default();
-        cfg.cells = [500, 500]; // 1.5 km × 1.5 km
+        let mut cfg = GeneratorConfig { cells: [500, 500], ..GeneratorConfig::default() }; // 1.5 km × 1.5 km
         cfg.rocks.abundance = k;
         cfg.craters.density = 0.0;
         let f = field(&cfg, 11);
@@ -23,7 +22,11 @@ fn rocks_follow_the_golombek_rapp_cumulative_area() {
             // The model's F_k(D) less the rocks above d_max that are not drawn.
             let expected = cumulative_area_fraction(k, d) - cumulative_area_fraction(k, cfg.rocks.d_max);
             let err = (measured - expected).abs() / expected;
-            assert!(err < 0.10, "k = {k}, D = {d} m: measured {measured:.3e}, model {expected:.3e} ({:.1} %)", 100.0 * err);
+            assert!(
+                err < 0.10,
+                "k = {k}, D = {d} m: measured {measured:.3e}, model {expected:.3e} ({:.1} %)",
+                100.0 * err
+            );
         }
     }
 }
@@ -31,8 +34,7 @@ fn rocks_follow_the_golombek_rapp_cumulative_area() {
 #[test]
 fn crater_sizes_follow_the_power_law() {
     for slope in [2.0, 3.0] {
-        let mut cfg = GeneratorConfig::default();
-        cfg.cells = [600, 600];
+        let mut cfg = GeneratorConfig { cells: [600, 600], ..GeneratorConfig::default() };
         cfg.rocks.abundance = 0.001;
         cfg.craters.density = 3_000.0;
         cfg.craters.slope = slope;
@@ -81,4 +83,36 @@ fn every_preset_field_has_a_free_start_and_reachable_goals() {
             assert!(!task.goals.is_empty(), "{} seed {seed}: no goal", p.name);
         }
     }
+}
+
+#[test]
+fn a_pool_draws_a_new_field_per_batch_and_keeps_it_for_evaluations() {
+    use marsnav::env::{Env, GridEnv, PoolEnv, ResetOptions};
+    use marsnav::terrain::GenSpec;
+    let grid = |t: Terrain| Box::new(GridEnv::new(t, 0).unwrap()) as Box<dyn Env>;
+    let spec = GenSpec::parse("gen:gusev:10x10:0-3").unwrap().unwrap();
+    let pool = spec.pool(&RasterConfig::default()).unwrap();
+    assert_eq!(pool.len(), 4);
+    assert_eq!(pool[2].name, "gusev-10x10-s2");
+    let mut env = PoolEnv::new(pool.into_iter().map(grid).collect(), 5, 1).unwrap();
+    let mut fields = Vec::new();
+    for _ in 0..60 {
+        env.reset(ResetOptions::default()).unwrap();
+        fields.push(env.current());
+    }
+    for batch in fields.chunks(5) {
+        assert!(batch.iter().all(|&f| f == batch[0]), "one field per batch: {fields:?}");
+    }
+    let mut seen = fields.clone();
+    seen.sort();
+    seen.dedup();
+    assert_eq!(seen.len(), 4, "every field drawn: {fields:?}");
+    let current = env.current();
+    let goal = env.task().goals[0];
+    env.reset(ResetOptions::goal(goal)).unwrap();
+    assert_eq!(env.current(), current, "an evaluation stays on the field");
+    let other = GenSpec::parse("gen:gusev:12x10:0").unwrap().unwrap().terrain(&RasterConfig::default()).unwrap();
+    let first = GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap().terrain(&RasterConfig::default()).unwrap();
+    let err = PoolEnv::new(vec![grid(first), grid(other)], 5, 1).err().unwrap().to_string();
+    assert!(err.contains("share size and start"), "{err}");
 }

@@ -13,9 +13,11 @@
 
 mod grid;
 mod physics;
+mod pool;
 
 pub use grid::GridEnv;
 pub use physics::PhysicsEnv;
+pub use pool::PoolEnv;
 
 use serde::{Deserialize, Serialize};
 

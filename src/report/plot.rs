@@ -267,7 +267,12 @@ const BLOCKED: RGBColor = RGBColor(40, 50, 120);
 /// A picture of a terrain in metres: firm ground, sand patches (shaded by slip), crater interiors and rims,
 /// the blocked cells of the grid, rocks (dark when they are obstacles, light when the rover drives over
 /// them) and the start.
-pub fn plot_field(path: &Path, title: &str, terrain: &crate::terrain::Terrain, hazard_height: f32) -> Result<(), Error> {
+pub fn plot_field(
+    path: &Path,
+    title: &str,
+    terrain: &crate::terrain::Terrain,
+    hazard_height: f32,
+) -> Result<(), Error> {
     use crate::terrain::field::CraterObstacle;
     register_font();
     let fail = |e: String| Error::Report { path: path.into(), reason: e };
@@ -330,7 +335,8 @@ pub fn plot_field(path: &Path, title: &str, terrain: &crate::terrain::Terrain, h
         x += 40 + 9 * label.len() as i32;
     }
     root.draw(&Rectangle::new([(x, y), (x + 18, y + 18)], GROUND.filled())).map_err(|e| fail(e.to_string()))?;
-    root.draw(&Rectangle::new([(x, y), (x + 18, y + 18)], BLOCKED.mix(0.3).filled())).map_err(|e| fail(e.to_string()))?;
+    root.draw(&Rectangle::new([(x, y), (x + 18, y + 18)], BLOCKED.mix(0.3).filled()))
+        .map_err(|e| fail(e.to_string()))?;
     root.draw(&Text::new("blocked cell", (x + 24, y), ("sans-serif", 16))).map_err(|e| fail(e.to_string()))?;
     root.present().map_err(|e| fail(e.to_string()))
 }

@@ -234,12 +234,9 @@ impl Field {
     /// rocks, and indentation would double its size).
     pub fn to_json(&self) -> String {
         let items = self.rocks.len() + self.craters.len() + self.sand.len();
-        let mut text = if items <= PRETTY_MAX_ITEMS {
-            serde_json::to_string_pretty(self)
-        } else {
-            serde_json::to_string(self)
-        }
-        .expect("a field serialises");
+        let mut text =
+            if items <= PRETTY_MAX_ITEMS { serde_json::to_string_pretty(self) } else { serde_json::to_string(self) }
+                .expect("a field serialises");
         text.push('\n');
         text
     }

@@ -368,7 +368,10 @@ impl GeneratorConfig {
             return bad("craters.density must be at least 0 and craters.slope positive".into());
         }
         if !(c.d_min > 0.0 && c.d_min < c.d_max && c.d_max.is_finite()) {
-            return bad(format!("craters.d_min ({} m) must be positive and below craters.d_max ({} m)", c.d_min, c.d_max));
+            return bad(format!(
+                "craters.d_min ({} m) must be positive and below craters.d_max ({} m)",
+                c.d_min, c.d_max
+            ));
         }
         if !((0.0..=1.0).contains(&c.rim_fraction) && c.rim_width_fraction > 0.0 && c.rim_width_fraction <= 0.5) {
             return bad("craters.rim_fraction must lie in [0, 1] and craters.rim_width_fraction in (0, 0.5]".into());
@@ -520,7 +523,9 @@ pub fn generate(cfg: &GeneratorConfig, seed: u64, raster: &RasterConfig, name: &
     // Sand.
     let mut rng = stream(seed, 5);
     let sand = &cfg.sand;
-    let mean_area = std::f64::consts::PI / 4.0 * (sand.d_min * sand.d_min + sand.d_min * sand.d_max + sand.d_max * sand.d_max) / 3.0;
+    let mean_area = std::f64::consts::PI / 4.0
+        * (sand.d_min * sand.d_min + sand.d_min * sand.d_max + sand.d_max * sand.d_max)
+        / 3.0;
     let n = poisson(&mut rng, sand.cover * area / mean_area);
     for _ in 0..n {
         let d = rng.random_range(sand.d_min..=sand.d_max);

@@ -136,6 +136,15 @@ impl Terrain {
     /// terrain.
     pub fn resolve(spec: &str, raster: &RasterConfig) -> Result<Self, Error> {
         if let Some(g) = GenSpec::parse(spec)? {
+            if let Some(last) = g.last_seed {
+                return Err(Error::Terrain {
+                    name: spec.to_string(),
+                    reason: format!(
+                        "seeds {}-{last} make a pool, which only training draws from; name one seed",
+                        g.seed
+                    ),
+                });
+            }
             return g.terrain(raster);
         }
         let path = Path::new(spec);
@@ -147,7 +156,10 @@ impl Terrain {
         }
         Err(Error::Terrain {
             name: spec.to_string(),
-            reason: format!("no such file, and not a bundled terrain ({})", bundled_names()),
+            reason: format!(
+                "no such file, not a generator spec (gen:PRESET[:WxH][:SEED]), and not a bundled terrain ({})",
+                bundled_names()
+            ),
         })
     }
 
@@ -163,15 +175,18 @@ impl Terrain {
 }
 
 /// A generated field named on the command line: `gen:PRESET[:WxH][:SEED]`, e.g. `gen:gusev:30x30:7`
-/// (defaults: 30×30 cells, seed 0, start cell (0, 0)).
+/// (defaults: 30×30 cells, seed 0, start cell (0, 0)); `SEED` may be a range `A-B`, a pool of fields
+/// (seeds A to B) that training draws from ([`crate::config::PoolConfig`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GenSpec {
     /// The site preset.
     pub preset: String,
     /// Columns and rows.
     pub cells: [u16; 2],
-    /// The generator's seed.
+    /// The generator's seed (the first of a pool).
     pub seed: u64,
+    /// The last seed of a pool (`None`: one field).
+    pub last_seed: Option<u64>,
 }
 
 impl GenSpec {
@@ -182,12 +197,24 @@ impl GenSpec {
         let mut parts = rest.split(':');
         let preset = parts.next().unwrap_or_default().to_string();
         generate::GeneratorConfig::preset(&preset)?;
-        let mut g = Self { preset, cells: [30, 30], seed: 0 };
+        let mut g = Self { preset, cells: [30, 30], seed: 0, last_seed: None };
         if let Some(size) = parts.next() {
             g.cells = parse_cells(size).map_err(bad)?;
         }
         if let Some(seed) = parts.next() {
-            g.seed = seed.parse().map_err(|_| bad(format!("seed '{seed}' is not a whole number")))?;
+            let number = |t: &str| t.parse::<u64>().map_err(|_| bad(format!("seed '{t}' is not a whole number")));
+            match seed.split_once('-') {
+                Some((a, b)) => {
+                    let (a, b) = (number(a)?, number(b)?);
+                    if b < a || b - a >= 10_000 {
+                        return Err(bad(format!(
+                            "seed range {a}-{b}: expected A-B with A ≤ B and at most 10,000 seeds"
+                        )));
+                    }
+                    (g.seed, g.last_seed) = (a, Some(b));
+                }
+                None => g.seed = number(seed)?,
+            }
         }
         if let Some(extra) = parts.next() {
             return Err(bad(format!("unexpected '{extra}': expected gen:PRESET[:WxH][:SEED]")));
@@ -195,16 +222,29 @@ impl GenSpec {
         Ok(Some(g))
     }
 
-    /// The field's name: `PRESET-WxH-sSEED`.
+    /// The (first) field's name: `PRESET-WxH-sSEED`.
     pub fn name(&self) -> String {
-        format!("{}-{}x{}-s{}", self.preset, self.cells[0], self.cells[1], self.seed)
+        self.name_of(self.seed)
     }
 
-    /// Generates the field and rasterises it under `raster`.
+    fn name_of(&self, seed: u64) -> String {
+        format!("{}-{}x{}-s{}", self.preset, self.cells[0], self.cells[1], seed)
+    }
+
+    /// Generates the (first) field and rasterises it under `raster`.
     pub fn terrain(&self, raster: &RasterConfig) -> Result<Terrain, Error> {
+        self.terrain_of(self.seed, raster)
+    }
+
+    /// Every field of the pool (one for a single seed), rasterised under `raster`.
+    pub fn pool(&self, raster: &RasterConfig) -> Result<Vec<Terrain>, Error> {
+        (self.seed..=self.last_seed.unwrap_or(self.seed)).map(|s| self.terrain_of(s, raster)).collect()
+    }
+
+    fn terrain_of(&self, seed: u64, raster: &RasterConfig) -> Result<Terrain, Error> {
         let mut cfg = generate::GeneratorConfig::preset(&self.preset)?;
         cfg.cells = self.cells;
-        let field = generate::generate(&cfg, self.seed, raster, &self.name())?;
+        let field = generate::generate(&cfg, seed, raster, &self.name_of(seed))?;
         Terrain::from_field(field, raster)
     }
 }

@@ -29,7 +29,12 @@ pub fn polygon_area(vertices: &[[f32; 2]]) -> f64 {
 /// The measured cumulative fractional area of rocks of diameter ≥ `d`: F(D) of the Golombek–Rapp model.
 pub fn area_fraction_at_least(field: &Field, d: f64) -> f64 {
     let area = field.size[0] as f64 * field.size[1] as f64;
-    field.rocks.iter().map(|r| polygon_area(&r.vertices)).filter(|&a| (4.0 * a / std::f64::consts::PI).sqrt() >= d).sum::<f64>()
+    field
+        .rocks
+        .iter()
+        .map(|r| polygon_area(&r.vertices))
+        .filter(|&a| (4.0 * a / std::f64::consts::PI).sqrt() >= d)
+        .sum::<f64>()
         / area
 }
 
@@ -84,7 +89,10 @@ pub fn survey(terrain: &Terrain, hazard_height: f32) -> Survey {
         hazard_rocks: field.rocks.iter().filter(|r| r.height >= hazard_height).count(),
         smallest_rock_m: if smallest.is_finite() { smallest } else { 0.0 },
         rock_area_fraction: rock_area / area,
-        estimated_abundance: smallest.is_finite().then(|| abundance_from_fraction(rock_area / area, smallest)).flatten(),
+        estimated_abundance: smallest
+            .is_finite()
+            .then(|| abundance_from_fraction(rock_area / area, smallest))
+            .flatten(),
         craters: field.craters.len(),
         sand_patches: field.sand.len(),
         obstacle_fraction: blocked as f64 / g.len() as f64,
