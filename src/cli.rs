@@ -62,6 +62,8 @@ enum Command {
     Eval(EvalArgs),
     /// Evaluate a policy greedily in the grid world and the physics world on the same goals, side by side.
     Transfer(TransferArgs),
+    /// Record greedy episodes of a saved policy for the Rerun viewer.
+    Record(RecordArgs),
     /// Generate Mars-like fields and look at terrains.
     #[command(subcommand)]
     Terrain(TerrainCommand),
@@ -115,6 +117,56 @@ struct TrainArgs {
     /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    viewer: ViewerArgs,
+    /// Record every N-th training episode in recording.rrd [default: 100, or the config file's]
+    #[arg(long, value_name = "N")]
+    record_every: Option<u64>,
+    /// Write no recording
+    #[arg(long, conflicts_with_all = ["spawn", "connect", "record_every"])]
+    no_record: bool,
+}
+
+/// Where a recording streams besides its file.
+#[derive(clap::Args, Clone, Default)]
+struct ViewerArgs {
+    /// Also stream the recording to a Rerun viewer started from PATH (the file is written anyway)
+    #[arg(long, conflicts_with = "connect")]
+    spawn: bool,
+    /// Also stream the recording to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy (if none
+    /// answers, the file is written alone)
+    #[arg(long, value_name = "URL")]
+    connect: Option<String>,
+}
+
+#[derive(clap::Args)]
+struct RecordArgs {
+    /// Policy folder, or a run folder holding policy/
+    #[arg(long)]
+    policy: PathBuf,
+    /// Terrain file or bundled name [default: the terrain the policy was trained on]
+    #[arg(long)]
+    terrain: Option<String>,
+    /// World to run in: grid or physics
+    #[arg(long, default_value = "grid")]
+    env: String,
+    /// Episodes: goals drawn from the goal set [default: every reachable goal once]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    episodes: Option<u64>,
+    /// Seed of the goal draw of --episodes
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The recording to write [default: record-ENV.rrd in the run folder]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// TOML file of settings; its [physics] section configures the physics world
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
 }
 
 #[derive(clap::Args)]
@@ -222,6 +274,9 @@ struct TransferArgs {
     /// Print the report as JSON on stdout
     #[arg(long)]
     json: bool,
+    /// Write no recording of the episodes where the worlds disagree (transfer.rrd)
+    #[arg(long)]
+    no_record: bool,
 }
 
 #[derive(clap::Args)]
@@ -272,6 +327,7 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train(a),
         Command::Eval(a) => eval(a),
         Command::Transfer(a) => transfer(a),
+        Command::Record(a) => record(a),
         Command::Terrain(TerrainCommand::Generate(a)) => terrain_generate(a),
         Command::Terrain(TerrainCommand::Show(a)) => terrain_show(a),
         Command::Reproduce(a) => reproduce(a),
@@ -340,6 +396,12 @@ fn train(a: TrainArgs) -> Result<()> {
     for s in &a.set {
         cfg.set(s)?;
     }
+    if a.no_record {
+        cfg.record.enabled = false;
+    }
+    if let Some(n) = a.record_every {
+        cfg.record.every = n;
+    }
     cfg.validate()?;
     let spec = a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
     // A generator spec with a seed range is a pool: train on its fields, starting with the first.
@@ -353,14 +415,65 @@ fn train(a: TrainArgs) -> Result<()> {
     let out = a.out.clone().unwrap_or_else(|| run::default_out_dir(Path::new("runs"), &cfg, &terrain));
     let spec = RunSpec { terrain, config: cfg, out };
     if a.seeds > 1 {
-        return train_several(&spec, a.seeds, default_jobs(a.jobs), a.json);
+        return train_several(&spec, a.seeds, default_jobs(a.jobs), a.json, &a.viewer);
     }
     let stop = interrupt_flag();
-    let mut progress = ProgressDisplay::new(spec.config.episodes);
-    let (summary, _) = run::train_to_dir(&spec, &mut progress, &stop)
-        .with_context(|| format!("training into {}", spec.out.display()))?;
-    progress.finish();
+    let progress = ProgressDisplay::new(spec.config.episodes);
+    let training = || format!("training into {}", spec.out.display());
+    let summary = match recorder(&spec, &a.viewer, progress)? {
+        Recorded::Yes(mut rec) => {
+            let (summary, _) = run::train_to_dir(&spec, rec.as_mut(), &stop).with_context(training)?;
+            rec.flush();
+            rec.inner().finish();
+            summary
+        }
+        Recorded::No(mut progress) => {
+            let (summary, _) = run::train_to_dir(&spec, &mut progress, &stop).with_context(training)?;
+            progress.finish();
+            summary
+        }
+    };
     report_single(&summary, &spec.out, a.json)
+}
+
+/// A run's observer, with or without a recording.
+enum Recorded<O: TrainObserver> {
+    /// `recording.rrd` in the run folder.
+    #[cfg(feature = "rerun")]
+    Yes(Box<marsnav::record::RunRecorder<O>>),
+    /// No recording.
+    No(O),
+}
+
+/// The observer of `spec`'s run: `inner`, under a recorder into `OUT/recording.rrd` when recording is on.
+fn recorder<O: TrainObserver>(spec: &RunSpec, viewer: &ViewerArgs, inner: O) -> Result<Recorded<O>> {
+    if !spec.config.record.enabled {
+        return Ok(Recorded::No(inner));
+    }
+    #[cfg(feature = "rerun")]
+    {
+        use marsnav::record::{Layout, RecordSetup, RunRecorder, Viewer, open};
+        // A run that cannot start must leave nothing behind: check it before making its folder.
+        run::check(spec)?;
+        std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
+        let viewer = match (&viewer.connect, viewer.spawn) {
+            (Some(url), _) => Viewer::Connect(url.clone()),
+            (None, true) => Viewer::Spawn,
+            (None, false) => Viewer::None,
+        };
+        let rec = open(&spec.out.join("recording.rrd"), &viewer, Layout::Training)?;
+        let c = &spec.config;
+        let setup =
+            RecordSetup { hazard_height: c.physics.raster.hazard_height, rover: c.physics.rover, encoding: c.obs };
+        Ok(Recorded::Yes(Box::new(RunRecorder::new(rec, &spec.terrain, setup, c.record.clone(), inner)?)))
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        if viewer.spawn || viewer.connect.is_some() {
+            anyhow::bail!("this marsnav was built without the rerun feature: no recording, no viewer");
+        }
+        Ok(Recorded::No(inner))
+    }
 }
 
 /// `train --resume DIR`.
@@ -377,14 +490,26 @@ fn resume(dir: &Path, episodes: Option<u64>, json: bool) -> Result<()> {
     report_single(&summary, dir, json)
 }
 
-/// `train --seeds N`: seeds `spec.config.seed` onwards, `jobs` at a time, a progress bar each.
-fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool) -> Result<()> {
+/// `train --seeds N`: seeds `spec.config.seed` onwards, `jobs` at a time, a progress bar each (and a
+/// recording each, in its seed's folder).
+fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool, viewer: &ViewerArgs) -> Result<()> {
     let seeds: Vec<u64> = (spec.config.seed..spec.config.seed + n).collect();
     let stop = interrupt_flag();
     let bars = indicatif::MultiProgress::new();
     let episodes = spec.config.episodes;
+    // One viewer for all seeds would interleave them: the seeds record to their files only.
+    let _ = viewer;
     let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
-        Box::new(ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars))
+        let progress = ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars);
+        match recorder(one, &ViewerArgs::default(), progress) {
+            #[cfg(feature = "rerun")]
+            Ok(Recorded::Yes(rec)) => rec,
+            Ok(Recorded::No(progress)) => Box::new(progress),
+            Err(e) => {
+                eprintln!("note: seed {}: no recording ({e:#})", one.config.seed);
+                Box::new(ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars))
+            }
+        }
     };
     let summary = run::train_seeds(spec, &seeds, jobs, &observer, &stop)
         .with_context(|| format!("training into {}", spec.out.display()))?;
@@ -487,6 +612,14 @@ fn transfer(a: TransferArgs) -> Result<()> {
         None => run::policy_terrain(&a.policy)?,
     };
     transfer::write_transfer(&out, &report, &shown).with_context(|| format!("writing {}", out.display()))?;
+    #[cfg(feature = "rerun")]
+    if !a.no_record {
+        let file = out.join("transfer.rrd");
+        let rec = marsnav::record::open(&file, &marsnav::record::Viewer::None, marsnav::record::Layout::Episodes)?;
+        let n = transfer::record_disagreements(&spec, &report, &rec)?;
+        let _ = rec.flush_blocking();
+        eprintln!("{n} episode(s) where the worlds disagree recorded in {}", file.display());
+    }
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -566,6 +699,39 @@ fn terrain_show(a: ShowArgs) -> Result<()> {
         outln!("  picture in {}", png.display());
     }
     Ok(())
+}
+
+#[cfg(feature = "rerun")]
+fn record(a: RecordArgs) -> Result<()> {
+    use marsnav::record::{RecordSpec, Viewer, open, record_policy};
+    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
+    let env: marsnav::config::EnvKind = a.env.parse()?;
+    let spec = RecordSpec {
+        eval: run::EvalSpec { terrain, env, physics: cfg.physics },
+        episodes: a.episodes.map(|n| n as usize),
+        seed: a.seed,
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        let dir = if a.policy.join("policy").is_dir() { a.policy.clone() } else { a.policy.join("..") };
+        dir.join(format!("record-{env}.rrd"))
+    });
+    let viewer = match (&a.viewer.connect, a.viewer.spawn) {
+        (Some(url), _) => Viewer::Connect(url.clone()),
+        (None, true) => Viewer::Spawn,
+        (None, false) => Viewer::None,
+    };
+    let rec = open(&out, &viewer, marsnav::record::Layout::Episodes)?;
+    let report = record_policy(&a.policy, &spec, &rec)?;
+    let _ = rec.flush_blocking();
+    outln!("{} greedy episodes ({} world) recorded in {}", report.stats.goals, env, out.display());
+    out!("{}", eval_table(&report.stats));
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn record(_: RecordArgs) -> Result<()> {
+    anyhow::bail!("this marsnav was built without the rerun feature: `record` is not available")
 }
 
 /// Set by the first Ctrl-C (training stops after the episode, writing its checkpoint and results);

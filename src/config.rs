@@ -111,6 +111,28 @@ impl std::str::FromStr for EnvKind {
     }
 }
 
+/// What a training run records for the Rerun viewer (`recording.rrd` in the run folder; see
+/// [`crate::record`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecordConfig {
+    /// Write a recording at all.
+    pub enabled: bool,
+    /// Record every this many training episodes' moves (0: none; the metrics are always recorded).
+    pub every: u64,
+    /// Record the moves of every evaluation episode.
+    pub evals: bool,
+    /// Stop recording episodes once this many megabytes (estimated) have been logged; the metrics and
+    /// the text log go on.
+    pub max_mb: u64,
+}
+
+impl Default for RecordConfig {
+    fn default() -> Self {
+        Self { enabled: true, every: 100, evals: true, max_mb: 256 }
+    }
+}
+
 /// A pool of generated fields to train on (see [`crate::env::PoolEnv`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -154,6 +176,8 @@ pub struct TrainConfig {
     pub physics: PhysicsConfig,
     /// A pool of generated fields, drawn from batch by batch (the terrain is then the pool's first field).
     pub pool: PoolConfig,
+    /// The Rerun recording.
+    pub record: RecordConfig,
 }
 
 impl Default for TrainConfig {
@@ -173,6 +197,7 @@ impl Default for TrainConfig {
             physics: PhysicsConfig::default(),
             env: EnvKind::default(),
             pool: PoolConfig { fields: String::new(), episodes_per_field: 100 },
+            record: RecordConfig::default(),
         }
     }
 }

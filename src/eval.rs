@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::agent::Policy;
-use crate::env::{Env, Outcome, ResetOptions};
+use crate::env::{Action, Env, Observation, Outcome, ResetOptions, Step};
 use crate::error::Error;
 use crate::grid::Cell;
 
@@ -78,22 +78,52 @@ pub struct EvalReport {
     pub episodes: Vec<EpisodeResult>,
 }
 
+/// What an episode did, move by move: recordings ([`crate::record`]) are one.
+pub trait EpisodeSink {
+    /// An episode starts at `obs` (its goal included).
+    fn begin(&mut self, obs: &Observation);
+    /// A move: the action, what it did, and the subgoals under way when it was chosen as (level, cell),
+    /// top level first.
+    fn step(&mut self, action: Action, step: &Step, subgoals: &[(usize, Cell)]);
+    /// The episode ended.
+    fn end(&mut self, outcome: Outcome);
+}
+
 /// Runs `policy` greedily once towards each goal of `goals` (every reachable goal when `None`).
 pub fn evaluate(env: &mut dyn Env, policy: &mut dyn Policy, goals: Option<&[Cell]>) -> Result<EvalReport, Error> {
+    evaluate_with(env, policy, goals, None)
+}
+
+/// [`evaluate`], reporting every episode to `sink`.
+pub fn evaluate_with(
+    env: &mut dyn Env,
+    policy: &mut dyn Policy,
+    goals: Option<&[Cell]>,
+    mut sink: Option<&mut dyn EpisodeSink>,
+) -> Result<EvalReport, Error> {
     let goals = goals.map_or_else(|| env.task().goals.clone(), <[Cell]>::to_vec);
     let mut episodes = Vec::with_capacity(goals.len());
     for goal in goals {
         let shortest = env.task().shortest_path(goal).unwrap_or(0);
         let mut obs = env.reset(ResetOptions::goal(goal))?;
         policy.reset();
+        if let Some(s) = sink.as_deref_mut() {
+            s.begin(&obs);
+        }
         let (outcome, steps) = loop {
             let action = policy.act(&*env, &obs);
             let step = env.step(action);
+            if let Some(s) = sink.as_deref_mut() {
+                s.step(action, &step, &policy.subgoals());
+            }
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
                 break (outcome, step.info.steps);
             }
         };
+        if let Some(s) = sink.as_deref_mut() {
+            s.end(outcome);
+        }
         episodes.push(EpisodeResult { goal, outcome, steps, shortest });
     }
     Ok(EvalReport { stats: EvalStats::of(&episodes), episodes })

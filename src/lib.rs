@@ -29,6 +29,8 @@ pub mod eval;
 pub mod grid;
 pub mod nn;
 pub mod physics;
+#[cfg(feature = "rerun")]
+pub mod record;
 pub mod replay;
 pub mod report;
 pub mod reproduce;

@@ -166,6 +166,12 @@ impl TrainObserver for Checkpointing<'_> {
         state.save(&self.spec.out.join(STATE_FILE))?;
         self.inner.on_state(state)
     }
+    fn train_sink(&mut self, episode: u64) -> Option<&mut dyn crate::eval::EpisodeSink> {
+        self.inner.train_sink(episode)
+    }
+    fn eval_sink(&mut self, episode: u64) -> Option<&mut dyn crate::eval::EpisodeSink> {
+        self.inner.eval_sink(episode)
+    }
 }
 
 /// Trains as `spec` says and writes the run folder; returns the summary and the run.

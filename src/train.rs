@@ -27,7 +27,8 @@ use crate::agent::{
 use crate::config::{Algo, TrainConfig};
 use crate::env::{Env, Observation, Outcome, ResetOptions, StepInfo};
 use crate::error::Error;
-use crate::eval::{EvalReport, EvalStats, evaluate};
+use crate::eval::{EpisodeSink, EvalReport, EvalStats, evaluate_with};
+use crate::grid::Cell;
 use crate::nn::Mlp;
 use crate::replay::her::{self, HerConfig, Sample};
 use crate::replay::hindsight::{self, HighLearning, HighReward, OptionTransition, PathStep};
@@ -82,6 +83,14 @@ pub trait TrainObserver {
     /// After every greedy evaluation (periodic and final), with the networks evaluated (level 0 first).
     fn on_eval(&mut self, _episode: u64, _report: &EvalReport, _nets: &[Mlp]) -> Result<(), Error> {
         Ok(())
+    }
+    /// Asked as training episode `episode` (1-based) starts: where to report its moves, if anywhere.
+    fn train_sink(&mut self, _episode: u64) -> Option<&mut dyn EpisodeSink> {
+        None
+    }
+    /// Asked as the evaluation after `episode` training episodes starts: where to report its episodes.
+    fn eval_sink(&mut self, _episode: u64) -> Option<&mut dyn EpisodeSink> {
+        None
     }
     /// After every periodic evaluation and when stopped early: the whole state of the run, from which
     /// [`train_from`] continues exactly.
@@ -322,6 +331,10 @@ pub fn train_from(
         }
         let mut obs = env.reset(ResetOptions::default())?;
         t.stack.begin();
+        let mut sink = observer.train_sink(t.st.episodes + 1);
+        if let Some(s) = sink.as_deref_mut() {
+            s.begin(&obs);
+        }
         let (outcome, steps) = loop {
             // End the options that are over, choose new subgoals: the low level's goal for this move.
             t.ended.clear();
@@ -334,6 +347,10 @@ pub fn train_from(
             env.encode(&low_obs, &mut t.x);
             let action = t.agents[0].act(&t.x, epsilon, &mut t.st.rng);
             let step = env.step(action);
+            if let Some(s) = sink.as_deref_mut() {
+                let subgoals: Vec<(usize, Cell)> = t.stack.frames().iter().map(|f| (f.level, f.subgoal)).collect();
+                s.step(action, &step, &subgoals);
+            }
             t.stack.moved(step.reward);
             t.record_path(obs.agent, obs.goal, &step);
             t.moves.push(Transition {
@@ -353,6 +370,9 @@ pub fn train_from(
                 break (outcome, step.info.steps);
             }
         };
+        if let Some(s) = sink {
+            s.end(outcome);
+        }
         let st = &mut t.st;
         st.episodes += 1;
         st.successes += (outcome == Outcome::Success) as u64;
@@ -372,7 +392,7 @@ pub fn train_from(
             elapsed_s: elapsed(&started),
         });
         if cfg.eval_every > 0 && st.episodes.is_multiple_of(cfg.eval_every) && st.episodes < cfg.episodes {
-            let (report, nets) = t.evaluate(env)?;
+            let (report, nets) = t.evaluate(env, observer.eval_sink(t.st.episodes))?;
             observer.on_eval(t.st.episodes, &report, &nets)?;
             t.st.evals.push((t.st.episodes, report.stats));
             observer.on_state(&t.snapshot(&*env, elapsed(&started)))?;
@@ -384,7 +404,7 @@ pub fn train_from(
         observer.on_window(&w);
         st.windows.push(w);
     }
-    let (final_eval, nets) = t.evaluate(env)?;
+    let (final_eval, nets) = t.evaluate(env, observer.eval_sink(t.st.episodes))?;
     observer.on_eval(t.st.episodes, &final_eval, &nets)?;
     t.st.evals.push((t.st.episodes, final_eval.stats));
     let mut nets = nets.into_iter();
@@ -628,11 +648,11 @@ impl<'c> Trainer<'c> {
     }
 
     /// Greedy evaluation of the current networks (level 0 first), which it returns.
-    fn evaluate(&self, env: &mut dyn Env) -> Result<(EvalReport, Vec<Mlp>), Error> {
+    fn evaluate(&self, env: &mut dyn Env, sink: Option<&mut dyn EpisodeSink>) -> Result<(EvalReport, Vec<Mlp>), Error> {
         let nets: Vec<Mlp> = self.agents.iter().map(|a| a.network().clone()).collect();
         let cells = env.task().terrain.grid.len();
         let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells);
-        Ok((evaluate(env, policy.as_mut(), None)?, nets))
+        Ok((evaluate_with(env, policy.as_mut(), None, sink)?, nets))
     }
 
     /// The whole state of the run between two episodes.

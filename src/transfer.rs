@@ -98,24 +98,27 @@ impl TransferReport {
     }
 }
 
+/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is).
+pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Vec<Cell> {
+    let Some(n) = n else { return all.to_vec() };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n && !all.is_empty() {
+        let mut round = all.to_vec();
+        round.shuffle(&mut rng);
+        out.extend(round.into_iter().take(n - out.len()));
+    }
+    out
+}
+
 /// Evaluates the policy of `spec` in both worlds on the same goals.
 pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
     let eval = |env| EvalSpec { terrain: spec.terrain.clone(), env, physics: spec.physics };
     let (ckpt, mut grid) = load_for(&spec.policy, &eval(EnvKind::Grid))?;
     let (_, mut physics) = load_for(&spec.policy, &eval(EnvKind::Physics))?;
-    let all = grid.task().goals.clone();
     let goals = match spec.goals {
-        Goals::All => all,
-        Goals::Sample { n, seed } => {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let mut out = Vec::with_capacity(n);
-            while out.len() < n {
-                let mut round = all.clone();
-                round.shuffle(&mut rng);
-                out.extend(round.into_iter().take(n - out.len()));
-            }
-            out
-        }
+        Goals::All => grid.task().goals.clone(),
+        Goals::Sample { n, seed } => draw_goals(&grid.task().goals, Some(n), seed),
     };
     let cells = grid.task().terrain.grid.len();
     let g = evaluate(&mut *grid, ckpt.policy(cells).as_mut(), Some(&goals))?;
@@ -146,6 +149,32 @@ pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
         grid_only_failures: only(|e| e.physics == Outcome::Success && e.grid != Outcome::Success),
         episodes,
     })
+}
+
+/// Records the episodes where the worlds disagree into `rec`, in both worlds (`world/grid/…` and
+/// `world/physics/…` on the `eval_episode` timeline; the same number is the same goal).
+#[cfg(feature = "rerun")]
+pub fn record_disagreements(
+    spec: &TransferSpec,
+    report: &TransferReport,
+    rec: &rerun::RecordingStream,
+) -> Result<usize, Error> {
+    use crate::record::{EpisodeLogger, log_terrain};
+    let goals: Vec<Cell> = report.episodes.iter().filter(|e| e.grid != e.physics).map(|e| e.goal).collect();
+    let eval = |env| EvalSpec { terrain: spec.terrain.clone(), env, physics: spec.physics };
+    let (ckpt, mut grid) = load_for(&spec.policy, &eval(EnvKind::Grid))?;
+    let (_, mut physics) = load_for(&spec.policy, &eval(EnvKind::Physics))?;
+    let terrain = grid.task().terrain.clone();
+    log_terrain(rec, &terrain, spec.physics.raster.hazard_height)?;
+    if goals.is_empty() {
+        return Ok(0);
+    }
+    let cells = terrain.grid.len();
+    for (env, prefix) in [(&mut grid, "grid"), (&mut physics, "physics")] {
+        let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, spec.physics.rover).numbered();
+        crate::eval::evaluate_with(&mut **env, ckpt.policy(cells).as_mut(), Some(&goals), Some(&mut logger))?;
+    }
+    Ok(goals.len())
 }
 
 /// Writes `transfer.json` and `transfer.png` (on `terrain`) into `out`.

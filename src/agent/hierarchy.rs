@@ -549,6 +549,10 @@ impl Chooser for Greedy<'_> {
 }
 
 impl super::Policy for HierPolicy {
+    fn subgoals(&self) -> Vec<(usize, Cell)> {
+        self.frames().iter().map(|f| (f.level, f.subgoal)).collect()
+    }
+
     fn reset(&mut self) {
         self.stack.begin();
         self.started = false;

@@ -9,6 +9,11 @@ pub trait Policy {
     fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action;
     /// Forgets the episode so far (a hierarchy's subgoals under way); called at every episode start.
     fn reset(&mut self) {}
+    /// The subgoals under way after the last action, as (level that chose it, cell), top level first;
+    /// empty for a flat policy.
+    fn subgoals(&self) -> Vec<(usize, crate::grid::Cell)> {
+        Vec::new()
+    }
 }
 
 /// The greedy policy of a Q-network: argmax over its outputs.

@@ -584,7 +584,15 @@ mod tests {
         let dd = 3.5 / steps as f64;
         let n: f64 = (0..steps).map(|i| number_density(0.15, 0.5 + (i as f64 + 0.5) * dd) * dd).sum();
         assert!((sizes.per_m2 - n).abs() / n < 1e-3, "{} vs {n}", sizes.per_m2);
-        assert!((sizes.quantile(0.0) - 0.5).abs() < 1e-9 && (sizes.quantile(0.999_999) - 4.0).abs() < 0.05);
+        assert!((sizes.quantile(0.0) - 0.5).abs() < 1e-9);
+        // The share of rocks of 1 m and more, from the same reference: its quantile is 1 m.
+        let above: f64 = (0..steps)
+            .map(|i| 0.5 + (i as f64 + 0.5) * dd)
+            .filter(|&d| d >= 1.0)
+            .map(|d| number_density(0.15, d) * dd)
+            .sum::<f64>()
+            / n;
+        assert!((sizes.quantile(1.0 - above) - 1.0).abs() < 0.01, "{}", sizes.quantile(1.0 - above));
         assert!(sizes.quantile(0.5) < 0.8, "most rocks are small");
     }
 

@@ -1,0 +1,169 @@
+//! Recordings: the `.rrd` a run writes decodes in Rust with the documented entity paths, timelines and row
+//! counts, and the matching viewer's own check accepts it.
+#![cfg(feature = "rerun")]
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use marsnav::config::{Algo, RecordConfig, TrainConfig};
+use marsnav::env::GridEnv;
+use marsnav::physics::PhysicsConfig;
+use marsnav::record::{Layout, RecordSetup, RecordSpec, RunRecorder, Viewer, open, record_policy};
+use marsnav::run::{EvalSpec, RunSpec, train_to_dir};
+use marsnav::terrain::Terrain;
+use marsnav::train::{Quiet, train};
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::external::re_log_types::StoreKind;
+use rerun::log::{Chunk, LogMsg};
+
+/// Rows per entity path and the timelines of the recording's data (the blueprint left out).
+fn decode(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>) {
+    let reader = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let (mut rows, mut timelines) = (BTreeMap::new(), BTreeSet::new());
+    for msg in DecoderApp::decode_eager(reader).expect("an rrd file") {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.expect("decodes") {
+            if store.kind() != StoreKind::Recording {
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+            *rows.entry(chunk.entity_path().to_string()).or_insert(0) += chunk.num_rows();
+            timelines.extend(chunk.timelines().keys().map(|t| t.to_string()));
+        }
+    }
+    (rows, timelines)
+}
+
+fn short_run() -> TrainConfig {
+    TrainConfig {
+        algo: Algo::GdhDqn,
+        episodes: 300,
+        eval_every: 100,
+        seed: 2,
+        record: RecordConfig { every: 50, ..RecordConfig::default() },
+        ..TrainConfig::default()
+    }
+}
+
+fn train_recorded(dir: &Path) -> PathBuf {
+    let cfg = short_run();
+    let terrain = Terrain::bundled("paper-10x10").unwrap();
+    let file = dir.join("recording.rrd");
+    let rec = open(&file, &Viewer::None, Layout::Training).unwrap();
+    let setup = RecordSetup { hazard_height: 0.35, rover: Default::default(), encoding: cfg.obs };
+    let mut recorder = RunRecorder::new(rec, &terrain, setup, cfg.record.clone(), Quiet).unwrap();
+    let mut env = GridEnv::new(terrain, cfg.seed).unwrap();
+    train(&mut env, &cfg, &mut recorder, &AtomicBool::new(false)).unwrap();
+    drop(recorder); // the last handle writes the footer
+    file
+}
+
+#[test]
+fn a_training_recording_has_the_documented_entities_timelines_and_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let file = train_recorded(d.path());
+    let (rows, timelines) = decode(&file);
+    // Every 50th of 300 training episodes; three evaluations (after 100, 200 and 300) of 75 goals each.
+    let (train, evals) = (6, 3 * 75);
+    assert_eq!(rows.get("/world/train/goal"), Some(&train), "{rows:#?}");
+    assert_eq!(rows.get("/world/eval/goal"), Some(&evals));
+    assert_eq!(rows.get("/log"), Some(&(train + evals)));
+    // The series' static style, then one row per window of 100 and per evaluation.
+    assert_eq!(rows.get("/metrics/train/success"), Some(&(1 + 3)), "one row per window of 100");
+    assert_eq!(rows.get("/metrics/eval/success"), Some(&(1 + 3)));
+    // A rover footprint at the start of each episode and after every move.
+    assert!(rows["/world/train/rover"] > train && rows["/world/eval/rover"] > evals);
+    // Recorded episodes 150, 200, 250 and 300 begin after the first evaluation's networks exist.
+    assert_eq!(rows.get("/world/values"), Some(&4), "a value map per recorded episode once a network is evaluated");
+    for path in [
+        "/world",
+        "/world/terrain/boundary",
+        "/world/terrain/rocks/obstacle",
+        "/world/terrain/blocked",
+        "/world/terrain/start",
+    ] {
+        assert!(rows.contains_key(path), "{path} missing: {rows:#?}");
+    }
+    assert!(rows.contains_key("/world/eval/subgoals"), "GDH-DQN's subgoals are recorded");
+    for t in ["episode", "eval_episode", "step"] {
+        assert!(timelines.contains(t), "timeline {t} missing: {timelines:?}");
+    }
+}
+
+#[test]
+fn a_physics_recording_has_sim_time_and_recording_is_bounded() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = TrainConfig {
+        episodes: 200,
+        record: RecordConfig { enabled: false, ..RecordConfig::default() },
+        ..short_run()
+    };
+    let spec = RunSpec { terrain: Terrain::bundled("paper-10x10").unwrap(), config: cfg, out: d.path().join("run") };
+    train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let file = d.path().join("physics.rrd");
+    let rec = open(&file, &Viewer::None, Layout::Training).unwrap();
+    let spec = RecordSpec {
+        eval: EvalSpec { terrain: None, env: marsnav::config::EnvKind::Physics, physics: PhysicsConfig::default() },
+        episodes: Some(5),
+        seed: 0,
+    };
+    let report = record_policy(&d.path().join("run"), &spec, &rec).unwrap();
+    drop(rec);
+    assert_eq!(report.stats.goals, 5);
+    let (rows, timelines) = decode(&file);
+    assert_eq!(rows.get("/world/physics/goal"), Some(&5));
+    assert!(timelines.contains("sim_time"), "{timelines:?}");
+
+    // A byte budget stops the episodes, not the metrics.
+    let cfg = TrainConfig { record: RecordConfig { every: 1, max_mb: 0, ..RecordConfig::default() }, ..short_run() };
+    let terrain = Terrain::bundled("paper-10x10").unwrap();
+    let file = d.path().join("bounded.rrd");
+    let setup = RecordSetup { hazard_height: 0.35, rover: Default::default(), encoding: cfg.obs };
+    let mut recorder = RunRecorder::new(
+        open(&file, &Viewer::None, Layout::Training).unwrap(),
+        &terrain,
+        setup,
+        cfg.record.clone(),
+        Quiet,
+    )
+    .unwrap();
+    let mut env = GridEnv::new(terrain, cfg.seed).unwrap();
+    train(&mut env, &cfg, &mut recorder, &AtomicBool::new(false)).unwrap();
+    drop(recorder);
+    let (rows, _) = decode(&file);
+    assert!(rows.get("/world/train/goal").copied().unwrap_or(0) <= 1, "{rows:#?}");
+    assert_eq!(rows.get("/metrics/train/success"), Some(&(1 + 3)));
+}
+
+/// The `rerun` command of the matching Python package: `MARSNAV_RERUN`, else the one in the virtual
+/// environment `.ci/run` makes.
+fn rerun_cli() -> Option<PathBuf> {
+    let candidates = [
+        std::env::var_os("MARSNAV_RERUN").map(PathBuf::from),
+        std::env::var_os("MARSNAV_VENV").map(|v| PathBuf::from(v).join("bin/rerun")),
+        std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/marsnav-venv/bin/rerun")),
+    ];
+    candidates.into_iter().flatten().find(|p| {
+        std::process::Command::new(p)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("0.36.3"))
+    })
+}
+
+#[test]
+fn the_matching_viewer_verifies_the_file() {
+    let Some(cli) = rerun_cli() else {
+        eprintln!("skipped: no `rerun` 0.36.3 command found (pip install rerun-sdk==0.36.3, or set MARSNAV_RERUN)");
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let file = train_recorded(d.path());
+    let o = std::process::Command::new(&cli).args(["rrd", "verify"]).arg(&file).output().unwrap();
+    assert!(
+        o.status.success(),
+        "rerun rrd verify failed:\n{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
