@@ -421,6 +421,7 @@ fn train(a: TrainArgs) -> Result<()> {
     let progress = ProgressDisplay::new(spec.config.episodes);
     let training = || format!("training into {}", spec.out.display());
     let summary = match recorder(&spec, &a.viewer, progress)? {
+        #[cfg(feature = "rerun")]
         Recorded::Yes(mut rec) => {
             let (summary, _) = run::train_to_dir(&spec, rec.as_mut(), &stop).with_context(training)?;
             rec.flush();

@@ -411,3 +411,28 @@ fn bad_generator_input() {
     let o = marsnav(&["eval", "--policy", "x", "--terrain", "gen:gusev:30x30:0-4"], d.path());
     assert_one_line_error(&o, &["make a pool", "name one seed"]);
 }
+
+#[cfg(feature = "rerun")]
+#[test]
+fn recordings_and_their_bad_input() {
+    let d = tempfile::tempdir().unwrap();
+    // A run writes its recording by default; a viewer that is not there is a note, never a hang.
+    let o = marsnav(
+        &["train", "--algo", "dqn", "--episodes", "60", "--out", "r", "--connect", "rerun+http://127.0.0.1:9/proxy"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no viewer answers at rerun+http://127.0.0.1:9/proxy"), "{}", stderr(&o));
+    assert!(d.path().join("r/recording.rrd").metadata().unwrap().len() > 1_000);
+    let o = marsnav(&["train", "--algo", "dqn", "--episodes", "20", "--out", "q", "--no-record"], d.path());
+    assert!(o.status.success() && !d.path().join("q/recording.rrd").exists());
+    let o = marsnav(&["record", "--policy", "r", "--env", "physics", "--episodes", "3"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.path().join("r/record-physics.rrd").is_file());
+    let o = marsnav(&["record", "--policy", "r", "--out", "nowhere/x.rrd"], d.path());
+    assert_one_line_error(&o, &["nowhere", "does not exist"]);
+    let o = marsnav(&["train", "--episodes", "10", "--out", "r/recording.rrd/inside"], d.path());
+    assert!(!o.status.success(), "an output folder that cannot be made is refused");
+    let o = marsnav(&["transfer", "--policy", "r", "--out", "t"], d.path());
+    assert!(o.status.success() && d.path().join("t/transfer.rrd").is_file(), "{}", stderr(&o));
+}
