@@ -127,6 +127,24 @@ struct TrainArgs {
     no_record: bool,
 }
 
+/// The settings of the worlds (the `[physics]` section, rasterisation included) for the commands that
+/// run a saved policy or look at a terrain.
+#[derive(clap::Args, Clone, Default)]
+struct SettingsArgs {
+    /// TOML file of settings; its [physics] section configures the physics world and the rasterisation
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting, e.g. --set physics.raster.margin=0 (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl SettingsArgs {
+    fn config(&self) -> Result<TrainConfig> {
+        base_config(self.config.as_deref(), &self.set)
+    }
+}
+
 /// Where a recording streams besides its file.
 #[derive(clap::Args, Clone, Default)]
 struct ViewerArgs {
@@ -159,12 +177,8 @@ struct RecordArgs {
     /// The recording to write [default: record-ENV.rrd in the run folder]
     #[arg(long)]
     out: Option<PathBuf>,
-    /// TOML file of settings; its [physics] section configures the physics world
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Override one setting (repeatable)
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    settings: SettingsArgs,
     #[command(flatten)]
     viewer: ViewerArgs,
 }
@@ -180,12 +194,8 @@ struct EvalArgs {
     /// World to evaluate in: grid or physics
     #[arg(long, default_value = "grid")]
     env: String,
-    /// TOML file of settings; its [physics] section configures the physics world
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Override one setting, e.g. --set physics.drive.max_speed=1.0 (repeatable)
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    settings: SettingsArgs,
     /// Print the results as JSON on stdout
     #[arg(long)]
     json: bool,
@@ -234,12 +244,8 @@ struct ShowArgs {
     /// Draw it into this PNG
     #[arg(long)]
     png: Option<PathBuf>,
-    /// TOML file of settings; its [physics.raster] section rasterises a field
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Override one setting, e.g. --set physics.raster.margin=0.3 (repeatable)
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    settings: SettingsArgs,
     /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
@@ -265,12 +271,8 @@ struct TransferArgs {
     /// Output folder for transfer.json and transfer.png [default: TRANSFER next to the policy folder]
     #[arg(long)]
     out: Option<PathBuf>,
-    /// TOML file of settings; its [physics] section configures the physics world
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Override one setting, e.g. --set physics.raster.margin=0 (repeatable)
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    settings: SettingsArgs,
     /// Print the report as JSON on stdout
     #[arg(long)]
     json: bool,
@@ -582,7 +584,7 @@ fn reproduce(a: ReproduceArgs) -> Result<()> {
 }
 
 fn eval(a: EvalArgs) -> Result<()> {
-    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let cfg = a.settings.config()?;
     let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
     let spec = run::EvalSpec { terrain, env: a.env.parse()?, physics: cfg.physics };
     let (summary, _) = run::eval_policy(&a.policy, &spec)?;
@@ -596,7 +598,7 @@ fn eval(a: EvalArgs) -> Result<()> {
 }
 
 fn transfer(a: TransferArgs) -> Result<()> {
-    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let cfg = a.settings.config()?;
     let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
     let goals = match a.episodes {
         Some(n) => Goals::Sample { n: n as usize, seed: a.seed },
@@ -665,7 +667,7 @@ fn terrain_generate(a: GenerateArgs) -> Result<()> {
 }
 
 fn terrain_show(a: ShowArgs) -> Result<()> {
-    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let cfg = a.settings.config()?;
     let raster = cfg.physics.raster;
     let terrain = Terrain::resolve(&a.terrain, &raster)?;
     let s = survey(&terrain, raster.hazard_height);
@@ -705,7 +707,7 @@ fn terrain_show(a: ShowArgs) -> Result<()> {
 #[cfg(feature = "rerun")]
 fn record(a: RecordArgs) -> Result<()> {
     use marsnav::record::{RecordSpec, Viewer, open, record_policy};
-    let cfg = base_config(a.config.as_deref(), &a.set)?;
+    let cfg = a.settings.config()?;
     let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
     let env: marsnav::config::EnvKind = a.env.parse()?;
     let spec = RecordSpec {

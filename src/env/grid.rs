@@ -1,12 +1,10 @@
 //! The paper's grid task as an [`Env`]: four moves between 3 m cells, −1 and the end on an obstacle or
 //! the border, +1 and the end on the goal, a time limit of length + width.
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::{
-    Action, Collision, Env, GoalReward, ObsEncoding, Observation, ResetOptions, Step, StepInfo, Task, sparse_reward,
-};
+use super::{Action, Collision, Env, GoalReward, ObsEncoding, Observation, ResetOptions, Step, StepInfo, Task};
 use crate::error::Error;
 use crate::grid::{Cell, Move};
 use crate::terrain::Terrain;
@@ -44,15 +42,8 @@ impl GridEnv {
     }
 }
 
-impl GoalReward for GridEnv {
-    fn compute_reward(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> f32 {
-        sparse_reward(achieved, desired, info)
-    }
-
-    fn compute_terminated(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> bool {
-        info.collision.is_some() || achieved == desired
-    }
-}
+/// The shared sparse reward.
+impl GoalReward for GridEnv {}
 
 impl Env for GridEnv {
     fn kind(&self) -> &'static str {
@@ -75,16 +66,7 @@ impl Env for GridEnv {
         if let Some(seed) = options.seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
-        self.goal = match options.goal {
-            Some(g) if self.task.shortest_path(g).is_some() && g != self.task.terrain.start => g,
-            Some(g) => {
-                return Err(Error::Terrain {
-                    name: self.task.terrain.name.clone(),
-                    reason: format!("goal {g} is not a free cell reachable from the start"),
-                });
-            }
-            None => self.task.goals[self.rng.random_range(0..self.task.goals.len())],
-        };
+        self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
         self.agent = self.task.terrain.start;
         self.steps = 0;
         Ok(self.observation())

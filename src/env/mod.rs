@@ -135,12 +135,18 @@ impl ResetOptions {
     }
 }
 
-/// The goal-conditioned reward of a world, as a function of (achieved goal, desired goal, info).
+/// The goal-conditioned reward of a world, as a function of (achieved goal, desired goal, info). The
+/// defaults are the rule every world of marsnav shares ([`sparse_reward`]; a collision or the goal ends
+/// the episode).
 pub trait GoalReward {
     /// The reward of a step that achieved `achieved` when `desired` was the goal.
-    fn compute_reward(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> f32;
+    fn compute_reward(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> f32 {
+        sparse_reward(achieved, desired, info)
+    }
     /// Whether that step ends the episode in a terminal state.
-    fn compute_terminated(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> bool;
+    fn compute_terminated(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> bool {
+        info.collision.is_some() || achieved == desired
+    }
 }
 
 /// The reward every world of marsnav shares: +1 on the goal, −1 on a collision (which ends the episode
@@ -235,6 +241,20 @@ impl Task {
         }
         let step_limit = terrain.step_limit();
         Ok(Self { terrain, goals, unreachable, step_limit, from_start })
+    }
+
+    /// The goal of an episode: `fixed` when given (it must be in the goal set), else one drawn uniformly
+    /// from the goal set with `rng`.
+    pub fn choose_goal(&self, fixed: Option<Cell>, rng: &mut impl rand::Rng) -> Result<Cell, Error> {
+        use rand::RngExt;
+        match fixed {
+            Some(g) if self.shortest_path(g).is_some() && g != self.terrain.start => Ok(g),
+            Some(g) => Err(Error::Terrain {
+                name: self.terrain.name.clone(),
+                reason: format!("goal {g} is not a free cell reachable from the start"),
+            }),
+            None => Ok(self.goals[rng.random_range(0..self.goals.len())]),
+        }
     }
 
     /// Moves along a shortest path from the start to `goal`; `None` when unreachable.

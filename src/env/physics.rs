@@ -7,13 +7,12 @@
 //! step limit, shortest paths) is the grid's, so one policy runs in both worlds. `info.physics` carries
 //! the continuous pose, the simulated time, the slip and the contact.
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::{
     Action, Collision, Env, GoalReward, ObsEncoding, Observation, PhysicsInfo, ResetOptions, Step, StepInfo, Task,
-    sparse_reward,
 };
 use crate::error::Error;
 use crate::grid::{Cell, Move};
@@ -96,15 +95,8 @@ impl PhysicsEnv {
     }
 }
 
-impl GoalReward for PhysicsEnv {
-    fn compute_reward(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> f32 {
-        sparse_reward(achieved, desired, info)
-    }
-
-    fn compute_terminated(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> bool {
-        info.collision.is_some() || achieved == desired
-    }
-}
+/// The shared sparse reward.
+impl GoalReward for PhysicsEnv {}
 
 impl Env for PhysicsEnv {
     fn kind(&self) -> &'static str {
@@ -128,16 +120,7 @@ impl Env for PhysicsEnv {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
             self.sim.reseed(seed ^ 0x5eed_5119);
         }
-        self.goal = match options.goal {
-            Some(g) if self.task.shortest_path(g).is_some() && g != self.task.terrain.start => g,
-            Some(g) => {
-                return Err(Error::Terrain {
-                    name: self.task.terrain.name.clone(),
-                    reason: format!("goal {g} is not a free cell reachable from the start"),
-                });
-            }
-            None => self.task.goals[self.rng.random_range(0..self.task.goals.len())],
-        };
+        self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
         self.steps = 0;
         self.place()?;
         Ok(self.observation())
