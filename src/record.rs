@@ -14,7 +14,7 @@
 //! | `world/terrain/start` | the start | static |
 //! | `world/values` | the low level's max-Q for the episode's goal, one disc per free cell | each recorded training episode |
 //! | `world/{train,eval,grid,physics}/goal` | the episode's goal | per episode |
-//! | `world/{…}/rover` | the rover's footprint (rotated) | per move |
+//! | `world/{…}/rover` | the rover's footprint (rotated), labelled with the move and its outcome | per move |
 //! | `world/{…}/path` | the cells' centres (grid) or poses (physics) so far | per move |
 //! | `world/{…}/subgoals` | the subgoals under way, labelled with the level that chose them | per move |
 //! | `world/{…}/contacts` | contact points (physics) | per contact |
@@ -432,7 +432,19 @@ impl EpisodeSink for EpisodeLogger {
             Some(Outcome::Success) => Color::from_rgb(20, 170, 60),
             _ => Color::from_rgb(30, 90, 220),
         };
-        self.log("rover", &LineStrips2D::new([self.footprint(at, heading)]).with_colors([color]).with_radii([0.1]), 64);
+        // Each move's outcome, on the footprint: the move, the cell it ended in, and how the episode ended.
+        let m = Move::from_index(action).map_or_else(|| "?".to_string(), |m| format!("{m:?}").to_lowercase());
+        let end = match step.outcome() {
+            Some(o) => format!(": {o:?}"),
+            None if step.info.physics.is_some_and(|p| !p.arrived) => ": stopped short".to_string(),
+            None => String::new(),
+        };
+        let label = format!("move {}: {m} → {}{end}", self.step, step.obs.agent);
+        let rover = LineStrips2D::new([self.footprint(at, heading)])
+            .with_colors([color])
+            .with_radii([0.1])
+            .with_labels([label]);
+        self.log("rover", &rover, 96);
         let path = self.path.clone();
         let n = path.len() as u64;
         self.log(
