@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::PhysicsConfig;
 use crate::error::Error;
-use crate::terrain::field::{Field, ObstacleSource, Point};
+use crate::terrain::field::{Field, ObstacleSource, Point, SandMap};
 
 /// A planar pose: centre in metres, heading in radians counter-clockwise from east.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -105,6 +105,7 @@ const TAG_BOUNDARY: u128 = 3 << 64;
 /// The rover on a field, in rapier2d.
 pub struct RoverSim {
     field: Field,
+    sand: SandMap,
     cfg: PhysicsConfig,
     params: IntegrationParameters,
     pipeline: PhysicsPipeline,
@@ -170,6 +171,7 @@ impl RoverSim {
         let params = IntegrationParameters { dt: cfg.dt(), ..IntegrationParameters::default() };
         let mut sim = Self {
             field: field.clone(),
+            sand: field.sand_map(),
             cfg: *cfg,
             params,
             pipeline: PhysicsPipeline::new(),
@@ -267,7 +269,7 @@ impl RoverSim {
     pub fn step(&mut self, cmd: Command) -> SimStep {
         let d = self.cfg.drive;
         let pose = self.pose();
-        let slip = self.field.slip_at(pose.position());
+        let slip = self.sand.slip_at(pose.position());
         // Slip noise is drawn once per period, only on sand, so that firm ground consumes no randomness.
         let noise: [f32; 3] = if slip > 0.0 {
             [self.rng.random_range(0.0..1.0), self.rng.random_range(-1.0..1.0), self.rng.random_range(-1.0..1.0)]

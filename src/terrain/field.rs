@@ -366,9 +366,35 @@ impl Field {
         out
     }
 
-    /// The slip level at `p`: the highest of the sand patches holding it, 0 on firm ground.
+    /// The slip level at `p`: the highest of the sand patches holding it, 0 on firm ground (for many
+    /// queries, build the [`SandMap`] once).
     pub fn slip_at(&self, p: Point) -> f32 {
-        self.sand.iter().filter(|s| contains(&s.vertices, p)).map(|s| s.slip).fold(0.0, f32::max)
+        self.sand_map().slip_at(p)
+    }
+
+    /// The sand patches as shapes, for repeated slip queries.
+    pub fn sand_map(&self) -> SandMap {
+        SandMap {
+            patches: self
+                .sand
+                .iter()
+                .filter_map(|s| convex(&s.vertices).map(|(shape, pose)| (shape, pose, s.slip)))
+                .collect(),
+        }
+    }
+}
+
+/// The sand patches of a field as convex shapes: where the wheels slip, and how much.
+#[derive(Clone)]
+pub struct SandMap {
+    patches: Vec<(SharedShape, Pose, f32)>,
+}
+
+impl SandMap {
+    /// The slip level at `p`: the highest of the patches holding it, 0 on firm ground.
+    pub fn slip_at(&self, p: Point) -> f32 {
+        let v = Vector::new(p[0], p[1]);
+        self.patches.iter().filter(|(shape, pose, _)| shape.contains_point(pose, v)).map(|p| p.2).fold(0.0, f32::max)
     }
 }
 
@@ -405,16 +431,6 @@ fn convex(vertices: &[Point]) -> Option<(SharedShape, Pose)> {
 fn polygon_area(points: &[Vector]) -> f32 {
     let n = points.len();
     (0..n).map(|i| points[i].perp_dot(points[(i + 1) % n])).sum::<f32>().abs() / 2.0
-}
-
-/// Whether `p` lies inside the convex hull of `vertices`.
-fn contains(vertices: &[Point], p: Point) -> bool {
-    let Some((shape, pose)) = convex(vertices) else { return false };
-    let local = pose.inverse_transform_point(Vector::new(p[0], p[1]));
-    shape.as_convex_polygon().is_some_and(|poly| {
-        let pts = poly.points();
-        (0..pts.len()).all(|i| (pts[(i + 1) % pts.len()] - pts[i]).perp_dot(local - pts[i]) >= 0.0)
-    })
 }
 
 #[cfg(test)]
