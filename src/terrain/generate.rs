@@ -302,7 +302,7 @@ pub const PRESETS: [Preset; 5] = [
         abundance: 0.15,
         crater_density: 60.0,
         sand_cover: 0.1,
-        source: "Perseverance, Jezero crater floor, ≈ 15–20 % in rocky units (Golombek et al. 2023)",
+        source: "Perseverance, Jezero crater floor, ≈ 15–20 % in its rocky units",
     },
     Preset {
         name: "pathfinder",
