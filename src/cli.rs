@@ -500,8 +500,12 @@ fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool, viewer: &Viewe
     let stop = interrupt_flag();
     let bars = indicatif::MultiProgress::new();
     let episodes = spec.config.episodes;
-    // One viewer for all seeds would interleave them: the seeds record to their files only.
-    let _ = viewer;
+    // One viewer for all seeds would interleave their runs: each seed records to its own file only.
+    if viewer.spawn || viewer.connect.is_some() {
+        eprintln!(
+            "note: with --seeds no viewer is used; each seed's recording is in its folder (OUT/seed-S/recording.rrd)"
+        );
+    }
     let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
         let progress = ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars);
         match recorder(one, &ViewerArgs::default(), progress) {

@@ -154,6 +154,11 @@ fn rerun_cli() -> Option<PathBuf> {
 #[test]
 fn the_matching_viewer_verifies_the_file() {
     let Some(cli) = rerun_cli() else {
+        // `.ci/run` provides the command and says so; there, its absence is a failure, not a skip.
+        assert!(
+            std::env::var_os("MARSNAV_RERUN").is_none() && std::env::var_os("CI").is_none(),
+            "CI must provide the `rerun` command of rerun-sdk 0.36.3 (MARSNAV_RERUN)"
+        );
         eprintln!("skipped: no `rerun` 0.36.3 command found (pip install rerun-sdk==0.36.3, or set MARSNAV_RERUN)");
         return;
     };

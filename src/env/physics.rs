@@ -20,6 +20,9 @@ use crate::physics::{MoveEnd, PhysicsConfig, Pose2d, RoverSim, drive_to};
 use crate::terrain::field::cell_centre;
 use crate::terrain::{ObstacleSource, Terrain};
 
+/// Mixed into the env's seed for the simulator's slip noise, so that it does not repeat the goal draws.
+const SLIP_STREAM: u64 = 0x5eed_5119;
+
 /// The physics world behind the grid env's contract.
 pub struct PhysicsEnv {
     task: Task,
@@ -49,7 +52,7 @@ impl PhysicsEnv {
                 reason: "the continuous field and the grid differ in size".into(),
             });
         }
-        let sim = RoverSim::new(&field, cfg, seed ^ 0x5eed_5119)?;
+        let sim = RoverSim::new(&field, cfg, seed ^ SLIP_STREAM)?;
         let task = Task::new(terrain)?;
         let start = task.terrain.start;
         let goal = task.goals[0];
@@ -118,7 +121,7 @@ impl Env for PhysicsEnv {
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {
         if let Some(seed) = options.seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
-            self.sim.reseed(seed ^ 0x5eed_5119);
+            self.sim.reseed(seed ^ SLIP_STREAM);
         }
         self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
         self.steps = 0;

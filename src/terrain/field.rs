@@ -307,7 +307,7 @@ impl Field {
         // Any obstacle, hazard or not: a start inside a rock is a mistake whatever the rover.
         let centre = Pose::from_translation(Vector::new(p[0], p[1]));
         let dot = Ball::new(1e-3);
-        for o in self.obstacles(0.0) {
+        for o in self.obstacles_within(0.0, Some((p, 0.01))) {
             if intersection_test(&centre, &dot, &o.pose, o.shape.as_ref()).is_ok_and(|r| r.intersecting) {
                 let what = match o.source {
                     ObstacleSource::Rock(i) => format!("rocks[{i}]"),
@@ -328,9 +328,23 @@ impl Field {
     /// The obstacle shapes: rocks at least `hazard_height` high, and the impassable parts of craters.
     /// The field boundary is not among them (it is no cell's obstacle; the physics world adds walls).
     pub fn obstacles(&self, hazard_height: f32) -> Vec<Obstacle> {
+        self.obstacles_within(hazard_height, None)
+    }
+
+    /// [`Field::obstacles`] whose bounding box meets the square of half-side `reach` around `centre`
+    /// (all of them for `None`): a start check on a field of a million rocks builds the few near it.
+    pub fn obstacles_within(&self, hazard_height: f32, near: Option<(Point, f32)>) -> Vec<Obstacle> {
+        let meets = |lo: Point, hi: Point| {
+            near.is_none_or(|(c, r)| lo[0] <= c[0] + r && hi[0] >= c[0] - r && lo[1] <= c[1] + r && hi[1] >= c[1] - r)
+        };
         let mut out = Vec::new();
         for (i, rock) in self.rocks.iter().enumerate() {
             if rock.height < hazard_height {
+                continue;
+            }
+            let lo = rock.vertices.iter().fold([f32::INFINITY; 2], |a, v| [a[0].min(v[0]), a[1].min(v[1])]);
+            let hi = rock.vertices.iter().fold([f32::NEG_INFINITY; 2], |a, v| [a[0].max(v[0]), a[1].max(v[1])]);
+            if !meets(lo, hi) {
                 continue;
             }
             if let Some((shape, pose)) = convex(&rock.vertices) {
@@ -338,6 +352,11 @@ impl Field {
             }
         }
         for (i, c) in self.craters.iter().enumerate() {
+            let (lo, hi) =
+                ([c.centre[0] - c.radius, c.centre[1] - c.radius], [c.centre[0] + c.radius, c.centre[1] + c.radius]);
+            if !meets(lo, hi) {
+                continue;
+            }
             let source = ObstacleSource::Crater(i as u32);
             let centre = Vector::new(c.centre[0], c.centre[1]);
             match c.obstacle {

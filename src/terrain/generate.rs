@@ -557,7 +557,7 @@ fn clear_start(field: &mut Field, start: Cell, raster: &RasterConfig) {
         dx.max(0.0).hypot(dy.max(0.0)) > c.radius
     });
     let blocked: std::collections::HashSet<u32> = field
-        .obstacles(0.0)
+        .obstacles_within(0.0, Some(([x, y], reach)))
         .into_iter()
         .filter(|o| intersection_test(&at, &cell, &o.pose, o.shape.as_ref()).is_ok_and(|r| r.intersecting))
         .filter_map(|o| match o.source {
