@@ -151,6 +151,10 @@ pub struct HierConfig {
     /// Fraction of a high level's batch drawn as virtual options, stretches of the episodes' paths
     /// (GDH-DQN; 0: only the options actually taken, the paper's recipe).
     pub virtual_fraction: f64,
+    /// A high level never names a cell already reached in the episode as a subgoal, unless every valid
+    /// cell was: a greedy level would otherwise send the agent back and forth between reached cells
+    /// until the time runs out, and random subgoals explore only new cells.
+    pub mask_reached: bool,
 }
 
 impl Default for HierConfig {
@@ -166,6 +170,7 @@ impl Default for HierConfig {
             her: HerConfig::default(),
             discount: Discount::PerDecision,
             virtual_fraction: 0.75,
+            mask_reached: true,
         }
     }
 }
@@ -218,12 +223,23 @@ pub struct HierSpec {
     pub spaces: Vec<SubgoalSpace>,
     /// Lowest greedy Q-value of the low level at which level 1 hands its goal down (adaptive mode).
     pub hand_down_value: f32,
+    /// Whether cells already reached in the episode are masked out of the high levels' choices
+    /// ([`HierConfig::mask_reached`]; absent in policies saved before it existed, which did not).
+    #[serde(default)]
+    pub mask_reached: bool,
 }
 
 impl HierSpec {
     /// The low level alone.
     pub fn flat() -> Self {
-        Self { levels: 1, subgoal_steps: u32::MAX, adaptive: false, spaces: Vec::new(), hand_down_value: 0.0 }
+        Self {
+            levels: 1,
+            subgoal_steps: u32::MAX,
+            adaptive: false,
+            spaces: Vec::new(),
+            hand_down_value: 0.0,
+            mask_reached: false,
+        }
     }
 
     /// Resolves `cfg` on `task` for a low level of discount `low_gamma`; the error says what does not
@@ -270,7 +286,14 @@ impl HierSpec {
             )));
         }
         let hand_down_value = low_gamma.powi(cfg.subgoal_steps as i32);
-        Ok(Self { levels, subgoal_steps: cfg.subgoal_steps, adaptive, spaces, hand_down_value })
+        Ok(Self {
+            levels,
+            subgoal_steps: cfg.subgoal_steps,
+            adaptive,
+            spaces,
+            hand_down_value,
+            mask_reached: cfg.mask_reached,
+        })
     }
 
     /// The action space of level `level ≥ 1`.
@@ -345,6 +368,8 @@ pub struct OptionStack {
     first_visit: Vec<u32>,
     /// Per cell: the move count at the agent's latest visit.
     last_visit: Vec<u32>,
+    /// The cells reached in this episode, in order of first visit.
+    reached: Vec<Cell>,
     /// Per level above 0 (level 1 first): (start, subgoal) of the options of this level that the level
     /// below missed in this episode.
     missed: Vec<Vec<(Cell, Cell)>>,
@@ -356,7 +381,16 @@ impl OptionStack {
     pub fn new(spec: HierSpec, cells: usize) -> Self {
         let missed = vec![Vec::new(); spec.levels.saturating_sub(1)];
         let (first_visit, last_visit) = (vec![u32::MAX; cells], vec![u32::MAX; cells]);
-        Self { spec, frames: Vec::new(), moves: 0, first_visit, last_visit, missed, valid: Vec::new() }
+        Self {
+            spec,
+            frames: Vec::new(),
+            moves: 0,
+            first_visit,
+            last_visit,
+            reached: Vec::new(),
+            missed,
+            valid: Vec::new(),
+        }
     }
 
     /// The hierarchy.
@@ -375,6 +409,7 @@ impl OptionStack {
         self.moves = 0;
         self.first_visit.fill(u32::MAX);
         self.last_visit.fill(u32::MAX);
+        self.reached.clear();
         for m in &mut self.missed {
             m.clear();
         }
@@ -393,7 +428,10 @@ impl OptionStack {
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
         let cell = grid.index(agent);
-        self.first_visit[cell] = self.first_visit[cell].min(self.moves);
+        if self.first_visit[cell] == u32::MAX {
+            self.first_visit[cell] = self.moves;
+            self.reached.push(agent);
+        }
         let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
         let innermost = self.frames.len().wrapping_sub(1);
         let looped = |i: usize, f: &Frame| i == innermost && f.moves > 0 && last != u32::MAX && last >= f.started_at;
@@ -423,6 +461,9 @@ impl OptionStack {
                 if let Some(a) = space.index(agent, subgoal) {
                     self.valid[a as usize] = false;
                 }
+            }
+            if self.spec.mask_reached {
+                self.mask_reached(space, agent);
             }
             let handed = handed && !self.missed[level - 1].contains(&(agent, level_goal));
             let named = space.index(agent, level_goal);
@@ -472,6 +513,20 @@ impl OptionStack {
     ) {
         if !self.frames.is_empty() {
             self.end_from(0, grid, agent, collision, terminated, ended);
+        }
+    }
+
+    /// Takes the cells reached in the episode out of `valid`, unless that leaves no valid cell.
+    fn mask_reached(&mut self, space: SubgoalSpace, agent: Cell) {
+        let masked = |valid: &[bool], a: Option<u32>| a.filter(|&a| valid[a as usize]);
+        let left = self.valid.iter().filter(|&&v| v).count();
+        let reached = self.reached.iter().filter(|&&c| masked(&self.valid, space.index(agent, c)).is_some()).count();
+        if reached < left {
+            for &c in &self.reached {
+                if let Some(a) = space.index(agent, c) {
+                    self.valid[a as usize] = false;
+                }
+            }
         }
     }
 
@@ -594,6 +649,21 @@ mod tests {
         }
     }
 
+    /// Picks the valid action naming its cell, or the first valid one.
+    struct Prefer(Cell);
+    impl Chooser for Prefer {
+        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool]) -> usize {
+            let space = SubgoalSpace::Map { width: 10, height: 10 };
+            (space.index(obs.agent, self.0).map(|a| a as usize))
+                .filter(|&a| valid[a])
+                .unwrap_or_else(|| valid.iter().position(|&v| v).expect("some valid action"))
+        }
+
+        fn low_value(&mut self, _obs: &Observation) -> f32 {
+            0.0
+        }
+    }
+
     fn open_task() -> Task {
         let text = format!("S{}\n", ".".repeat(9)) + &format!("{}\n", ".".repeat(10)).repeat(9);
         Task::new(crate::terrain::ascii::parse(&text, "open").unwrap()).unwrap()
@@ -641,6 +711,45 @@ mod tests {
         stack.finish(grid, at, true, true, &mut ended);
         assert_eq!(ended.len(), 2);
         assert!(ended.iter().all(|e| e.collision && e.terminated));
+    }
+
+    #[test]
+    fn reached_cells_are_masked_out_of_the_subgoals() {
+        let task = open_task();
+        let grid = &task.terrain.grid;
+        let start = task.terrain.start;
+        let (next, goal) = (Cell::new(start.x + 1, start.y), Cell::new(9, 0));
+        for mask_reached in [true, false] {
+            let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, mask_reached, ..HierConfig::default() };
+            let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
+            let mut ended = Vec::new();
+            stack.begin();
+            assert_eq!(stack.target(grid, start, goal, &mut Prefer(next), &mut ended), next);
+            stack.moved(0.0);
+            // At `next`, the high level would send the agent back to the start it came from.
+            let back = stack.target(grid, next, goal, &mut Prefer(start), &mut ended);
+            assert_eq!(ended.len(), 1, "the first subgoal was reached");
+            if mask_reached {
+                assert!(back != start && back != next, "a reached cell was chosen: {back}");
+            } else {
+                assert_eq!(back, start);
+            }
+        }
+        // In a dead end where every valid cell was reached, the reached cells stay valid.
+        let corridor = Task::new(crate::terrain::ascii::parse("S..\n", "corridor").unwrap()).unwrap();
+        let grid = &corridor.terrain.grid;
+        let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, ..HierConfig::default() };
+        let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &corridor).unwrap(), grid.len());
+        let mut ended = Vec::new();
+        let (s, m, e) = (corridor.terrain.start, Cell::new(1, 0), Cell::new(2, 0));
+        stack.begin();
+        stack.target(grid, s, e, &mut Prefer(m), &mut ended);
+        stack.moved(0.0);
+        stack.target(grid, m, e, &mut Prefer(e), &mut ended);
+        stack.moved(0.0);
+        // At the far end, both other cells were reached; the high level may still name one.
+        let t = stack.target(grid, e, s, &mut Prefer(m), &mut ended);
+        assert_eq!(t, m);
     }
 
     #[test]

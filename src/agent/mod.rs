@@ -75,6 +75,12 @@ pub struct DqnConfig {
     pub epsilon_end: f64,
     /// Fraction of the training episodes over which ε decays linearly.
     pub exploration_fraction: f64,
+    /// ε at the end of training as a fraction of `epsilon_end`, reached linearly from
+    /// `epsilon_final_start` on (1: `epsilon_end` to the end). Late in a run the greedy policy has nearly
+    /// settled, and random moves mostly cost the far goals their step budget.
+    pub epsilon_final_fraction: f64,
+    /// Fraction of the training episodes after which ε decays from `epsilon_end` to its final value.
+    pub epsilon_final_start: f64,
     /// Draw exploratory moves among those the network does not expect to collide.
     pub safe_exploration: bool,
     /// Q-value below which a move counts as an expected collision (collisions earn −1, other moves ≥ 0).
@@ -102,6 +108,8 @@ impl Default for DqnConfig {
             epsilon_start: 1.0,
             epsilon_end: 0.15,
             exploration_fraction: 0.1,
+            epsilon_final_fraction: 1.0,
+            epsilon_final_start: 0.75,
             safe_exploration: true,
             collision_q_threshold: -0.5,
         }
@@ -164,6 +172,8 @@ impl DqnConfig {
             ("epsilon_start", self.epsilon_start),
             ("epsilon_end", self.epsilon_end),
             ("exploration_fraction", self.exploration_fraction),
+            ("epsilon_final_fraction", self.epsilon_final_fraction),
+            ("epsilon_final_start", self.epsilon_final_start),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return bad(format!("dqn.{name} must lie in [0, 1], got {v}"));
@@ -184,10 +194,15 @@ impl DqnConfig {
 
     /// ε after `progress` (fraction of the training episodes done, 0–1).
     pub fn epsilon(&self, progress: f64) -> f64 {
-        if self.exploration_fraction <= 0.0 || progress >= self.exploration_fraction {
+        if self.exploration_fraction > 0.0 && progress < self.exploration_fraction {
+            return self.epsilon_start + (self.epsilon_end - self.epsilon_start) * progress / self.exploration_fraction;
+        }
+        let start = self.epsilon_final_start;
+        if progress <= start || start >= 1.0 {
             return self.epsilon_end;
         }
-        self.epsilon_start + (self.epsilon_end - self.epsilon_start) * progress / self.exploration_fraction
+        let p = ((progress - start) / (1.0 - start)).min(1.0);
+        self.epsilon_end * (1.0 + (self.epsilon_final_fraction - 1.0) * p)
     }
 }
 
@@ -472,6 +487,14 @@ mod tests {
         assert_eq!(cfg.learning_rate(0.3), lr);
         assert!((cfg.learning_rate(0.75) - 0.55 * lr).abs() < 1e-9);
         assert!((cfg.learning_rate(1.0) - 0.1 * lr).abs() < 1e-9);
+        // The late decay to a fraction of epsilon_end starts at epsilon_final_start and ends with the run.
+        let late = DqnConfig { epsilon_final_fraction: 0.0, epsilon_final_start: 0.8, ..cfg.clone() };
+        assert_eq!(late.epsilon(0.25), cfg.epsilon(0.25));
+        assert_eq!(late.epsilon(0.8), 0.2);
+        assert!((late.epsilon(0.9) - 0.1).abs() < 1e-12);
+        assert_eq!(late.epsilon(1.0), 0.0);
+        let bad = DqnConfig { epsilon_final_fraction: 1.5, ..DqnConfig::default() };
+        assert!(bad.validate().unwrap_err().to_string().contains("dqn.epsilon_final_fraction"));
     }
 
     /// One input, reward 1 every step, the next state the same input: Q converges to the fixed point
