@@ -437,9 +437,9 @@ struct Explore<'a> {
 }
 
 impl Chooser for Explore<'_> {
-    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool]) -> usize {
+    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize {
         self.env.encode(obs, self.x);
-        self.agents[level].act_masked(self.x, self.epsilon, valid, self.rng)
+        self.agents[level].act_masked(self.x, self.epsilon, valid, fresh, self.rng)
     }
 
     fn low_value(&mut self, obs: &Observation) -> f32 {

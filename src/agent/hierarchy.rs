@@ -20,8 +20,9 @@
 //! to the low level. A fixed `levels = N` always uses all N levels (`N = 1` is DQN-HER, `N = 2` the paper's
 //! GDH-DQN).
 //!
-//! A subgoal that the level below missed is not chosen again by the same level from the same cell in the
-//! same episode.
+//! A subgoal that a level already chose from a cell in the episode, reached or missed by the level below,
+//! is not chosen again by it from that cell ([`HierConfig::mask_repeats`]; without it, only missed ones
+//! are not): under a greedy level a repeated decision is a loop that lasts until the time runs out.
 //!
 //! [`OptionStack`] keeps the options under way, one [`Frame`] per level above 0, and reports every
 //! option that ends ([`EndedOption`]); training turns those into the levels' transitions
@@ -151,10 +152,13 @@ pub struct HierConfig {
     /// Fraction of a high level's batch drawn as virtual options, stretches of the episodes' paths
     /// (GDH-DQN; 0: only the options actually taken, the paper's recipe).
     pub virtual_fraction: f64,
-    /// A high level never names a cell already reached in the episode as a subgoal, unless every valid
-    /// cell was: a greedy level would otherwise send the agent back and forth between reached cells
-    /// until the time runs out, and random subgoals explore only new cells.
-    pub mask_reached: bool,
+    /// A subgoal a level already chose from the agent's cell in the episode is not chosen again from it,
+    /// reached or not (false: only the ones the level below missed). A greedy level would otherwise send
+    /// the agent back and forth between two cells until the time runs out.
+    pub mask_repeats: bool,
+    /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
+    /// while there are any: exploration then breaks new ground instead of retracing the path.
+    pub explore_new: bool,
 }
 
 impl Default for HierConfig {
@@ -170,7 +174,8 @@ impl Default for HierConfig {
             her: HerConfig::default(),
             discount: Discount::PerDecision,
             virtual_fraction: 0.75,
-            mask_reached: true,
+            mask_repeats: true,
+            explore_new: true,
         }
     }
 }
@@ -223,10 +228,15 @@ pub struct HierSpec {
     pub spaces: Vec<SubgoalSpace>,
     /// Lowest greedy Q-value of the low level at which level 1 hands its goal down (adaptive mode).
     pub hand_down_value: f32,
-    /// Whether cells already reached in the episode are masked out of the high levels' choices
-    /// ([`HierConfig::mask_reached`]; absent in policies saved before it existed, which did not).
+    /// Whether a level's decisions already taken from a cell in the episode are masked out of its
+    /// choices there ([`HierConfig::mask_repeats`]; absent in policies saved before it existed, which
+    /// masked only missed subgoals).
     #[serde(default)]
-    pub mask_reached: bool,
+    pub mask_repeats: bool,
+    /// Whether exploratory subgoals are drawn among cells not reached yet ([`HierConfig::explore_new`];
+    /// training only).
+    #[serde(default)]
+    pub explore_new: bool,
 }
 
 impl HierSpec {
@@ -238,7 +248,8 @@ impl HierSpec {
             adaptive: false,
             spaces: Vec::new(),
             hand_down_value: 0.0,
-            mask_reached: false,
+            mask_repeats: false,
+            explore_new: false,
         }
     }
 
@@ -292,7 +303,8 @@ impl HierSpec {
             adaptive,
             spaces,
             hand_down_value,
-            mask_reached: cfg.mask_reached,
+            mask_repeats: cfg.mask_repeats,
+            explore_new: cfg.explore_new,
         })
     }
 
@@ -353,8 +365,10 @@ pub struct EndedOption {
 
 /// Picks a subgoal action for a high level.
 pub trait Chooser {
-    /// The action of level `level` for `obs` (agent, that level's goal) among the `valid` ones.
-    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool]) -> usize;
+    /// The action of level `level` for `obs` (agent, that level's goal) among the `valid` ones;
+    /// `fresh` marks the valid ones that name a cell not reached yet in the episode (all valid ones
+    /// without [`HierConfig::explore_new`]), for exploration to draw from.
+    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize;
     /// The low level's greedy Q-value for `obs` (agent, goal).
     fn low_value(&mut self, obs: &Observation) -> f32;
 }
@@ -368,18 +382,17 @@ pub struct OptionStack {
     first_visit: Vec<u32>,
     /// Per cell: the move count at the agent's latest visit.
     last_visit: Vec<u32>,
-    /// The cells reached in this episode, in order of first visit.
-    reached: Vec<Cell>,
-    /// Per level above 0 (level 1 first): (start, subgoal) of the options of this level that the level
-    /// below missed in this episode.
-    missed: Vec<Vec<(Cell, Cell)>>,
+    /// Per level above 0 (level 1 first): (start, subgoal) of the options of this level in this episode
+    /// that are not to be repeated (all of them, or those the level below missed).
+    tried: Vec<Vec<(Cell, Cell)>>,
     valid: Vec<bool>,
+    fresh: Vec<bool>,
 }
 
 impl OptionStack {
     /// An empty stack for `spec` on a map of `cells` cells.
     pub fn new(spec: HierSpec, cells: usize) -> Self {
-        let missed = vec![Vec::new(); spec.levels.saturating_sub(1)];
+        let tried = vec![Vec::new(); spec.levels.saturating_sub(1)];
         let (first_visit, last_visit) = (vec![u32::MAX; cells], vec![u32::MAX; cells]);
         Self {
             spec,
@@ -387,9 +400,9 @@ impl OptionStack {
             moves: 0,
             first_visit,
             last_visit,
-            reached: Vec::new(),
-            missed,
+            tried,
             valid: Vec::new(),
+            fresh: Vec::new(),
         }
     }
 
@@ -409,8 +422,7 @@ impl OptionStack {
         self.moves = 0;
         self.first_visit.fill(u32::MAX);
         self.last_visit.fill(u32::MAX);
-        self.reached.clear();
-        for m in &mut self.missed {
+        for m in &mut self.tried {
             m.clear();
         }
     }
@@ -428,10 +440,7 @@ impl OptionStack {
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
         let cell = grid.index(agent);
-        if self.first_visit[cell] == u32::MAX {
-            self.first_visit[cell] = self.moves;
-            self.reached.push(agent);
-        }
+        self.first_visit[cell] = self.first_visit[cell].min(self.moves);
         let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
         let innermost = self.frames.len().wrapping_sub(1);
         let looped = |i: usize, f: &Frame| i == innermost && f.moves > 0 && last != u32::MAX && last >= f.started_at;
@@ -455,22 +464,27 @@ impl OptionStack {
                 && (level > 1
                     || chooser.low_value(&Observation { agent, goal: level_goal }) >= self.spec.hand_down_value);
             space.valid(grid, agent, self.spec.reach(level - 1), &mut self.valid);
-            // A subgoal the level below missed from this very cell is not tried again from it in the
-            // episode (a greedy choice would otherwise repeat it until the time runs out).
-            for &(_, subgoal) in self.missed[level - 1].iter().filter(|(from, _)| *from == agent) {
+            // A subgoal already tried from this very cell is not tried again from it in the episode (a
+            // greedy choice would otherwise repeat it until the time runs out).
+            for &(_, subgoal) in self.tried[level - 1].iter().filter(|(from, _)| *from == agent) {
                 if let Some(a) = space.index(agent, subgoal) {
                     self.valid[a as usize] = false;
                 }
             }
-            if self.spec.mask_reached {
-                self.mask_reached(space, agent);
-            }
-            let handed = handed && !self.missed[level - 1].contains(&(agent, level_goal));
+            let handed = handed && !self.tried[level - 1].contains(&(agent, level_goal));
             let named = space.index(agent, level_goal);
             let (subgoal, action) = match named.filter(|_| handed || !self.valid.contains(&true)) {
                 Some(a) => (level_goal, a),
                 None => {
-                    let a = chooser.choose(level, &Observation { agent, goal: level_goal }, &self.valid);
+                    self.fresh.clone_from(&self.valid);
+                    if self.spec.explore_new {
+                        for (a, f) in self.fresh.iter_mut().enumerate().filter(|(_, f)| **f) {
+                            let c = space.cell(agent, a).expect("a valid action names a cell");
+                            *f = self.first_visit[grid.index(c)] == u32::MAX;
+                        }
+                    }
+                    let obs = Observation { agent, goal: level_goal };
+                    let a = chooser.choose(level, &obs, &self.valid, &self.fresh);
                     (space.cell(agent, a).expect("a valid action names a cell"), a as u32)
                 }
             };
@@ -516,20 +530,6 @@ impl OptionStack {
         }
     }
 
-    /// Takes the cells reached in the episode out of `valid`, unless that leaves no valid cell.
-    fn mask_reached(&mut self, space: SubgoalSpace, agent: Cell) {
-        let masked = |valid: &[bool], a: Option<u32>| a.filter(|&a| valid[a as usize]);
-        let left = self.valid.iter().filter(|&&v| v).count();
-        let reached = self.reached.iter().filter(|&&c| masked(&self.valid, space.index(agent, c)).is_some()).count();
-        if reached < left {
-            for &c in &self.reached {
-                if let Some(a) = space.index(agent, c) {
-                    self.valid[a as usize] = false;
-                }
-            }
-        }
-    }
-
     fn end_from(
         &mut self,
         k: usize,
@@ -542,8 +542,8 @@ impl OptionStack {
         let first = self.first_visit[grid.index(agent)];
         while self.frames.len() > k {
             let frame = self.frames.pop().expect("frames above k");
-            if frame.subgoal != agent {
-                self.missed[frame.level - 1].push((frame.start, frame.subgoal));
+            if frame.subgoal != agent || self.spec.mask_repeats {
+                self.tried[frame.level - 1].push((frame.start, frame.subgoal));
             }
             let revisit = first <= frame.started_at;
             ended.push(EndedOption { frame, reached: agent, revisit, collision, terminated });
@@ -591,7 +591,7 @@ struct Greedy<'a> {
 }
 
 impl Chooser for Greedy<'_> {
-    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool]) -> usize {
+    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
         self.env.encode(obs, self.input);
         argmax_masked(self.nets[level].forward_one(self.input, &mut self.bufs[level]), valid)
     }
@@ -634,7 +634,7 @@ mod tests {
     /// Always picks the valid action naming the cell `step` columns east (or the first valid one).
     struct East(u16);
     impl Chooser for East {
-        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool]) -> usize {
+        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
             let space = SubgoalSpace::Map { width: 10, height: 10 };
             let c = Cell::new((obs.agent.x + self.0).min(9), obs.agent.y);
             space
@@ -649,11 +649,13 @@ mod tests {
         }
     }
 
-    /// Picks the valid action naming its cell, or the first valid one.
-    struct Prefer(Cell);
+    /// Picks the valid action naming its cell, or the first valid one; keeps the cells offered for
+    /// exploration.
+    struct Prefer(Cell, Vec<Cell>);
     impl Chooser for Prefer {
-        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool]) -> usize {
+        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize {
             let space = SubgoalSpace::Map { width: 10, height: 10 };
+            self.1 = (0..fresh.len()).filter(|&a| fresh[a]).filter_map(|a| space.cell(obs.agent, a)).collect();
             (space.index(obs.agent, self.0).map(|a| a as usize))
                 .filter(|&a| valid[a])
                 .unwrap_or_else(|| valid.iter().position(|&v| v).expect("some valid action"))
@@ -714,42 +716,40 @@ mod tests {
     }
 
     #[test]
-    fn reached_cells_are_masked_out_of_the_subgoals() {
+    fn repeated_decisions_are_masked_and_exploration_offers_new_cells() {
         let task = open_task();
         let grid = &task.terrain.grid;
         let start = task.terrain.start;
         let (next, goal) = (Cell::new(start.x + 1, start.y), Cell::new(9, 0));
-        for mask_reached in [true, false] {
-            let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, mask_reached, ..HierConfig::default() };
+        for mask_repeats in [true, false] {
+            let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, mask_repeats, ..HierConfig::default() };
             let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
             let mut ended = Vec::new();
             stack.begin();
-            assert_eq!(stack.target(grid, start, goal, &mut Prefer(next), &mut ended), next);
+            assert_eq!(stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended), next);
             stack.moved(0.0);
-            // At `next`, the high level would send the agent back to the start it came from.
-            let back = stack.target(grid, next, goal, &mut Prefer(start), &mut ended);
+            // At `next` the high level sends the agent back to the start: allowed, it is a new decision;
+            // exploration is offered every valid cell but the two reached ones.
+            let mut back = Prefer(start, Vec::new());
+            assert_eq!(stack.target(grid, next, goal, &mut back, &mut ended), start);
             assert_eq!(ended.len(), 1, "the first subgoal was reached");
-            if mask_reached {
-                assert!(back != start && back != next, "a reached cell was chosen: {back}");
-            } else {
-                assert_eq!(back, start);
-            }
+            assert!(!back.1.is_empty() && !back.1.contains(&start) && !back.1.contains(&next));
+            stack.moved(0.0);
+            // Back at the start, `next` again would repeat the first decision: a loop.
+            let again = stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended);
+            assert_eq!(again == next, !mask_repeats, "mask_repeats {mask_repeats}: chose {again}");
         }
-        // In a dead end where every valid cell was reached, the reached cells stay valid.
-        let corridor = Task::new(crate::terrain::ascii::parse("S..\n", "corridor").unwrap()).unwrap();
-        let grid = &corridor.terrain.grid;
-        let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, ..HierConfig::default() };
-        let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &corridor).unwrap(), grid.len());
+        // Without explore_new, exploration is offered every valid cell.
+        let cfg =
+            HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, explore_new: false, ..HierConfig::default() };
+        let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
         let mut ended = Vec::new();
-        let (s, m, e) = (corridor.terrain.start, Cell::new(1, 0), Cell::new(2, 0));
         stack.begin();
-        stack.target(grid, s, e, &mut Prefer(m), &mut ended);
+        stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended);
         stack.moved(0.0);
-        stack.target(grid, m, e, &mut Prefer(e), &mut ended);
-        stack.moved(0.0);
-        // At the far end, both other cells were reached; the high level may still name one.
-        let t = stack.target(grid, e, s, &mut Prefer(m), &mut ended);
-        assert_eq!(t, m);
+        let mut back = Prefer(start, Vec::new());
+        stack.target(grid, next, goal, &mut back, &mut ended);
+        assert!(back.1.contains(&start));
     }
 
     #[test]

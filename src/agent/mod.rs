@@ -351,11 +351,20 @@ impl Dqn {
         argmax_masked(self.online.forward_one(x, &mut self.single), valid)
     }
 
-    /// An ε-greedy action among the `valid` actions: a uniformly drawn valid one with probability ε.
-    pub fn act_masked(&mut self, x: &[f32], epsilon: f64, valid: &[bool], rng: &mut impl rand::Rng) -> usize {
+    /// An ε-greedy action among the `valid` actions: with probability ε one drawn uniformly among the
+    /// `explore` actions, or among the valid ones when no action is to be explored.
+    pub fn act_masked(
+        &mut self,
+        x: &[f32],
+        epsilon: f64,
+        valid: &[bool],
+        explore: &[bool],
+        rng: &mut impl rand::Rng,
+    ) -> usize {
         if !rng.random_bool(epsilon.clamp(0.0, 1.0)) {
             return self.greedy_masked(x, valid);
         }
+        let valid = if explore.contains(&true) { explore } else { valid };
         let n = valid.iter().filter(|&&v| v).count();
         if n == 0 {
             return rng.random_range(0..self.online.n_outputs());
@@ -547,8 +556,14 @@ mod tests {
         let valid = [false, true, false, true];
         assert_eq!(dqn.greedy_masked(&[0.0], &valid), 3, "the best valid action, not the best one");
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let picks: Vec<usize> = (0..200).map(|_| dqn.act_masked(&[0.0], 1.0, &valid, &mut rng)).collect();
+        let picks: Vec<usize> = (0..200).map(|_| dqn.act_masked(&[0.0], 1.0, &valid, &valid, &mut rng)).collect();
         assert!(picks.iter().all(|&a| valid[a]) && picks.contains(&1) && picks.contains(&3));
+        // Exploration draws among the actions to explore; without any, among the valid ones.
+        let explore = [false, true, false, false];
+        assert!((0..50).all(|_| dqn.act_masked(&[0.0], 1.0, &valid, &explore, &mut rng) == 1));
+        let none = [false; 4];
+        assert!((0..50).map(|_| dqn.act_masked(&[0.0], 1.0, &valid, &none, &mut rng)).any(|a| a == 3));
+        assert_eq!(dqn.act_masked(&[0.0], 0.0, &valid, &explore, &mut rng), 3, "greedy ignores it");
     }
 
     #[test]
