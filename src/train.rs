@@ -479,22 +479,24 @@ impl<'c> Trainer<'c> {
     fn new(cfg: &'c TrainConfig, spec: HierSpec, env: &dyn Env) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
         let obs_dim = env.obs_dim();
-        let mut agents = vec![Dqn::new(cfg.dqn.clone(), obs_dim, env.n_actions(), &mut rng)];
-        for level in 1..spec.levels {
-            agents.push(Dqn::new(cfg.high.clone(), obs_dim, spec.space(level).n_actions(), &mut rng));
-        }
         let high = spec.levels - 1;
         let reward = HighReward {
             bonus: cfg.hier.subgoal_bonus,
             penalty: cfg.hier.revisit_penalty,
             miss: cfg.hier.miss_penalty,
         };
-        let learning = (1..spec.levels)
+        let learning: Vec<HighLearning> = (1..spec.levels)
             .map(|level| match cfg.algo {
                 Algo::GdhDqn => HighLearning::Hindsight { reward, her: cfg.hier.her },
                 _ => HighLearning::Plain { top: level == spec.levels - 1 },
             })
             .collect();
+        let mut agents = vec![Dqn::new(cfg.dqn.clone(), obs_dim, env.n_actions(), &mut rng)];
+        for (level, how) in (1..spec.levels).zip(&learning) {
+            let agent = Dqn::new(cfg.high.clone(), obs_dim, spec.space(level).n_actions(), &mut rng);
+            let (lo, hi) = how.value_range(cfg.high.gamma);
+            agents.push(if cfg.hier.clip_targets { agent.with_value_range(lo, hi) } else { agent });
+        }
         let cells = env.task().terrain.grid.len();
         let virtual_options = cfg.algo == Algo::GdhDqn && high > 0 && cfg.hier.virtual_fraction > 0.0;
         Self {

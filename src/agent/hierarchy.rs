@@ -159,6 +159,10 @@ pub struct HierConfig {
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
     /// while there are any: exploration then breaks new ground instead of retracing the path.
     pub explore_new: bool,
+    /// Clip the high levels' bootstrap targets to the returns their rewards allow (see
+    /// [`crate::replay::hindsight::HighLearning::value_range`]). Without it the values of subgoals
+    /// that are seldom tried can grow without bound and unlearn the level.
+    pub clip_targets: bool,
 }
 
 impl Default for HierConfig {
@@ -176,6 +180,7 @@ impl Default for HierConfig {
             virtual_fraction: 0.75,
             mask_repeats: true,
             explore_new: true,
+            clip_targets: true,
         }
     }
 }

@@ -292,6 +292,8 @@ pub struct Dqn {
     d_errors: Vec<f32>,
     d_out: Vec<f32>,
     updates: u64,
+    /// Bounds of the bootstrap targets: the returns the level's rewards allow.
+    value_range: (f32, f32),
 }
 
 impl Dqn {
@@ -318,7 +320,17 @@ impl Dqn {
             target,
             cfg,
             updates: 0,
+            value_range: (f32::NEG_INFINITY, f32::INFINITY),
         }
+    }
+
+    /// Clips every bootstrap target to `[lo, hi]`, the range of returns the level's rewards allow (as
+    /// HER clips its targets): values of actions that are seldom tried otherwise feed on their own
+    /// overestimates through the max of the targets.
+    pub fn with_value_range(mut self, lo: f32, hi: f32) -> Self {
+        assert!(lo <= hi, "value range [{lo}, {hi}]");
+        self.value_range = (lo, hi);
+        self
     }
 
     /// The configuration.
@@ -420,7 +432,7 @@ impl Dqn {
                 if masked { argmax_masked(&q_sel[row.clone()], &batch.next_valid[row]) } else { argmax(&q_sel[row]) };
             let bootstrap = if batch.terminated[i] { 0.0 } else { self.q_next[i * a_n + a_star] };
             let gamma = batch.discounts.get(i).copied().unwrap_or(self.cfg.gamma);
-            let y = batch.rewards[i] + gamma * bootstrap;
+            let y = (batch.rewards[i] + gamma * bootstrap).clamp(self.value_range.0, self.value_range.1);
             self.errors[i] = q[i * a_n + batch.actions[i]] - y;
         }
         let loss = huber(&self.errors[..n], self.cfg.huber_delta, &mut self.d_errors[..n]);
@@ -513,8 +525,13 @@ mod tests {
     }
 
     fn fixed_point_with(terminated: bool, discounts: Vec<f32>) -> f32 {
+        fixed_point_in(terminated, discounts, (f32::NEG_INFINITY, f32::INFINITY))
+    }
+
+    fn fixed_point_in(terminated: bool, discounts: Vec<f32>, range: (f32, f32)) -> f32 {
         let cfg = DqnConfig { hidden: vec![8], gamma: 0.5, batch_size: 4, double_dqn: true, ..DqnConfig::default() };
-        let mut dqn = Dqn::new(cfg, 2, 2, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0));
+        let mut dqn =
+            Dqn::new(cfg, 2, 2, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0)).with_value_range(range.0, range.1);
         let x = [0.5f32, -0.5];
         let batch = Batch {
             obs: x.repeat(4),
@@ -543,6 +560,9 @@ mod tests {
         // A per-transition discount (an option of two moves at γ = 0.5 per move: 0.25) replaces γ.
         let q = fixed_point_with(false, vec![0.25; 4]);
         assert!((q - 4.0 / 3.0).abs() < 0.05, "Q {q}, expected 1 / (1 − 0.25)");
+        // Targets clipped to a value range hold Q inside it.
+        let q = fixed_point_in(false, Vec::new(), (-1.0, 1.5));
+        assert!((q - 1.5).abs() < 0.05, "clipped Q {q}, expected the bound 1.5");
     }
 
     #[test]

@@ -118,6 +118,20 @@ pub enum HighLearning {
 }
 
 impl HighLearning {
+    /// The range of returns a level learning this way can have with discount `gamma` per decision (a
+    /// per-move discount is smaller): every reward term of a decision lies in it once summed over any
+    /// number of decisions. H-DQN's options earn the summed extrinsic reward or the intrinsic one, in
+    /// [−1, 1] and terminal when not 0.
+    pub fn value_range(&self, gamma: f32) -> (f32, f32) {
+        match self {
+            HighLearning::Hindsight { reward, .. } => {
+                let horizon = 1.0 / (1.0 - gamma.min(0.999_999));
+                (-(reward.penalty.max(reward.miss) * horizon).max(1.0), 1.0 + reward.bonus * horizon)
+            }
+            HighLearning::Plain { .. } => (-1.0, 1.0),
+        }
+    }
+
     /// Whether `t` is replayed at all.
     pub fn keeps(&self, t: &OptionTransition) -> bool {
         match self {
@@ -261,6 +275,18 @@ mod tests {
         reward: REWARD,
         her: HerConfig { strategy: crate::replay::her::GoalStrategy::Future, k: 4 },
     };
+
+    #[test]
+    fn value_ranges_bound_every_return() {
+        // GDH-DQN at γ = 0.9: at most +1 and 0.01 per decision ever after, at least −0.1 per decision.
+        let (lo, hi) = GDH.value_range(0.9);
+        assert!((lo + 1.0).abs() < 1e-5 && (hi - 1.1).abs() < 1e-5, "[{lo}, {hi}]");
+        let (lo, hi) = HighLearning::Plain { top: true }.value_range(0.9);
+        assert_eq!((lo, hi), (-1.0, 1.0));
+        // γ = 1 has no finite horizon: the range stays finite.
+        let (lo, hi) = GDH.value_range(1.0);
+        assert!(lo.is_finite() && hi.is_finite());
+    }
 
     /// An option from (0, 0) towards the level's goal (9, 9): subgoal (4, 0) chosen, (2, 0) reached.
     fn missed() -> OptionTransition {
