@@ -21,8 +21,8 @@
 //! GDH-DQN).
 //!
 //! A subgoal that a level already chose from a cell in the episode, reached or missed by the level below,
-//! is not chosen again by it from that cell ([`HierConfig::mask_repeats`]; without it, only missed ones
-//! are not): under a greedy level a repeated decision is a loop that lasts until the time runs out.
+//! is not chosen again by it from that cell ([`HierConfig::mask_repeats`]; without it, only the missed
+//! ones): under a greedy level a repeated decision is a loop that lasts until the time runs out.
 //!
 //! [`OptionStack`] keeps the options under way, one [`Frame`] per level above 0, and reports every
 //! option that ends ([`EndedOption`]); training turns those into the levels' transitions
