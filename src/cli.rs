@@ -157,17 +157,32 @@ struct ViewerArgs {
     connect: Option<String>,
 }
 
+/// The saved policy a command runs, and where: shared by `eval` and `record`.
 #[derive(clap::Args)]
-struct RecordArgs {
+struct PolicyArgs {
     /// Policy folder, or a run folder holding policy/
     #[arg(long)]
     policy: PathBuf,
     /// Terrain file or bundled name [default: the terrain the policy was trained on]
     #[arg(long)]
     terrain: Option<String>,
-    /// World to run in: grid or physics
+    /// World to run the policy in: grid or physics
     #[arg(long, default_value = "grid")]
     env: String,
+}
+
+impl PolicyArgs {
+    /// The evaluation these arguments and `cfg`'s physics describe.
+    fn eval_spec(&self, cfg: &marsnav::config::TrainConfig) -> Result<run::EvalSpec> {
+        let terrain = self.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
+        Ok(run::EvalSpec { terrain, env: self.env.parse()?, physics: cfg.physics })
+    }
+}
+
+#[derive(clap::Args)]
+struct RecordArgs {
+    #[command(flatten)]
+    target: PolicyArgs,
     /// Episodes: goals drawn from the goal set [default: every reachable goal once]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     episodes: Option<u64>,
@@ -185,15 +200,8 @@ struct RecordArgs {
 
 #[derive(clap::Args)]
 struct EvalArgs {
-    /// Policy folder, or a run folder holding policy/
-    #[arg(long)]
-    policy: PathBuf,
-    /// Terrain file or bundled name [default: the terrain the policy was trained on]
-    #[arg(long)]
-    terrain: Option<String>,
-    /// World to evaluate in: grid or physics
-    #[arg(long, default_value = "grid")]
-    env: String,
+    #[command(flatten)]
+    target: PolicyArgs,
     #[command(flatten)]
     settings: SettingsArgs,
     /// Print the results as JSON on stdout
@@ -588,10 +596,8 @@ fn reproduce(a: ReproduceArgs) -> Result<()> {
 }
 
 fn eval(a: EvalArgs) -> Result<()> {
-    let cfg = a.settings.config()?;
-    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
-    let spec = run::EvalSpec { terrain, env: a.env.parse()?, physics: cfg.physics };
-    let (summary, _) = run::eval_policy(&a.policy, &spec)?;
+    let spec = a.target.eval_spec(&a.settings.config()?)?;
+    let (summary, _) = run::eval_policy(&a.target.policy, &spec)?;
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -711,16 +717,14 @@ fn terrain_show(a: ShowArgs) -> Result<()> {
 #[cfg(feature = "rerun")]
 fn record(a: RecordArgs) -> Result<()> {
     use marsnav::record::{RecordSpec, Viewer, open, record_policy};
-    let cfg = a.settings.config()?;
-    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
-    let env: marsnav::config::EnvKind = a.env.parse()?;
     let spec = RecordSpec {
-        eval: run::EvalSpec { terrain, env, physics: cfg.physics },
+        eval: a.target.eval_spec(&a.settings.config()?)?,
         episodes: a.episodes.map(|n| n as usize),
         seed: a.seed,
     };
+    let (policy, env) = (&a.target.policy, spec.eval.env);
     let out = a.out.clone().unwrap_or_else(|| {
-        let dir = if a.policy.join("policy").is_dir() { a.policy.clone() } else { a.policy.join("..") };
+        let dir = if policy.join("policy").is_dir() { policy.clone() } else { policy.join("..") };
         dir.join(format!("record-{env}.rrd"))
     });
     let viewer = match (&a.viewer.connect, a.viewer.spawn) {
@@ -729,7 +733,7 @@ fn record(a: RecordArgs) -> Result<()> {
         (None, false) => Viewer::None,
     };
     let rec = open(&out, &viewer, marsnav::record::Layout::Episodes)?;
-    let report = record_policy(&a.policy, &spec, &rec)?;
+    let report = record_policy(policy, &spec, &rec)?;
     let _ = rec.flush_blocking();
     outln!("{} greedy episodes ({} world) recorded in {}", report.stats.goals, env, out.display());
     out!("{}", eval_table(&report.stats));
