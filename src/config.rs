@@ -351,6 +351,7 @@ mod tests {
         assert!("ppo".parse::<Algo>().unwrap_err().to_string().contains("gdh-dqn, h-dqn, dqn-her, dqn, dqn-shape"));
         assert!(cfg.set("hier.levels=0").unwrap_err().to_string().contains("hier.levels"));
         assert!(cfg.set("high.gamma=3").unwrap_err().to_string().contains("high.gamma"));
+        assert!(cfg.set("hier.explore_novelty=-1").unwrap_err().to_string().contains("hier.explore_novelty"));
     }
 
     #[test]

@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent::hierarchy::Discount;
 use crate::agent::{
     Batch, Chooser, Dqn, DqnState, EndedOption, HierPolicy, HierSpec, OptionStack, Policy, QPolicy, ShapeConfig,
+    SubgoalSpace,
 };
 use crate::config::{Algo, TrainConfig};
 use crate::env::{Env, Observation, Outcome, ResetOptions, StepInfo};
@@ -138,6 +139,8 @@ pub struct RunLog {
     pub windows: Vec<WindowStats>,
     /// The periodic evaluations so far.
     pub evals: Vec<(u64, EvalStats)>,
+    /// Per cell: the training moves that ended on it (novelty-weighted exploration).
+    pub visits: Vec<u32>,
     window: WindowAcc,
 }
 
@@ -338,8 +341,17 @@ pub fn train_from(
         let (outcome, steps) = loop {
             // End the options that are over, choose new subgoals: the low level's goal for this move.
             t.ended.clear();
-            let mut explore =
-                Explore { agents: &mut t.agents, env: &*env, x: &mut t.x, epsilon: epsilon_high, rng: &mut t.st.rng };
+            let mut explore = Explore {
+                agents: &mut t.agents,
+                env: &*env,
+                x: &mut t.x,
+                epsilon: epsilon_high,
+                rng: &mut t.st.rng,
+                novelty: cfg.hier.explore_novelty,
+                visits: &t.st.visits,
+                spaces: &t.spaces,
+                weight: &mut t.weight,
+            };
             let target = t.stack.target(&grid, obs.agent, obs.goal, &mut explore, &mut t.ended);
             t.options_ended(&*env);
 
@@ -360,6 +372,7 @@ pub fn train_from(
                 info: StepInfo { physics: None, ..step.info },
             });
             t.st.env_steps += 1;
+            t.st.visits[grid.index(step.obs.agent)] += 1;
             t.learn_low(&*env);
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
@@ -434,12 +447,25 @@ struct Explore<'a> {
     x: &'a mut [f32],
     epsilon: f64,
     rng: &'a mut ChaCha8Rng,
+    /// [`crate::agent::HierConfig::explore_novelty`].
+    novelty: f64,
+    visits: &'a [u32],
+    /// Each high level's action space, level 1 first.
+    spaces: &'a [SubgoalSpace],
+    weight: &'a mut Vec<f64>,
 }
 
 impl Chooser for Explore<'_> {
     fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize {
         self.env.encode(obs, self.x);
-        self.agents[level].act_masked(self.x, self.epsilon, valid, fresh, self.rng)
+        if self.novelty == 0.0 {
+            // Uniform: the random stream of the releases before novelty weights.
+            return self.agents[level].act_masked(self.x, self.epsilon, valid, fresh, self.rng);
+        }
+        let pool = if fresh.contains(&true) { fresh } else { valid };
+        let grid = &self.env.task().terrain.grid;
+        self.spaces[level - 1].novelty_weights(grid, obs.agent, pool, self.visits, self.novelty, self.weight);
+        self.agents[level].act_weighted(self.x, self.epsilon, valid, self.weight, self.rng)
     }
 
     fn low_value(&mut self, obs: &Observation) -> f32 {
@@ -473,6 +499,10 @@ struct Trainer<'c> {
     samples: Vec<Sample>,
     batch: Batch,
     valid: Vec<bool>,
+    /// Each high level's action space, level 1 first.
+    spaces: Vec<SubgoalSpace>,
+    /// Exploration weights of a high level's actions.
+    weight: Vec<f64>,
 }
 
 impl<'c> Trainer<'c> {
@@ -499,6 +529,7 @@ impl<'c> Trainer<'c> {
         }
         let cells = env.task().terrain.grid.len();
         let virtual_options = cfg.algo == Algo::GdhDqn && high > 0 && cfg.hier.virtual_fraction > 0.0;
+        let spaces = spec.spaces.clone();
         Self {
             cfg,
             virtual_options,
@@ -515,6 +546,7 @@ impl<'c> Trainer<'c> {
                 successes: 0,
                 windows: Vec::new(),
                 evals: Vec::new(),
+                visits: vec![0; cells],
                 window: WindowAcc::default(),
             },
             agents,
@@ -529,6 +561,8 @@ impl<'c> Trainer<'c> {
             samples: Vec::with_capacity(cfg.dqn.batch_size.max(cfg.high.batch_size)),
             batch: Batch::default(),
             valid: Vec::new(),
+            spaces,
+            weight: Vec::new(),
         }
     }
 

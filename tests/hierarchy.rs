@@ -6,10 +6,10 @@ use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::{ActionSpace, Levels};
 use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::GridEnv;
+use marsnav::env::{Env, GridEnv};
 use marsnav::run::{EvalSpec, RunSpec, eval_policy, train_to_dir};
 use marsnav::terrain::Terrain;
-use marsnav::train::{Quiet, TrainRun, train};
+use marsnav::train::{Quiet, TrainObserver, TrainRun, TrainState, train};
 
 fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
     let mut env = GridEnv::new(Terrain::bundled(terrain).unwrap(), cfg.seed).unwrap();
@@ -84,4 +84,33 @@ fn hierarchies_that_do_not_fit_are_refused() {
     // The same window fits the 20×20 map.
     let mut env = GridEnv::new(Terrain::bundled("paper-20x20").unwrap(), 0).unwrap();
     assert!(train(&mut env, &cfg, &mut Quiet, &AtomicBool::new(false)).is_ok());
+}
+
+/// Keeps the cell visits and step count of the last saved training state.
+#[derive(Default)]
+struct Visits(Vec<u32>, u64);
+
+impl TrainObserver for Visits {
+    fn on_state(&mut self, state: &TrainState) -> Result<(), marsnav::Error> {
+        (self.0, self.1) = (state.run.visits.clone(), state.run.env_steps);
+        Ok(())
+    }
+}
+
+#[test]
+fn training_counts_the_visits_that_novelty_weighted_exploration_draws_on() {
+    let visits = |novelty: f64| {
+        let mut cfg =
+            TrainConfig { algo: Algo::GdhDqn, episodes: 300, seed: 4, eval_every: 200, ..TrainConfig::default() };
+        cfg.hier.explore_novelty = novelty;
+        let mut env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), cfg.seed).unwrap();
+        let mut v = Visits::default();
+        train(&mut env, &cfg, &mut v, &AtomicBool::new(false)).unwrap();
+        let grid = &env.task().terrain.grid;
+        assert_eq!(v.0.len(), grid.len());
+        assert_eq!(v.0.iter().map(|&n| n as u64).sum::<u64>(), v.1, "one visit per move");
+        assert!(v.0.iter().enumerate().all(|(i, &n)| n == 0 || !grid.is_blocked(grid.cell(i))), "obstacles unvisited");
+        v.0
+    };
+    assert_ne!(visits(0.0), visits(1.0), "the weights change which subgoals exploration draws");
 }

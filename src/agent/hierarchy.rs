@@ -23,6 +23,9 @@
 //! A subgoal that a level already chose from a cell in the episode, reached or missed by the level below,
 //! is not chosen again by it from that cell ([`HierConfig::mask_repeats`]; without it, only the missed
 //! ones): under a greedy level a repeated decision is a loop that lasts until the time runs out.
+//! In training, a level's random subgoals are cells not reached yet in the episode
+//! ([`HierConfig::explore_new`]), drawn towards the cells the run has visited least
+//! ([`HierConfig::explore_novelty`]).
 //!
 //! [`OptionStack`] keeps the options under way, one [`Frame`] per level above 0, and reports every
 //! option that ends ([`EndedOption`]); training turns those into the levels' transitions
@@ -159,6 +162,10 @@ pub struct HierConfig {
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
     /// while there are any: exploration then breaks new ground instead of retracing the path.
     pub explore_new: bool,
+    /// Exploratory subgoals are drawn with weight `(1 + n)^−explore_novelty`, `n` the training moves
+    /// that ended on the cell so far (0: uniformly). Random subgoals then lean towards the least
+    /// visited ground, far from a fixed start, which the episodes otherwise seldom cover.
+    pub explore_novelty: f64,
     /// Clip the high levels' bootstrap targets to the returns their rewards allow (see
     /// [`crate::replay::hindsight::HighLearning::value_range`]). Without it the values of subgoals
     /// that are seldom tried can grow without bound and unlearn the level.
@@ -180,6 +187,7 @@ impl Default for HierConfig {
             virtual_fraction: 0.75,
             mask_repeats: true,
             explore_new: true,
+            explore_novelty: 0.5,
             clip_targets: true,
         }
     }
@@ -202,6 +210,12 @@ impl HierConfig {
             return Err(Error::Config(format!(
                 "hier.virtual_fraction must lie in [0, 1], got {}",
                 self.virtual_fraction
+            )));
+        }
+        if !(0.0..=4.0).contains(&self.explore_novelty) {
+            return Err(Error::Config(format!(
+                "hier.explore_novelty must lie in [0, 4] (0: uniform exploration), got {}",
+                self.explore_novelty
             )));
         }
         if self.window_radius == 0 {

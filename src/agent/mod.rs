@@ -385,6 +385,34 @@ impl Dqn {
         valid.iter().enumerate().filter(|(_, v)| **v).nth(pick).map_or(0, |(i, _)| i)
     }
 
+    /// An ε-greedy action among the `valid` actions: with probability ε one drawn among the actions of
+    /// positive `weight`, in proportion to it, or uniformly among the valid ones when none has any.
+    pub fn act_weighted(
+        &mut self,
+        x: &[f32],
+        epsilon: f64,
+        valid: &[bool],
+        weight: &[f64],
+        rng: &mut impl rand::Rng,
+    ) -> usize {
+        if !rng.random_bool(epsilon.clamp(0.0, 1.0)) {
+            return self.greedy_masked(x, valid);
+        }
+        let total: f64 = weight.iter().filter(|w| **w > 0.0).sum();
+        if total <= 0.0 {
+            return self.act_masked(x, 1.0, valid, &[], rng);
+        }
+        let mut r = rng.random_range(0.0..total);
+        let mut last = 0;
+        for (i, &w) in weight.iter().enumerate().filter(|(_, w)| **w > 0.0) {
+            if r < w {
+                return i;
+            }
+            (r, last) = (r - w, i);
+        }
+        last
+    }
+
     /// An ε-greedy action for one input. With [`DqnConfig::safe_exploration`], the random action is
     /// drawn among the moves whose Q-value lies above [`DqnConfig::collision_q_threshold`] (the moves the
     /// network does not expect to end in a collision), and among all moves when there is none.
@@ -584,6 +612,30 @@ mod tests {
         let none = [false; 4];
         assert!((0..50).map(|_| dqn.act_masked(&[0.0], 1.0, &valid, &none, &mut rng)).any(|a| a == 3));
         assert_eq!(dqn.act_masked(&[0.0], 0.0, &valid, &explore, &mut rng), 3, "greedy ignores it");
+    }
+
+    #[test]
+    fn weighted_exploration_draws_in_proportion_to_the_weights() {
+        let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
+        let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
+        let last = dqn.online.n_layers() - 1;
+        let (w, b) = dqn.online.layer_mut(last);
+        w.fill(0.0);
+        b.copy_from_slice(&[0.9, 0.1, 0.5, 0.2]);
+        let valid = [false, true, true, true];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let mut counts = [0usize; 4];
+        let weight = [0.0, 1.0, 0.0, 3.0];
+        for _ in 0..4000 {
+            counts[dqn.act_weighted(&[0.0], 1.0, &valid, &weight, &mut rng)] += 1;
+        }
+        assert_eq!((counts[0], counts[2]), (0, 0), "weight 0 is never drawn: {counts:?}");
+        let share = counts[3] as f64 / 4000.0;
+        assert!((share - 0.75).abs() < 0.03, "weights 1 : 3 give 3/4 to the second: {share}");
+        // No positive weight: uniform among the valid ones; no exploration: greedy among them.
+        let picks: Vec<usize> = (0..200).map(|_| dqn.act_weighted(&[0.0], 1.0, &valid, &[0.0; 4], &mut rng)).collect();
+        assert!(picks.iter().all(|&a| valid[a]) && (1..4).all(|a| picks.contains(&a)));
+        assert_eq!(dqn.act_weighted(&[0.0], 0.0, &valid, &weight, &mut rng), 2, "the best valid action");
     }
 
     #[test]

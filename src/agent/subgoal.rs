@@ -88,6 +88,25 @@ impl SubgoalSpace {
         }
     }
 
+    /// Writes into `out` (resized to [`n_actions`](Self::n_actions)) the exploration weight of each
+    /// action for an agent at `agent`: `(1 + n)^−exponent` for the actions marked in `pool`, `n` the
+    /// visits of the cell it names (`visits`, per cell of `grid`), 0 for the others.
+    pub fn novelty_weights(
+        &self,
+        grid: &Grid,
+        agent: Cell,
+        pool: &[bool],
+        visits: &[u32],
+        exponent: f64,
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        out.extend(pool.iter().enumerate().map(|(a, &on)| match self.cell(agent, a).filter(|_| on) {
+            Some(c) => (1.0 + visits[grid.index(c)] as f64).powf(-exponent),
+            None => 0.0,
+        }));
+    }
+
     /// Writes into `out` (resized to [`n_actions`](Self::n_actions)) which actions may be executed for
     /// an agent at `agent`: on the map, not a known obstacle, not the agent's cell, at most `reach` moves
     /// away (Manhattan distance).
@@ -163,5 +182,28 @@ mod tests {
         // A reach of one move leaves the direct neighbours.
         s.valid(&grid(), agent, 1, &mut valid);
         assert_eq!(named(&valid), vec![Cell::new(0, 0), Cell::new(0, 2)]);
+    }
+
+    #[test]
+    fn novelty_weights_favour_the_least_visited_cells_of_the_pool() {
+        let s = SubgoalSpace::Window { radius: 1, width: 4, height: 3 };
+        let (g, agent) = (grid(), Cell::new(0, 1));
+        let mut pool = Vec::new();
+        s.valid(&g, agent, 2, &mut pool);
+        pool[s.index(agent, Cell::new(1, 2)).unwrap() as usize] = false;
+        let mut visits = vec![99; 12];
+        visits[g.index(Cell::new(0, 2))] = 0;
+        visits[g.index(Cell::new(1, 0))] = 3;
+        let mut w = Vec::new();
+        s.novelty_weights(&g, agent, &pool, &visits, 1.0, &mut w);
+        let at = |c: Cell| w[s.index(agent, c).unwrap() as usize];
+        assert_eq!(w.len(), 9);
+        assert_eq!((at(Cell::new(0, 2)), at(Cell::new(1, 0)), at(Cell::new(0, 0))), (1.0, 0.25, 0.01));
+        assert_eq!(at(Cell::new(1, 2)), 0.0, "not in the pool");
+        assert_eq!(at(Cell::new(1, 1)), 0.0, "the obstacle is never in the pool");
+        assert_eq!(w.iter().filter(|&&x| x > 0.0).count(), 3);
+        // Exponent 0: the pool, uniformly.
+        s.novelty_weights(&g, agent, &pool, &visits, 0.0, &mut w);
+        assert!(w.iter().zip(&pool).all(|(&x, &on)| x == on as u8 as f64));
     }
 }
