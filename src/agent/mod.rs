@@ -593,14 +593,20 @@ mod tests {
         assert!((q - 1.5).abs() < 0.05, "clipped Q {q}, expected the bound 1.5");
     }
 
-    #[test]
-    fn masked_choices_never_pick_an_invalid_action() {
+    /// A learner of one input whose Q-values are 0.9, 0.1, 0.5 and 0.2 whatever the input.
+    fn constant_q() -> Dqn {
         let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
         let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
         let last = dqn.online.n_layers() - 1;
         let (w, b) = dqn.online.layer_mut(last);
         w.fill(0.0);
         b.copy_from_slice(&[0.9, 0.1, 0.5, 0.2]);
+        dqn
+    }
+
+    #[test]
+    fn masked_choices_never_pick_an_invalid_action() {
+        let mut dqn = constant_q();
         let valid = [false, true, false, true];
         assert_eq!(dqn.greedy_masked(&[0.0], &valid), 3, "the best valid action, not the best one");
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
@@ -616,12 +622,7 @@ mod tests {
 
     #[test]
     fn weighted_exploration_draws_in_proportion_to_the_weights() {
-        let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
-        let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
-        let last = dqn.online.n_layers() - 1;
-        let (w, b) = dqn.online.layer_mut(last);
-        w.fill(0.0);
-        b.copy_from_slice(&[0.9, 0.1, 0.5, 0.2]);
+        let mut dqn = constant_q();
         let valid = [false, true, true, true];
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
         let mut counts = [0usize; 4];
