@@ -176,6 +176,8 @@ pub struct TrainConfig {
     pub physics: PhysicsConfig,
     /// A pool of generated fields, drawn from batch by batch (the terrain is then the pool's first field).
     pub pool: PoolConfig,
+    /// Practice episodes: a curriculum over the goals, beside the task's uniform ones.
+    pub practice: crate::train::PracticeConfig,
     /// The Rerun recording.
     pub record: RecordConfig,
 }
@@ -197,6 +199,7 @@ impl Default for TrainConfig {
             physics: PhysicsConfig::default(),
             env: EnvKind::default(),
             pool: PoolConfig { fields: String::new(), episodes_per_field: 100 },
+            practice: crate::train::PracticeConfig::default(),
             record: RecordConfig::default(),
         }
     }
@@ -259,6 +262,7 @@ impl TrainConfig {
             return Err(Error::Config(format!("shape.scale must be non-negative, got {}", self.shape.scale)));
         }
         self.hier.validate()?;
+        self.practice.validate()?;
         self.physics.raster.validate(crate::terrain::CELL_SIZE_M)?;
         self.high.validate_as("high")?;
         self.dqn.validate()

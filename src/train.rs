@@ -16,7 +16,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +29,7 @@ use crate::config::{Algo, TrainConfig};
 use crate::env::{Env, Observation, Outcome, ResetOptions, StepInfo};
 use crate::error::Error;
 use crate::eval::{EpisodeSink, EvalReport, EvalStats, evaluate_with};
-use crate::grid::Cell;
+use crate::grid::{Cell, Grid};
 use crate::nn::Mlp;
 use crate::replay::her::{self, HerConfig, Sample};
 use crate::replay::hindsight::{self, HighLearning, HighReward, OptionTransition, PathStep};
@@ -133,7 +133,7 @@ pub struct RunLog {
     pub episodes: u64,
     /// Environment steps done.
     pub env_steps: u64,
-    /// Episodes that reached the goal.
+    /// Episodes of the task (not practice episodes) that reached the goal.
     pub successes: u64,
     /// The curve so far.
     pub windows: Vec<WindowStats>,
@@ -141,6 +141,10 @@ pub struct RunLog {
     pub evals: Vec<(u64, EvalStats)>,
     /// Per cell: the training moves that ended on it (novelty-weighted exploration).
     pub visits: Vec<u32>,
+    /// Per cell: the running success estimate of the episodes with that goal (practice episodes).
+    pub goal_success: Vec<f32>,
+    /// Episodes that were practice episodes ([`PracticeConfig`]); the others follow the task.
+    pub practice_episodes: u64,
     window: WindowAcc,
 }
 
@@ -157,6 +161,68 @@ impl TrainState {
         let bytes = std::fs::read(path).map_err(|e| crate::error::io_error(path, e))?;
         postcard::from_bytes(&bytes)
             .map_err(|e| Error::Checkpoint { path: path.into(), reason: format!("not a training state: {e}") })
+    }
+}
+
+/// Practice episodes: a share of the training episodes draws its goal towards the goals the run reaches
+/// least often, instead of uniformly from the task's goal set (a curriculum over goals). They train
+/// every level like any other episode; the training curve and its rates count the task's episodes only,
+/// so that they stay comparable with runs without practice.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PracticeConfig {
+    /// Share of the episodes that practise (0: none, every goal uniform as in the paper).
+    pub fraction: f64,
+    /// Step of each goal's running success estimate towards an episode's outcome on it.
+    pub rate: f32,
+    /// Lowest weight of a goal in the practice draw (a goal estimated as always reached keeps this).
+    pub floor: f32,
+}
+
+impl Default for PracticeConfig {
+    fn default() -> Self {
+        Self { fraction: 0.0, rate: 0.2, floor: 0.02 }
+    }
+}
+
+impl PracticeConfig {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(0.0..1.0).contains(&self.fraction) {
+            return Err(Error::Config(format!(
+                "practice.fraction must lie in [0, 1) (some episodes must follow the task), got {}",
+                self.fraction
+            )));
+        }
+        if !(self.rate > 0.0 && self.rate <= 1.0) {
+            return Err(Error::Config(format!("practice.rate must lie in (0, 1], got {}", self.rate)));
+        }
+        if !(self.floor > 0.0 && self.floor <= 1.0) {
+            return Err(Error::Config(format!("practice.floor must lie in (0, 1], got {}", self.floor)));
+        }
+        Ok(())
+    }
+
+    /// A practice goal among `goals`: drawn with weight `1 − s` (at least [`floor`](Self::floor)), `s`
+    /// the goal's running success estimate in `estimate` (per cell of `grid`; 0 for a goal never tried).
+    pub fn goal(&self, goals: &[Cell], grid: &Grid, estimate: &[f32], rng: &mut impl rand::Rng) -> Cell {
+        let weight = |c: &Cell| (1.0f32 - estimate[grid.index(*c)]).max(self.floor) as f64;
+        let total: f64 = goals.iter().map(weight).sum();
+        let mut r = rng.random_range(0.0..total);
+        for c in goals {
+            let w = weight(c);
+            if r < w {
+                return *c;
+            }
+            r -= w;
+        }
+        *goals.last().expect("a task has goals")
+    }
+
+    /// Moves `goal`'s estimate in `estimate` towards an episode's outcome on it.
+    pub fn update(&self, estimate: &mut [f32], grid: &Grid, goal: Cell, success: bool) {
+        let s = &mut estimate[grid.index(goal)];
+        *s += self.rate * (success as u8 as f32 - *s);
     }
 }
 
@@ -185,8 +251,10 @@ pub struct TrainRun {
     pub episodes: u64,
     /// Environment steps run.
     pub env_steps: u64,
-    /// Episodes that reached the goal.
+    /// Episodes of the task (not practice episodes) that reached the goal.
     pub successes: u64,
+    /// Practice episodes among `episodes` ([`PracticeConfig`]).
+    pub practice_episodes: u64,
     /// Gradient steps taken by the low level.
     pub updates: u64,
     /// Gradient steps taken by each level above, level 1 first.
@@ -332,7 +400,16 @@ pub fn train_from(
         for agent in &mut t.agents[1..] {
             agent.set_learning_rate(cfg.high.learning_rate(progress));
         }
-        let mut obs = env.reset(ResetOptions::default())?;
+        // Drawn only when practising, so that runs without practice keep their random stream.
+        let practice = cfg.practice.fraction > 0.0 && t.st.rng.random_bool(cfg.practice.fraction);
+        let reset = if practice {
+            let task = env.task();
+            let (goals, grid) = (&task.goals, &task.terrain.grid);
+            ResetOptions::goal(cfg.practice.goal(goals, grid, &t.st.goal_success, &mut t.st.rng))
+        } else {
+            ResetOptions::default()
+        };
+        let mut obs = env.reset(reset)?;
         t.stack.begin();
         let mut sink = observer.train_sink(t.st.episodes + 1);
         if let Some(s) = sink.as_deref_mut() {
@@ -388,14 +465,20 @@ pub fn train_from(
         }
         let st = &mut t.st;
         st.episodes += 1;
-        st.successes += (outcome == Outcome::Success) as u64;
-        st.window.add(outcome, steps);
+        cfg.practice.update(&mut st.goal_success, &grid, obs.goal, outcome == Outcome::Success);
+        if practice {
+            st.practice_episodes += 1;
+        } else {
+            st.successes += (outcome == Outcome::Success) as u64;
+            st.window.add(outcome, steps);
+        }
         if st.window.episodes == cfg.window {
             let w = st.window.finish(st.episodes, epsilon, st.env_steps);
             observer.on_window(&w);
             st.windows.push(w);
         }
-        let window_success = st.windows.last().map_or(st.successes as f64 / st.episodes as f64, |w| w.success_rate);
+        let task_episodes = (st.episodes - st.practice_episodes).max(1);
+        let window_success = st.windows.last().map_or(st.successes as f64 / task_episodes as f64, |w| w.success_rate);
         observer.on_episode(&Progress {
             episode: st.episodes,
             episodes: cfg.episodes,
@@ -433,6 +516,7 @@ pub fn train_from(
         episodes: t.st.episodes,
         env_steps: t.st.env_steps,
         successes: t.st.successes,
+        practice_episodes: t.st.practice_episodes,
         updates: t.agents[0].updates(),
         high_updates: t.agents[1..].iter().map(Dqn::updates).collect(),
         wall_s: elapsed(&started),
@@ -547,6 +631,8 @@ impl<'c> Trainer<'c> {
                 windows: Vec::new(),
                 evals: Vec::new(),
                 visits: vec![0; cells],
+                goal_success: vec![0.0; cells],
+                practice_episodes: 0,
                 window: WindowAcc::default(),
             },
             agents,

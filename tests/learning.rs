@@ -72,3 +72,41 @@ fn every_algorithm_trains_and_reports_consistent_rates() {
         assert_eq!(r.high.len(), if algo.is_hierarchical() { 1 } else { 0 }, "{algo}: two levels on 10×10");
     }
 }
+
+#[test]
+fn practice_episodes_draw_hard_goals_and_stay_out_of_the_training_figures() {
+    use marsnav::grid::Cell;
+    use marsnav::train::PracticeConfig;
+    use rand::SeedableRng;
+
+    // The draw: a goal estimated as never reached against goals estimated as always reached.
+    let terrain = Terrain::bundled("paper-10x10").unwrap();
+    let env = GridEnv::new(terrain, 0).unwrap();
+    let task = marsnav::env::Env::task(&env);
+    let grid = &task.terrain.grid;
+    let hard = task.goals[7];
+    let mut estimate = vec![1.0f32; grid.len()];
+    estimate[grid.index(hard)] = 0.0;
+    let practice = PracticeConfig { fraction: 0.25, ..PracticeConfig::default() };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let draws: Vec<Cell> = (0..2000).map(|_| practice.goal(&task.goals, grid, &estimate, &mut rng)).collect();
+    let share = draws.iter().filter(|&&c| c == hard).count() as f64 / 2000.0;
+    let expected = 1.0 / (1.0 + practice.floor as f64 * (task.goals.len() - 1) as f64);
+    assert!((share - expected).abs() < 0.04, "hard goal drawn {share:.3}, expected {expected:.3}");
+    assert!(draws.iter().all(|c| task.goals.contains(c)));
+    // The estimate moves by `rate` towards each outcome.
+    practice.update(&mut estimate, grid, hard, true);
+    assert!((estimate[grid.index(hard)] - practice.rate).abs() < 1e-6);
+
+    // In training: about a quarter of the episodes practise, and the curve counts the others only.
+    let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 600, seed: 2, eval_every: 0, ..TrainConfig::default() };
+    cfg.practice = practice;
+    let r = run(&cfg, "paper-10x10");
+    assert!((100..=200).contains(&r.practice_episodes), "{} practice episodes of 600", r.practice_episodes);
+    let counted: u64 = r.windows.iter().map(|w| w.episodes).sum();
+    assert_eq!(counted, r.episodes - r.practice_episodes);
+    let s = Summary::of(&r, "paper-10x10", "grid");
+    assert_eq!(s.practice_episodes, r.practice_episodes);
+    assert!((s.train.average_success_rate - r.successes as f64 / counted as f64).abs() < 1e-12);
+    assert!(cfg.set("practice.fraction=1").unwrap_err().to_string().contains("practice.fraction"));
+}

@@ -75,6 +75,10 @@ pub struct Summary {
     pub episodes: u64,
     /// Episodes planned (more than run when interrupted).
     pub episodes_planned: u64,
+    /// Practice episodes among `episodes`, which the training figures leave out (absent before practice
+    /// existed).
+    #[serde(default)]
+    pub practice_episodes: u64,
     /// Environment steps run.
     pub env_steps: u64,
     /// Gradient steps taken by the low level.
@@ -113,7 +117,13 @@ impl Summary {
             wall_s: run.wall_s,
             env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-9),
             interrupted: run.interrupted,
-            train: TrainFigures::of(&run.windows, run.config.window, run.successes, run.episodes),
+            practice_episodes: run.practice_episodes,
+            train: TrainFigures::of(
+                &run.windows,
+                run.config.window,
+                run.successes,
+                run.episodes - run.practice_episodes,
+            ),
             eval: run.final_eval.stats,
         }
     }
