@@ -546,10 +546,14 @@ impl Chooser for Explore<'_> {
             // Uniform: the random stream of the releases before novelty weights.
             return self.agents[level].act_masked(self.x, self.epsilon, valid, fresh, self.rng);
         }
+        // The coin first, as in `act_weighted`: the weights are built only for an exploratory choice.
+        if !self.rng.random_bool(self.epsilon.clamp(0.0, 1.0)) {
+            return self.agents[level].greedy_masked(self.x, valid);
+        }
         let pool = if fresh.contains(&true) { fresh } else { valid };
         let grid = &self.env.task().terrain.grid;
         self.spaces[level - 1].novelty_weights(grid, obs.agent, pool, self.visits, self.novelty, self.weight);
-        self.agents[level].act_weighted(self.x, self.epsilon, valid, self.weight, self.rng)
+        self.agents[level].explore_weighted(self.x, valid, self.weight, self.rng)
     }
 
     fn low_value(&mut self, obs: &Observation) -> f32 {

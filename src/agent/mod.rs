@@ -398,6 +398,12 @@ impl Dqn {
         if !rng.random_bool(epsilon.clamp(0.0, 1.0)) {
             return self.greedy_masked(x, valid);
         }
+        self.explore_weighted(x, valid, weight, rng)
+    }
+
+    /// The exploratory draw of [`act_weighted`](Self::act_weighted) alone, for a caller that tossed the
+    /// ε coin itself (and builds the weights only when exploring).
+    pub fn explore_weighted(&mut self, x: &[f32], valid: &[bool], weight: &[f64], rng: &mut impl rand::Rng) -> usize {
         let total: f64 = weight.iter().filter(|w| **w > 0.0).sum();
         if total <= 0.0 {
             return self.act_masked(x, 1.0, valid, &[], rng);
