@@ -48,5 +48,17 @@ fn main() -> Result<(), marsnav::Error> {
         env.task().terrain.grid.width(),
         env.task().terrain.grid.height()
     );
+
+    // The run also keeps its best evaluation's networks (`policy-best/` in a run folder).
+    if let Some(best) = &run.best {
+        let mut policy = run.best_policy(env.task().terrain.grid.len());
+        let again = evaluate(&mut env, policy.as_mut(), None)?.stats;
+        println!(
+            "best evaluation at episode {}: greedy success {:.1} % (evaluated again: {:.1} %)",
+            best.episode,
+            100.0 * best.stats.success_rate,
+            100.0 * again.success_rate
+        );
+    }
     Ok(())
 }

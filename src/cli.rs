@@ -607,6 +607,18 @@ fn eval(a: EvalArgs) -> Result<()> {
     Ok(())
 }
 
+/// Where a command writes by default for `policy` (a run folder or a policy folder in one): `stem` and
+/// `ext` in the run folder, with the policy folder's name after `stem` for any policy but the last (so
+/// that `policy-best/` does not overwrite what `policy/` wrote).
+fn beside_policy(policy: &Path, stem: &str, ext: &str) -> PathBuf {
+    if policy.join(marsnav::agent::POLICY_DIR).is_dir() {
+        return policy.join(format!("{stem}{ext}"));
+    }
+    let name = policy.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let suffix = if name.is_empty() || name == marsnav::agent::POLICY_DIR { String::new() } else { format!("-{name}") };
+    policy.join("..").join(format!("{stem}{suffix}{ext}"))
+}
+
 fn transfer(a: TransferArgs) -> Result<()> {
     let cfg = a.settings.config()?;
     let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
@@ -616,10 +628,7 @@ fn transfer(a: TransferArgs) -> Result<()> {
     };
     let spec = TransferSpec { policy: a.policy.clone(), terrain, goals, physics: cfg.physics };
     let report = transfer::transfer(&spec)?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        let dir = if a.policy.join("policy").is_dir() { a.policy.clone() } else { a.policy.join("..") };
-        dir.join("transfer")
-    });
+    let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", ""));
     let shown = match &spec.terrain {
         Some(t) => t.clone(),
         None => run::policy_terrain(&a.policy)?,
@@ -723,10 +732,7 @@ fn record(a: RecordArgs) -> Result<()> {
         seed: a.seed,
     };
     let (policy, env) = (&a.target.policy, spec.eval.env);
-    let out = a.out.clone().unwrap_or_else(|| {
-        let dir = if policy.join("policy").is_dir() { policy.clone() } else { policy.join("..") };
-        dir.join(format!("record-{env}.rrd"))
-    });
+    let out = a.out.clone().unwrap_or_else(|| beside_policy(policy, &format!("record-{env}"), ".rrd"));
     let viewer = match (&a.viewer.connect, a.viewer.spawn) {
         (Some(url), _) => Viewer::Connect(url.clone()),
         (None, true) => Viewer::Spawn,

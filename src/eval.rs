@@ -67,6 +67,12 @@ impl EvalStats {
             goals: episodes.len(),
         }
     }
+
+    /// Whether this evaluation ranks above `other`: a higher success rate, or the same with a higher SPL
+    /// (shorter paths). The rule by which a run keeps its best policy.
+    pub fn beats(&self, other: &EvalStats) -> bool {
+        (self.success_rate, self.spl) > (other.success_rate, other.spl)
+    }
 }
 
 /// An evaluation: its figures and every episode.
@@ -132,6 +138,14 @@ pub fn evaluate_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_evaluation_ranks_by_success_then_by_spl() {
+        let e = |success_rate, spl| EvalStats { success_rate, spl, goals: 10, ..EvalStats::default() };
+        assert!(e(0.9, 0.1).beats(&e(0.8, 0.8)), "success first");
+        assert!(e(0.9, 0.8).beats(&e(0.9, 0.7)), "then SPL");
+        assert!(!e(0.9, 0.8).beats(&e(0.9, 0.8)), "a tie does not beat");
+    }
 
     #[test]
     fn spl_weights_success_by_path_length() {

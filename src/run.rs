@@ -3,8 +3,9 @@
 //!
 //! A run folder holds `config.toml` (the configuration used), `terrain.txt`, `summary.json`, `curve.csv`,
 //! `eval.csv`, `curve.png`, `policy/` (the checkpoint: `model.safetensors`, `policy.json` and the terrain
-//! it was trained on, `terrain.txt`) and `state.bin` (everything needed to continue training). The
-//! checkpoint and the state are rewritten at every periodic evaluation and when training is stopped
+//! it was trained on, `terrain.txt`), `policy-best/` (the same for the best greedy evaluation,
+//! [`BestPolicy`](crate::train::BestPolicy)) and `state.bin` (everything needed to continue training).
+//! The checkpoint and the state are rewritten at every periodic evaluation and when training is stopped
 //! early, so an interrupted run leaves its last policy behind and can resume ([`resume_dir`]).
 
 use std::path::{Path, PathBuf};
@@ -13,7 +14,7 @@ use std::sync::atomic::AtomicBool;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::checkpoint_dir;
-use crate::agent::{Checkpoint, HierSpec, PolicyMeta};
+use crate::agent::{BEST_POLICY_DIR, Checkpoint, HierSpec, POLICY_DIR, PolicyMeta};
 use crate::config::{EnvKind, TrainConfig};
 use crate::env::{Env, GridEnv, ObsEncoding, PhysicsEnv};
 use crate::error::{Error, io_error};
@@ -22,7 +23,7 @@ use crate::nn::Mlp;
 use crate::physics::PhysicsConfig;
 use crate::report::{self, SeedsSummary, Summary};
 use crate::terrain::Terrain;
-use crate::train::{Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
+use crate::train::{BestPolicy, Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
 
 /// File name of the terrain copy inside a run folder and a policy folder.
 const TERRAIN_FILE: &str = "terrain.txt";
@@ -120,16 +121,17 @@ pub fn read_terrain(dir: &Path, name: String) -> Result<Terrain, Error> {
     Ok(t)
 }
 
-/// Saves the policy at every evaluation, then passes every event on.
+/// Saves the policy at every evaluation and the best one when it changes, then passes every event on.
 struct Checkpointing<'a> {
     dir: PathBuf,
+    best_dir: PathBuf,
     spec: &'a RunSpec,
     hierarchy: HierSpec,
     inner: &'a mut dyn TrainObserver,
 }
 
 impl Checkpointing<'_> {
-    fn save(&self, nets: &[Mlp], episodes: u64) -> Result<(), Error> {
+    fn save(&self, dir: &Path, nets: &[Mlp], episodes: u64) -> Result<(), Error> {
         let t = &self.spec.terrain;
         let (net, high) = nets.split_first().expect("the low level");
         let meta = PolicyMeta {
@@ -146,8 +148,8 @@ impl Checkpointing<'_> {
             hierarchy: (!high.is_empty()).then(|| self.hierarchy.clone()),
             high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
         };
-        Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(&self.dir)?;
-        write_terrain(&self.dir, t)
+        Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(dir)?;
+        write_terrain(dir, t)
     }
 }
 
@@ -159,8 +161,12 @@ impl TrainObserver for Checkpointing<'_> {
         self.inner.on_window(window);
     }
     fn on_eval(&mut self, episode: u64, report: &EvalReport, nets: &[Mlp]) -> Result<(), Error> {
-        self.save(nets, episode)?;
+        self.save(&self.dir, nets, episode)?;
         self.inner.on_eval(episode, report, nets)
+    }
+    fn on_best(&mut self, best: &BestPolicy) -> Result<(), Error> {
+        self.save(&self.best_dir, &best.nets, best.episode)?;
+        self.inner.on_best(best)
     }
     fn on_state(&mut self, state: &TrainState) -> Result<(), Error> {
         state.save(&self.spec.out.join(STATE_FILE))?;
@@ -225,7 +231,13 @@ fn run_in_dir(
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
     report::write_text(&out.join("config.toml"), &spec.config.to_toml())?;
     write_terrain(out, &spec.terrain)?;
-    let mut checkpointing = Checkpointing { dir: out.join("policy"), spec, hierarchy, inner: observer };
+    let mut checkpointing = Checkpointing {
+        dir: out.join(POLICY_DIR),
+        best_dir: out.join(BEST_POLICY_DIR),
+        spec,
+        hierarchy,
+        inner: observer,
+    };
     let run = train_from(&mut *env, &spec.config, state, &mut checkpointing, stop)?;
     let summary = Summary::of(&run, &spec.terrain.name, env.kind());
     report::write_json(&out.join("summary.json"), &summary)?;

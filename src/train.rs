@@ -85,6 +85,11 @@ pub trait TrainObserver {
     fn on_eval(&mut self, _episode: u64, _report: &EvalReport, _nets: &[Mlp]) -> Result<(), Error> {
         Ok(())
     }
+    /// After an evaluation that beats every one before it, and once as a resumed run starts (with the
+    /// best of the run so far, which an evaluation after the saved state may have displaced).
+    fn on_best(&mut self, _best: &BestPolicy) -> Result<(), Error> {
+        Ok(())
+    }
     /// Asked as training episode `episode` (1-based) starts: where to report its moves, if anywhere.
     fn train_sink(&mut self, _episode: u64) -> Option<&mut dyn EpisodeSink> {
         None
@@ -145,7 +150,37 @@ pub struct RunLog {
     pub goal_success: Vec<f32>,
     /// Episodes that were practice episodes ([`PracticeConfig`]); the others follow the task.
     pub practice_episodes: u64,
+    /// The best evaluation so far, with its networks.
+    pub best: Option<BestPolicy>,
     window: WindowAcc,
+}
+
+/// The best greedy evaluation of a run and the networks evaluated: the evaluation with the highest
+/// success over every reachable goal, the shortest paths among equals ([`EvalStats::beats`]), the
+/// earliest among ties. The evaluation covers the whole task, so its figures are the policy's own and
+/// choosing by them needs no held-out check.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BestPolicy {
+    /// Training episodes done when it was evaluated.
+    pub episode: u64,
+    /// Its figures.
+    pub stats: EvalStats,
+    /// Its networks, level 0 first.
+    pub nets: Vec<Mlp>,
+}
+
+impl RunLog {
+    /// Records the evaluation of `nets` after the episodes done, and keeps them as the best when they
+    /// beat every evaluation before.
+    fn note_eval(&mut self, stats: EvalStats, nets: Vec<Mlp>, observer: &mut dyn TrainObserver) -> Result<(), Error> {
+        self.evals.push((self.episodes, stats));
+        if self.best.as_ref().is_none_or(|b| stats.beats(&b.stats)) {
+            let best = BestPolicy { episode: self.episodes, stats, nets };
+            observer.on_best(&best)?;
+            self.best = Some(best);
+        }
+        Ok(())
+    }
 }
 
 impl TrainState {
@@ -263,12 +298,22 @@ pub struct TrainRun {
     pub wall_s: f64,
     /// Whether training stopped early on request.
     pub interrupted: bool,
+    /// The best of its evaluations, with its networks.
+    pub best: Option<BestPolicy>,
 }
 
 impl TrainRun {
     /// The greedy policy it learned.
     pub fn policy(&self, cells: usize) -> Box<dyn Policy> {
         greedy_policy(&self.spec, &self.net, &self.high, cells)
+    }
+
+    /// The greedy policy of its best evaluation (the final one when it has no other).
+    pub fn best_policy(&self, cells: usize) -> Box<dyn Policy> {
+        match &self.best {
+            Some(b) => greedy_policy(&self.spec, &b.nets[0], &b.nets[1..], cells),
+            None => self.policy(cells),
+        }
     }
 }
 
@@ -382,6 +427,9 @@ pub fn train_from(
         }
         env.set_random_state(&s.env_random)?;
         (t.st, elapsed_before) = (s.run, s.elapsed_s);
+        if let Some(best) = &t.st.best {
+            observer.on_best(best)?;
+        }
     }
     let grid = env.task().terrain.grid.clone();
     let mut interrupted = false;
@@ -490,7 +538,7 @@ pub fn train_from(
         if cfg.eval_every > 0 && st.episodes.is_multiple_of(cfg.eval_every) && st.episodes < cfg.episodes {
             let (report, nets) = t.evaluate(env, observer.eval_sink(t.st.episodes))?;
             observer.on_eval(t.st.episodes, &report, &nets)?;
-            t.st.evals.push((t.st.episodes, report.stats));
+            t.st.note_eval(report.stats, nets, observer)?;
             observer.on_state(&t.snapshot(&*env, elapsed(&started)))?;
         }
     }
@@ -502,7 +550,7 @@ pub fn train_from(
     }
     let (final_eval, nets) = t.evaluate(env, observer.eval_sink(t.st.episodes))?;
     observer.on_eval(t.st.episodes, &final_eval, &nets)?;
-    t.st.evals.push((t.st.episodes, final_eval.stats));
+    t.st.note_eval(final_eval.stats, nets.clone(), observer)?;
     let mut nets = nets.into_iter();
     let net = nets.next().expect("the low level");
     Ok(TrainRun {
@@ -517,6 +565,7 @@ pub fn train_from(
         env_steps: t.st.env_steps,
         successes: t.st.successes,
         practice_episodes: t.st.practice_episodes,
+        best: t.st.best,
         updates: t.agents[0].updates(),
         high_updates: t.agents[1..].iter().map(Dqn::updates).collect(),
         wall_s: elapsed(&started),
@@ -637,6 +686,7 @@ impl<'c> Trainer<'c> {
                 visits: vec![0; cells],
                 goal_success: vec![0.0; cells],
                 practice_episodes: 0,
+                best: None,
                 window: WindowAcc::default(),
             },
             agents,

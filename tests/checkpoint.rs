@@ -28,6 +28,17 @@ fn a_saved_policy_evaluates_as_it_did_in_training() {
     assert_eq!(c.meta.sizes, vec![40, 512, 128, 4]);
     assert_eq!(c.meta.high_sizes, vec![vec![40, 256, 128, 100]], "level 1 picks among the 100 cells");
     assert_eq!((c.meta.width, c.meta.height, c.meta.episodes), (10, 10, 200));
+
+    // The best evaluation's policy is kept beside the last one, and evaluates as it did.
+    let best = summary.best_eval.expect("a run has evaluations");
+    let evals = std::fs::read_to_string(d.path().join("eval.csv")).unwrap();
+    let rates: Vec<f64> = evals.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert_eq!(rates.len(), 2, "at 100 and at 200 episodes");
+    assert!(rates.iter().all(|&r| r <= best.stats.success_rate + 5e-5), "{rates:?} against {best:?}");
+    let best_dir = d.path().join(marsnav::agent::BEST_POLICY_DIR);
+    let (b, _) = eval_policy(&best_dir, &EvalSpec::default()).unwrap();
+    assert_eq!(b.eval, best.stats);
+    assert_eq!(Checkpoint::load(&best_dir).unwrap().meta.episodes, best.episode);
 }
 
 #[test]
@@ -71,6 +82,17 @@ impl marsnav::train::TrainObserver for StopAt<'_> {
     }
 }
 
+/// The episodes of the best policies reported, in order.
+#[derive(Default)]
+struct Bests(Vec<u64>);
+
+impl marsnav::train::TrainObserver for Bests {
+    fn on_best(&mut self, best: &marsnav::train::BestPolicy) -> marsnav::Result<()> {
+        self.0.push(best.episode);
+        Ok(())
+    }
+}
+
 #[test]
 fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     let spec = |dir: &std::path::Path| RunSpec {
@@ -84,20 +106,23 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
         out: dir.to_path_buf(),
     };
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let (straight, straight_run) = train_to_dir(&spec(a.path()), &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let mut straight_bests = Bests::default();
+    let (straight, straight_run) = train_to_dir(&spec(a.path()), &mut straight_bests, &AtomicBool::new(false)).unwrap();
 
     let stop = AtomicBool::new(false);
     let (stopped, _) = train_to_dir(&spec(b.path()), &mut StopAt(1_250, &stop), &stop).unwrap();
     assert!(stopped.interrupted);
     assert_eq!(stopped.episodes, 1_250);
     assert!(stopped.updates > 0 && straight.updates > stopped.updates, "learning must be under way when stopped");
-    let (resumed, resumed_run) = marsnav::run::resume_dir(b.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let mut resumed_bests = Bests::default();
+    let (resumed, resumed_run) =
+        marsnav::run::resume_dir(b.path(), None, &mut resumed_bests, &AtomicBool::new(false)).unwrap();
 
     let strip = |mut s: marsnav::report::Summary| {
         (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
         s
     };
-    assert_eq!(strip(resumed), strip(straight));
+    assert_eq!(strip(resumed), strip(straight.clone()));
     assert_eq!(resumed_run.net, straight_run.net, "weights identical bit for bit");
     assert_eq!(resumed_run.high, straight_run.high, "every level's");
     assert!(!straight_run.high.is_empty(), "the default learner is the hierarchy");
@@ -105,6 +130,16 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     assert_eq!(format!("{:?}", resumed_run.windows), format!("{:?}", straight_run.windows));
     let csv = |d: &std::path::Path| std::fs::read_to_string(d.join("curve.csv")).unwrap();
     assert_eq!(csv(a.path()), csv(b.path()));
+    // The best policy too. The stopped run's last evaluation (at 1,250 episodes) was its best, and the
+    // resumed run does not have it: it starts by restoring the best of the saved state (at most 1,000).
+    assert_eq!(stopped.best_eval.map(|b| b.episode), Some(1_250));
+    let (before, after): (Vec<u64>, Vec<u64>) = straight_bests.0.iter().partition(|&&e| e <= 1_000);
+    assert_eq!(resumed_bests.0[0], *before.last().unwrap());
+    assert_eq!(resumed_bests.0[1..], after[..]);
+    let best = |d: &std::path::Path| Checkpoint::load(&d.join(marsnav::agent::BEST_POLICY_DIR)).unwrap();
+    let (best_a, best_b) = (best(a.path()), best(b.path()));
+    assert_eq!((best_a.net, best_a.high, best_a.meta.episodes), (best_b.net, best_b.high, best_b.meta.episodes));
+    assert_eq!(Some(best_a.meta.episodes), straight.best_eval.map(|b| b.episode));
 
     // Extending a finished run, and refusing what cannot be resumed.
     let (longer, _) = marsnav::run::resume_dir(b.path(), Some(2_100), &mut Quiet, &AtomicBool::new(false)).unwrap();

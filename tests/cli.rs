@@ -123,6 +123,8 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
         "policy/level-1.safetensors",
         "policy/policy.json",
         "policy/terrain.txt",
+        "policy-best/model.safetensors",
+        "policy-best/policy.json",
     ] {
         assert!(run.join(f).is_file(), "{f} missing");
     }
@@ -134,6 +136,11 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     assert!(o.status.success(), "{}", stderr(&o));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["eval"], s["eval"], "eval of the saved policy reproduces the run's final evaluation");
+    let o = marsnav(&["eval", "--policy", "run/policy-best", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["eval"], s["best_eval"]["stats"], "and of the best policy, the best evaluation");
+    assert!(s["best_eval"]["stats"]["success_rate"].as_f64() >= s["eval"]["success_rate"].as_f64());
 
     let o = marsnav(&["eval", "--policy", "run", "--terrain", "paper-20x20"], d.path());
     assert_one_line_error(&o, &["10×10", "20×20"]);
@@ -202,6 +209,9 @@ fn several_seeds_aggregate_into_one_summary() {
         + per_seed[1]["eval"]["success_rate"].as_f64().unwrap())
         / 2.0;
     assert!((s["eval"]["success_rate"].as_f64().unwrap() - mean).abs() < 1e-12);
+    let best = |p: &serde_json::Value| p["best_eval"]["stats"]["success_rate"].as_f64().unwrap();
+    let mean_best = (best(&per_seed[0]) + best(&per_seed[1])) / 2.0;
+    assert!((s["best_eval"]["success_rate"].as_f64().unwrap() - mean_best).abs() < 1e-12);
     let env_steps: u64 = per_seed.iter().map(|p| p["env_steps"].as_u64().unwrap()).sum();
     assert_eq!(s["env_steps"].as_u64(), Some(env_steps));
     let multi = d.path().join("multi");
@@ -429,6 +439,8 @@ fn recordings_and_their_bad_input() {
     let o = marsnav(&["record", "--policy", "r", "--env", "physics", "--episodes", "3"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.path().join("r/record-physics.rrd").is_file());
+    let o = marsnav(&["record", "--policy", "r/policy-best", "--episodes", "1"], d.path());
+    assert!(o.status.success() && d.path().join("r/record-grid-policy-best.rrd").is_file(), "{}", stderr(&o));
     let o = marsnav(&["record", "--policy", "r", "--out", "nowhere/x.rrd"], d.path());
     assert_one_line_error(&o, &["nowhere", "does not exist"]);
     let o = marsnav(&["train", "--episodes", "10", "--out", "r/recording.rrd/inside"], d.path());

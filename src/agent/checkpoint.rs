@@ -18,6 +18,12 @@ pub const CHECKPOINT_FORMAT: u32 = 1;
 
 /// File names inside a policy folder.
 const META_FILE: &str = "policy.json";
+
+/// The folder of a run's last policy inside its run folder.
+pub const POLICY_DIR: &str = "policy";
+
+/// The folder of a run's best policy (its best greedy evaluation) inside its run folder.
+pub const BEST_POLICY_DIR: &str = "policy-best";
 const WEIGHTS_FILE: &str = "model.safetensors";
 
 /// What `policy.json` holds.
@@ -177,6 +183,6 @@ impl Checkpoint {
 
 /// The policy folder inside `dir`: `dir/policy` when it exists, else `dir`.
 pub fn policy_dir(dir: &Path) -> PathBuf {
-    let inner = dir.join("policy");
+    let inner = dir.join(POLICY_DIR);
     if inner.join(META_FILE).exists() { inner } else { dir.to_path_buf() }
 }

@@ -13,7 +13,9 @@ mod policy;
 mod shaping;
 mod subgoal;
 
-pub use checkpoint::{CHECKPOINT_FORMAT, Checkpoint, PolicyMeta, policy_dir as checkpoint_dir};
+pub use checkpoint::{
+    BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR, PolicyMeta, policy_dir as checkpoint_dir,
+};
 pub use hierarchy::{ActionSpace, Chooser, EndedOption, Frame, HierConfig, HierPolicy, HierSpec, Levels, OptionStack};
 pub use policy::{Policy, QPolicy};
 pub use shaping::ShapeConfig;

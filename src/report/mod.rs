@@ -97,6 +97,19 @@ pub struct Summary {
     pub train: TrainFigures,
     /// The final greedy evaluation over every reachable goal.
     pub eval: EvalStats,
+    /// The best of the periodic and final evaluations, whose policy the run folder keeps in
+    /// `policy-best/` (absent before it was kept).
+    #[serde(default)]
+    pub best_eval: Option<BestEval>,
+}
+
+/// The best greedy evaluation of a run ([`BestPolicy`](crate::train::BestPolicy)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BestEval {
+    /// Training episodes done when it was taken.
+    pub episode: u64,
+    /// Its figures.
+    pub stats: EvalStats,
 }
 
 impl Summary {
@@ -125,6 +138,7 @@ impl Summary {
                 run.episodes - run.practice_episodes,
             ),
             eval: run.final_eval.stats,
+            best_eval: run.best.as_ref().map(|b| BestEval { episode: b.episode, stats: b.stats }),
         }
     }
 }
@@ -206,6 +220,9 @@ pub fn summary_table(s: &Summary) -> String {
         pct(s.train.timeout_rate_at_best)
     );
     t.push_str(&eval_table(&s.eval));
+    if let Some(b) = s.best_eval.filter(|b| b.episode != s.episodes) {
+        let _ = writeln!(t, "  best eval, at episode {} (policy-best/): {}", b.episode, eval_figures(&b.stats));
+    }
     t
 }
 
@@ -396,6 +413,9 @@ pub struct SeedsSummary {
     pub train: TrainFigures,
     /// Greedy evaluation figures, mean over seeds.
     pub eval: EvalStats,
+    /// Each seed's best evaluation ([`Summary::best_eval`]), mean over seeds.
+    #[serde(default)]
+    pub best_eval: Option<EvalStats>,
     /// Every seed's summary.
     pub per_seed: Vec<Summary>,
 }
@@ -414,14 +434,20 @@ impl SeedsSummary {
             mean_steps_at_best: mean(|s| s.train.mean_steps_at_best),
             final_window_success_rate: mean(|s| s.train.final_window_success_rate),
         };
-        let eval = EvalStats {
-            success_rate: mean(|s| s.eval.success_rate),
-            collision_rate: mean(|s| s.eval.collision_rate),
-            timeout_rate: mean(|s| s.eval.timeout_rate),
-            mean_steps: mean(|s| s.eval.mean_steps),
-            spl: mean(|s| s.eval.spl),
-            goals: first.eval.goals,
+        let mean_eval = |of: &[EvalStats]| {
+            let mean = |f: fn(&EvalStats) -> f64| Band::of(of.iter().map(f)).mean;
+            EvalStats {
+                success_rate: mean(|e| e.success_rate),
+                collision_rate: mean(|e| e.collision_rate),
+                timeout_rate: mean(|e| e.timeout_rate),
+                mean_steps: mean(|e| e.mean_steps),
+                spl: mean(|e| e.spl),
+                goals: of[0].goals,
+            }
         };
+        let eval = mean_eval(&runs.iter().map(|s| s.eval).collect::<Vec<_>>());
+        let best: Option<Vec<EvalStats>> = runs.iter().map(|s| s.best_eval.map(|b| b.stats)).collect();
+        let best_eval = best.map(|b| mean_eval(&b));
         Self {
             marsnav_version: first.marsnav_version.clone(),
             algo: first.algo.clone(),
@@ -434,6 +460,7 @@ impl SeedsSummary {
             interrupted: runs.iter().any(|s| s.interrupted),
             train,
             eval,
+            best_eval,
             per_seed: runs,
         }
     }
@@ -446,25 +473,26 @@ pub fn seeds_table(s: &SeedsSummary) -> String {
     let _ = writeln!(t, "{} on {} ({} world), {} seeds, {:.1} s", s.algo, s.terrain, s.env, s.seeds.len(), s.wall_s);
     let _ = writeln!(
         t,
-        "  {:<6}{:>9}{:>10}{:>12}{:>14}{:>15}{:>8}",
-        "seed", "highest", "average", "coll@best", "timeout@best", "eval success", "SPL"
+        "  {:<6}{:>9}{:>10}{:>12}{:>14}{:>15}{:>8}{:>12}",
+        "seed", "highest", "average", "coll@best", "timeout@best", "eval success", "SPL", "best eval"
     );
-    let row = |t: &mut String, label: String, tr: &TrainFigures, e: &EvalStats| {
+    let row = |t: &mut String, label: String, tr: &TrainFigures, e: &EvalStats, best: Option<&EvalStats>| {
         let _ = writeln!(
             t,
-            "  {label:<6}{:>9}{:>10}{:>12}{:>14}{:>15}{:>8.3}",
+            "  {label:<6}{:>9}{:>10}{:>12}{:>14}{:>15}{:>8.3}{:>12}",
             pct(tr.highest_success_rate),
             pct(tr.average_success_rate),
             pct(tr.collision_rate_at_best),
             pct(tr.timeout_rate_at_best),
             pct(e.success_rate),
-            e.spl
+            e.spl,
+            best.map_or("—".into(), |b| pct(b.success_rate))
         );
     };
     for r in &s.per_seed {
-        row(&mut t, r.seed.to_string(), &r.train, &r.eval);
+        row(&mut t, r.seed.to_string(), &r.train, &r.eval, r.best_eval.as_ref().map(|b| &b.stats));
     }
-    row(&mut t, "mean".into(), &s.train, &s.eval);
+    row(&mut t, "mean".into(), &s.train, &s.eval, s.best_eval.as_ref());
     t
 }
 
