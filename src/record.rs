@@ -599,6 +599,10 @@ impl<O: TrainObserver> TrainObserver for RunRecorder<O> {
         self.inner.on_eval(episode, report, nets)
     }
 
+    fn on_best(&mut self, best: &crate::train::BestPolicy) -> Result<(), Error> {
+        self.inner.on_best(best)
+    }
+
     fn on_state(&mut self, state: &TrainState) -> Result<(), Error> {
         self.inner.on_state(state)
     }

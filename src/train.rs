@@ -157,8 +157,8 @@ pub struct RunLog {
 
 /// The best greedy evaluation of a run and the networks evaluated: the evaluation with the highest
 /// success over every reachable goal, the shortest paths among equals ([`EvalStats::beats`]), the
-/// earliest among ties. The evaluation covers the whole task, so its figures are the policy's own and
-/// choosing by them needs no held-out check.
+/// earliest among ties. An evaluation covers every reachable goal, so its figures are the policy's own
+/// and choosing by them needs no held-out check.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BestPolicy {
     /// Training episodes done when it was evaluated.
