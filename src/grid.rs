@@ -181,6 +181,9 @@ impl Grid {
 impl DistanceField {
     /// Moves from the source to `c` along a shortest path, or `None` when `c` cannot be reached.
     pub fn get(&self, c: Cell) -> Option<u32> {
+        if c.x >= self.width {
+            return None; // a row-major index would wrap into the next row
+        }
         self.dist.get(c.y as usize * self.width as usize + c.x as usize).copied().flatten()
     }
 

@@ -200,9 +200,9 @@ impl TrainState {
 }
 
 /// Practice episodes: a share of the training episodes draws its goal towards the goals the run reaches
-/// least often, instead of uniformly from the task's goal set (a curriculum over goals). They train
-/// every level like any other episode; the training curve and its rates count the task's episodes only,
-/// so that they stay comparable with runs without practice.
+/// least often, instead of uniformly from the task's goal set (a curriculum over goals), and may start
+/// anywhere (exploring starts). They train every level like any other episode; the training curve and
+/// its rates count the task's episodes only, so that they stay comparable with runs without practice.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PracticeConfig {
@@ -212,11 +212,16 @@ pub struct PracticeConfig {
     pub rate: f32,
     /// Lowest weight of a goal in the practice draw (a goal estimated as always reached keeps this).
     pub floor: f32,
+    /// Whether a practice episode starts from a cell drawn uniformly among the reachable ones (the task's
+    /// start included, its goal not) instead of the task's start: experience around the far goals from
+    /// every side, where episodes from the start seldom get. Such episodes leave the goals' success
+    /// estimates alone, which are the task's.
+    pub random_start: bool,
 }
 
 impl Default for PracticeConfig {
     fn default() -> Self {
-        Self { fraction: 0.0, rate: 0.2, floor: 0.02 }
+        Self { fraction: 0.0, rate: 0.2, floor: 0.02, random_start: false }
     }
 }
 
@@ -252,6 +257,19 @@ impl PracticeConfig {
             r -= w;
         }
         *goals.last().expect("a task has goals")
+    }
+
+    /// A practice start for an episode towards `goal`: uniform among `goals` and `start` (the task's
+    /// goal set and its start), other than `goal`.
+    pub fn start(&self, goals: &[Cell], start: Cell, goal: Cell, rng: &mut impl rand::Rng) -> Cell {
+        // `goals` holds every reachable cell but the start: index `goals.len()` stands for the start.
+        loop {
+            let i = rng.random_range(0..=goals.len());
+            let cell = goals.get(i).copied().unwrap_or(start);
+            if cell != goal {
+                return cell;
+            }
+        }
     }
 
     /// Moves `goal`'s estimate in `estimate` towards an episode's outcome on it.
@@ -453,7 +471,10 @@ pub fn train_from(
         let reset = if practice {
             let task = env.task();
             let (goals, grid) = (&task.goals, &task.terrain.grid);
-            ResetOptions::goal(cfg.practice.goal(goals, grid, &t.st.goal_success, &mut t.st.rng))
+            let goal = cfg.practice.goal(goals, grid, &t.st.goal_success, &mut t.st.rng);
+            let start =
+                cfg.practice.random_start.then(|| cfg.practice.start(goals, task.terrain.start, goal, &mut t.st.rng));
+            ResetOptions { goal: Some(goal), start, ..ResetOptions::default() }
         } else {
             ResetOptions::default()
         };
@@ -513,7 +534,9 @@ pub fn train_from(
         }
         let st = &mut t.st;
         st.episodes += 1;
-        cfg.practice.update(&mut st.goal_success, &grid, obs.goal, outcome == Outcome::Success);
+        if !(practice && cfg.practice.random_start) {
+            cfg.practice.update(&mut st.goal_success, &grid, obs.goal, outcome == Outcome::Success);
+        }
         if practice {
             st.practice_episodes += 1;
         } else {

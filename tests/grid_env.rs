@@ -67,7 +67,7 @@ fn random_goals_are_reachable_free_cells_and_seeded() {
     assert_eq!(goals.iter().collect::<std::collections::HashSet<_>>().len(), a.task().goals.len());
     let again: Vec<Cell> = (0..200).map(|_| b.reset(ResetOptions::default()).unwrap().goal).collect();
     assert_eq!(goals, again);
-    let reseeded = a.reset(ResetOptions { seed: Some(0), goal: None }).unwrap().goal;
+    let reseeded = a.reset(ResetOptions { seed: Some(0), ..ResetOptions::default() }).unwrap().goal;
     assert_eq!(reseeded, goals[0]);
 }
 
@@ -104,4 +104,23 @@ fn observations_encode_the_two_cells() {
     one_hot.encode(&obs, &mut x);
     // agent x = 0 | agent y = 2 | goal x = 1 | goal y = 0
     assert_eq!(x, [1., 0., 0., 0., 0., 1., 0., 1., 0., 1., 0., 0.]);
+}
+
+#[test]
+fn an_episode_can_start_elsewhere_but_not_anywhere() {
+    let mut env = GridEnv::new(marsnav::terrain::Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+    let task = env.task().clone();
+    let (start, goal) = (task.goals[10], task.goals[20]);
+    let obs = env.reset(ResetOptions { goal: Some(goal), start: Some(start), ..ResetOptions::default() }).unwrap();
+    assert_eq!((obs.agent, obs.goal), (start, goal));
+    let rock =
+        (0..task.terrain.grid.len()).map(|i| task.terrain.grid.cell(i)).find(|&c| task.terrain.grid.is_blocked(c));
+    for bad in [goal, rock.expect("the map has rocks"), Cell::new(40, 40), Cell::new(12, 0)] {
+        let err =
+            env.reset(ResetOptions { goal: Some(goal), start: Some(bad), ..ResetOptions::default() }).unwrap_err();
+        assert!(err.to_string().contains(&format!("start {bad}")), "{err}");
+    }
+    assert_eq!(env.reset(ResetOptions::goal(goal)).unwrap().agent, task.terrain.start, "by default the task's start");
+    // Off the map to the east is off the map, not the next row.
+    assert!(env.reset(ResetOptions::goal(Cell::new(12, 0))).is_err());
 }

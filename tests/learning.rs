@@ -110,3 +110,51 @@ fn practice_episodes_draw_hard_goals_and_stay_out_of_the_training_figures() {
     assert!((s.train.average_success_rate - r.successes as f64 / counted as f64).abs() < 1e-12);
     assert!(cfg.set("practice.fraction=1").unwrap_err().to_string().contains("practice.fraction"));
 }
+
+/// The cells training episodes start from.
+#[derive(Default)]
+struct Starts(Vec<marsnav::grid::Cell>);
+
+impl marsnav::eval::EpisodeSink for Starts {
+    fn begin(&mut self, obs: &marsnav::env::Observation) {
+        self.0.push(obs.agent);
+    }
+    fn step(&mut self, _: marsnav::env::Action, _: &marsnav::env::Step, _: &[(usize, marsnav::grid::Cell)]) {}
+    fn end(&mut self, _: marsnav::env::Outcome) {}
+}
+
+impl marsnav::train::TrainObserver for Starts {
+    fn train_sink(&mut self, _episode: u64) -> Option<&mut dyn marsnav::eval::EpisodeSink> {
+        Some(self)
+    }
+}
+
+#[test]
+fn practice_episodes_with_random_starts_start_anywhere_but_on_their_goal() {
+    use marsnav::train::PracticeConfig;
+    use rand::SeedableRng;
+
+    // The draw: uniform over the reachable cells and the start, never the goal.
+    let env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+    let task = marsnav::env::Env::task(&env).clone();
+    let practice = PracticeConfig { fraction: 0.5, random_start: true, ..PracticeConfig::default() };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let goal = task.goals[0];
+    let draws: Vec<_> = (0..7600).map(|_| practice.start(&task.goals, task.terrain.start, goal, &mut rng)).collect();
+    assert!(!draws.contains(&goal));
+    let at_start = draws.iter().filter(|&&c| c == task.terrain.start).count();
+    assert!((70..=135).contains(&at_start), "the start drawn {at_start} times of 7,600 (1 in 75 expected)");
+    assert!(task.goals.iter().filter(|&&g| g != goal).all(|g| draws.contains(g)), "every other cell is drawn");
+
+    // In training: the practice episodes start away from the task's start, the others at it.
+    let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 400, seed: 4, eval_every: 0, ..TrainConfig::default() };
+    cfg.practice = practice;
+    let mut env = GridEnv::new(task.terrain.clone(), cfg.seed).unwrap();
+    let mut starts = Starts::default();
+    let r = train(&mut env, &cfg, &mut starts, &AtomicBool::new(false)).unwrap();
+    let away = starts.0.iter().filter(|&&c| c != task.terrain.start).count() as u64;
+    assert_eq!(starts.0.len(), 400);
+    assert!(away <= r.practice_episodes && away + 20 >= r.practice_episodes, "{away} of {}", r.practice_episodes);
+    assert!((150..=250).contains(&r.practice_episodes), "{} practice episodes of 400", r.practice_episodes);
+    assert!(cfg.set("practice.random_start=maybe").is_err());
+}

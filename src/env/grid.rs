@@ -67,7 +67,7 @@ impl Env for GridEnv {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
-        self.agent = self.task.terrain.start;
+        self.agent = self.task.choose_start(options.start, self.goal)?;
         self.steps = 0;
         Ok(self.observation())
     }

@@ -126,6 +126,9 @@ pub struct ResetOptions {
     pub seed: Option<u64>,
     /// A fixed goal instead of a random one; must belong to the goal set.
     pub goal: Option<Cell>,
+    /// A start other than the task's (exploring starts, for training): a free cell reachable from the
+    /// task's start, other than the goal.
+    pub start: Option<Cell>,
 }
 
 impl ResetOptions {
@@ -254,6 +257,21 @@ impl Task {
                 reason: format!("goal {g} is not a free cell reachable from the start"),
             }),
             None => Ok(self.goals[rng.random_range(0..self.goals.len())]),
+        }
+    }
+
+    /// Where an episode towards `goal` starts: the task's start, or `fixed` when it is a free cell
+    /// reachable from there other than `goal`.
+    pub fn choose_start(&self, fixed: Option<Cell>, goal: Cell) -> Result<Cell, Error> {
+        match fixed {
+            None => Ok(self.terrain.start),
+            Some(s) if s != goal && (s == self.terrain.start || self.shortest_path(s).is_some()) => Ok(s),
+            Some(s) => Err(Error::Terrain {
+                name: self.terrain.name.clone(),
+                reason: format!(
+                    "start {s} is not a free cell reachable from the task's start, other than the goal {goal}"
+                ),
+            }),
         }
     }
 

@@ -67,7 +67,7 @@ impl PhysicsEnv {
             steps: 0,
             heading,
         };
-        env.place()?;
+        env.place(start)?;
         Ok(env)
     }
 
@@ -88,12 +88,12 @@ impl PhysicsEnv {
     }
 
     /// Puts the rover at the start cell's centre with the field's start heading.
-    fn place(&mut self) -> Result<(), Error> {
+    fn place(&mut self, start: Cell) -> Result<(), Error> {
         let s = self.task.terrain.cell_size;
-        let [x, y] = cell_centre(self.task.terrain.start, s);
+        let [x, y] = cell_centre(start, s);
         let goal = cell_centre(self.goal, s);
         self.sim.reset(Pose2d { x, y, heading: self.heading }, goal)?;
-        self.agent = self.task.terrain.start;
+        self.agent = start;
         Ok(())
     }
 }
@@ -124,8 +124,9 @@ impl Env for PhysicsEnv {
             self.sim.reseed(seed ^ SLIP_STREAM);
         }
         self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
+        let start = self.task.choose_start(options.start, self.goal)?;
         self.steps = 0;
-        self.place()?;
+        self.place(start)?;
         Ok(self.observation())
     }
 
