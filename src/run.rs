@@ -4,7 +4,7 @@
 //! A run folder holds `config.toml` (the configuration used), `terrain.txt`, `summary.json`, `curve.csv`,
 //! `eval.csv`, `curve.png`, `policy/` (the checkpoint: `model.safetensors`, `policy.json` and the terrain
 //! it was trained on, `terrain.txt`), `policy-best/` (the same for the best greedy evaluation,
-//! [`BestPolicy`](crate::train::BestPolicy)) and `state.bin` (everything needed to continue training).
+//! [`BestPolicy`]) and `state.bin` (everything needed to continue training).
 //! The checkpoint and the state are rewritten at every periodic evaluation and when training is stopped
 //! early, so an interrupted run leaves its last policy behind and can resume ([`resume_dir`]).
 
