@@ -215,7 +215,7 @@ pub struct PracticeConfig {
     /// Whether a practice episode starts from a cell drawn uniformly among the reachable ones (the task's
     /// start included, its goal not) instead of the task's start: experience around the far goals from
     /// every side, where episodes from the start seldom get. Such episodes leave the goals' success
-    /// estimates alone, which are the task's.
+    /// estimates alone, which are the task's. Without practice episodes (`fraction` 0) it changes nothing.
     pub random_start: bool,
 }
 
