@@ -18,13 +18,13 @@ pub const CHECKPOINT_FORMAT: u32 = 1;
 
 /// File names inside a policy folder.
 const META_FILE: &str = "policy.json";
+const WEIGHTS_FILE: &str = "model.safetensors";
 
 /// The folder of a run's last policy inside its run folder.
 pub const POLICY_DIR: &str = "policy";
 
 /// The folder of a run's best policy (its best greedy evaluation) inside its run folder.
 pub const BEST_POLICY_DIR: &str = "policy-best";
-const WEIGHTS_FILE: &str = "model.safetensors";
 
 /// What `policy.json` holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
