@@ -209,11 +209,15 @@ impl TrainConfig {
     /// Parses TOML text; `source` names it in errors. Missing keys keep their defaults; unknown keys are
     /// errors (a typo must not silently train with a default).
     pub fn from_toml(text: &str, source: &str) -> Result<Self, Error> {
+        let migrated = migrate(text);
+        let text = migrated.as_deref().unwrap_or(text);
         // Parsed once as typed to report unknown keys and bad values with their position, then merged
         // over the defaults as a tree: a section given in part keeps its own defaults for the rest
         // (`[high]` with only `gamma` keeps the high level's widths, not the low level's).
         toml::from_str::<Self>(text).map_err(|e| {
-            let at = e.span().map_or(String::new(), |span| {
+            // A migrated text's positions are not the file's: they are left out.
+            let span = e.span().filter(|_| migrated.is_none());
+            let at = span.map_or(" ".to_string(), |span| {
                 let before = &text[..span.start.min(text.len())];
                 let line = before.matches('\n').count() + 1;
                 let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
@@ -299,6 +303,17 @@ pub fn set_key<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignment: 
     root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("'{assignment}': {}", e.message())))
 }
 
+/// A configuration written by an earlier release, rewritten with today's keys (`None` if it needs
+/// nothing): `hier.clip_targets`, which clipped the high levels' targets, is now `high.clip_targets`,
+/// beside `dqn.clip_targets` for the moves.
+fn migrate(text: &str) -> Option<String> {
+    let mut root: toml::Table = toml::from_str(text).ok()?;
+    let clip = root.get_mut("hier")?.as_table_mut()?.remove("clip_targets")?;
+    let high = root.entry("high").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    high.as_table_mut()?.entry("clip_targets").or_insert(clip);
+    Some(toml::to_string(&root).expect("a parsed table serialises"))
+}
+
 /// `base` with the TOML `text` written over it (`source` names it in errors): keys it does not give keep
 /// `base`'s values; unknown keys are errors with their position.
 pub fn merge_toml<T: Serialize + serde::de::DeserializeOwned>(base: &T, text: &str, source: &str) -> Result<T, Error> {
@@ -372,5 +387,20 @@ mod tests {
         set.set("hier.action_space=window").unwrap();
         assert_eq!(set.hier.levels, crate::agent::Levels::Fixed(2));
         assert_eq!(set.hier.action_space, crate::agent::ActionSpace::Window);
+    }
+
+    #[test]
+    fn an_earlier_releases_clipping_key_is_read_as_the_high_levels() {
+        let old = TrainConfig::from_toml("[hier]\nclip_targets = false\nlevels = 3\n", "c.toml").unwrap();
+        assert!(!old.high.clip_targets && !old.dqn.clip_targets);
+        assert_eq!(old.hier.levels, crate::agent::Levels::Fixed(3));
+        assert_eq!(old.high.hidden, DqnConfig::high_level().hidden);
+        // Today's key wins over the old one; neither changes the moves' clipping.
+        let both = "[hier]\nclip_targets = false\n[high]\nclip_targets = true\n";
+        assert!(TrainConfig::from_toml(both, "c.toml").unwrap().high.clip_targets);
+        assert!(TrainConfig::default().high.clip_targets && !TrainConfig::default().dqn.clip_targets);
+        let err = TrainConfig::from_toml("[hier]\nclip_targets = 1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("configuration: c.toml: invalid type"), "no position of another text: {err}");
+        assert!(TrainConfig::default().set("hier.clip_targets=false").is_err(), "only files are migrated");
     }
 }

@@ -26,7 +26,7 @@ use crate::agent::{
     SubgoalSpace,
 };
 use crate::config::{Algo, TrainConfig};
-use crate::env::{Env, Observation, Outcome, ResetOptions, StepInfo};
+use crate::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
 use crate::error::Error;
 use crate::eval::{EpisodeSink, EvalReport, EvalStats, evaluate_with};
 use crate::grid::{Cell, Grid};
@@ -665,6 +665,19 @@ struct Trainer<'c> {
     weight: Vec<f64>,
 }
 
+/// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
+/// H-DQN's intrinsic one) is +1 or −1 on the step that ends the episode and 0 before, so returns lie in
+/// [−1, 1]; DQN-SHAPE's potential-based term adds −Φ(s₀) + γᵀ·Φ(s_T), at most `scale` times the map's
+/// diagonal either way.
+fn low_value_range(cfg: &TrainConfig, task: &Task) -> (f32, f32) {
+    let grid = &task.terrain.grid;
+    let shaping = match cfg.algo {
+        Algo::DqnShape => cfg.shape.scale.abs() * (grid.width() as f32).hypot(grid.height() as f32),
+        _ => 0.0,
+    };
+    (-1.0 - shaping, 1.0 + shaping)
+}
+
 impl<'c> Trainer<'c> {
     fn new(cfg: &'c TrainConfig, spec: HierSpec, env: &dyn Env) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
@@ -681,11 +694,13 @@ impl<'c> Trainer<'c> {
                 _ => HighLearning::Plain { top: level == spec.levels - 1 },
             })
             .collect();
-        let mut agents = vec![Dqn::new(cfg.dqn.clone(), obs_dim, env.n_actions(), &mut rng)];
+        let low = Dqn::new(cfg.dqn.clone(), obs_dim, env.n_actions(), &mut rng);
+        let (lo, hi) = low_value_range(cfg, env.task());
+        let mut agents = vec![if cfg.dqn.clip_targets { low.with_value_range(lo, hi) } else { low }];
         for (level, how) in (1..spec.levels).zip(&learning) {
             let agent = Dqn::new(cfg.high.clone(), obs_dim, spec.space(level).n_actions(), &mut rng);
             let (lo, hi) = how.value_range(cfg.high.gamma);
-            agents.push(if cfg.hier.clip_targets { agent.with_value_range(lo, hi) } else { agent });
+            agents.push(if cfg.high.clip_targets { agent.with_value_range(lo, hi) } else { agent });
         }
         let cells = env.task().terrain.grid.len();
         let virtual_options = cfg.algo == Algo::GdhDqn && high > 0 && cfg.hier.virtual_fraction > 0.0;
@@ -863,5 +878,48 @@ impl<'c> Trainer<'c> {
             elapsed_s,
             run: self.st.clone(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agent::{HierConfig, Levels};
+    use crate::env::GridEnv;
+    use crate::terrain::Terrain;
+
+    fn ranges(cfg: &TrainConfig) -> Vec<(f32, f32)> {
+        let env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+        let spec = if cfg.algo.is_hierarchical() {
+            HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task()).unwrap()
+        } else {
+            HierSpec::flat()
+        };
+        Trainer::new(cfg, spec, &env).agents.iter().map(Dqn::value_range).collect()
+    }
+
+    #[test]
+    fn each_level_clips_its_targets_to_its_own_returns() {
+        let unclipped = (f32::NEG_INFINITY, f32::INFINITY);
+        let mut cfg = TrainConfig {
+            hier: HierConfig { levels: Levels::Fixed(2), ..HierConfig::default() },
+            ..TrainConfig::default()
+        };
+        let by_default = ranges(&cfg);
+        assert_eq!(by_default[0], unclipped, "the moves are not clipped by default");
+        let (lo, hi) = by_default[1];
+        assert!((lo + 1.0).abs() < 1e-5 && (hi - 1.1).abs() < 1e-5, "GDH-DQN's high level: [{lo}, {hi}]");
+        cfg.dqn.clip_targets = true;
+        cfg.high.clip_targets = false;
+        assert_eq!(ranges(&cfg), vec![(-1.0, 1.0), unclipped]);
+        cfg.algo = Algo::HDqn;
+        cfg.high.clip_targets = true;
+        assert_eq!(ranges(&cfg), vec![(-1.0, 1.0), (-1.0, 1.0)]);
+        // DQN-SHAPE's returns carry the potential: up to 0.1 per cell of the 10×10 map's diagonal.
+        cfg.algo = Algo::DqnShape;
+        let shaped = ranges(&cfg);
+        let d = 0.1 * 200f32.sqrt();
+        assert_eq!(shaped.len(), 1);
+        assert!((shaped[0].0 + 1.0 + d).abs() < 1e-5 && (shaped[0].1 - 1.0 - d).abs() < 1e-5, "{shaped:?}");
     }
 }

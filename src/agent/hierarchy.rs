@@ -166,10 +166,6 @@ pub struct HierConfig {
     /// that ended on the cell so far (0: uniformly). Random subgoals then lean towards the least
     /// visited ground, far from a fixed start, which the episodes otherwise seldom cover.
     pub explore_novelty: f64,
-    /// Clip the high levels' bootstrap targets to the returns their rewards allow (see
-    /// [`crate::replay::hindsight::HighLearning::value_range`]). Without it the values of subgoals
-    /// that are seldom tried can grow without bound and unlearn the level.
-    pub clip_targets: bool,
 }
 
 impl Default for HierConfig {
@@ -188,7 +184,6 @@ impl Default for HierConfig {
             mask_repeats: true,
             explore_new: true,
             explore_novelty: 0.5,
-            clip_targets: true,
         }
     }
 }

@@ -87,6 +87,12 @@ pub struct DqnConfig {
     pub safe_exploration: bool,
     /// Q-value below which a move counts as an expected collision (collisions earn −1, other moves ≥ 0).
     pub collision_q_threshold: f32,
+    /// Clip the bootstrap targets to the returns this level's rewards allow (as HER clips its targets;
+    /// [-1, 1] for the moves' sparse reward, the range of their rewards' returns for a
+    /// high level). Without it, values the level seldom corrects can feed on
+    /// their own overestimates and unlearn it. Off for the moves by default (their one-hot inputs keep
+    /// them in range), on for the high levels.
+    pub clip_targets: bool,
 }
 
 impl Default for DqnConfig {
@@ -114,6 +120,7 @@ impl Default for DqnConfig {
             epsilon_final_start: 0.75,
             safe_exploration: true,
             collision_q_threshold: -0.5,
+            clip_targets: false,
         }
     }
 }
@@ -132,6 +139,7 @@ impl DqnConfig {
             target_update_interval: 200,
             epsilon_end: 0.05,
             safe_exploration: false,
+            clip_targets: true,
             ..Self::default()
         }
     }
@@ -333,6 +341,11 @@ impl Dqn {
         assert!(lo <= hi, "value range [{lo}, {hi}]");
         self.value_range = (lo, hi);
         self
+    }
+
+    /// The bounds of the bootstrap targets (infinite when they are not clipped).
+    pub fn value_range(&self) -> (f32, f32) {
+        self.value_range
     }
 
     /// The configuration.
