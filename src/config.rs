@@ -403,4 +403,21 @@ mod tests {
         assert!(err.starts_with("configuration: c.toml: invalid type"), "no position of another text: {err}");
         assert!(TrainConfig::default().set("hier.clip_targets=false").is_err(), "only files are migrated");
     }
+
+    #[test]
+    fn the_shipped_paper_recipe_is_the_readmes() {
+        let file = TrainConfig::from_toml(include_str!("../configs/paper-moves.toml"), "paper-moves.toml").unwrap();
+        let mut set = TrainConfig::default();
+        for s in [
+            "obs=coords",
+            "dqn.safe_exploration=false",
+            "dqn.epsilon_end=0.05",
+            "dqn.lr_final_fraction=1",
+            "dqn.hidden=[256,64]",
+        ] {
+            set.set(s).unwrap();
+        }
+        assert_eq!(file, set);
+        assert_ne!(file, TrainConfig::default());
+    }
 }
