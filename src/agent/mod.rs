@@ -87,11 +87,11 @@ pub struct DqnConfig {
     pub safe_exploration: bool,
     /// Q-value below which a move counts as an expected collision (collisions earn −1, other moves ≥ 0).
     pub collision_q_threshold: f32,
-    /// Clip the bootstrap targets to the returns this level's rewards allow (as HER clips its targets;
-    /// [-1, 1] for the moves' sparse reward, the range of their rewards' returns for a
-    /// high level). Without it, values the level seldom corrects can feed on
-    /// their own overestimates and unlearn it. Off for the moves by default (their one-hot inputs keep
-    /// them in range), on for the high levels.
+    /// Clip the bootstrap targets to the returns this level's rewards allow, as HER clips its targets:
+    /// [−1, 1] for the moves' sparse reward, the range of the high-level reward's returns for a high
+    /// level. Without it, values the level seldom corrects can feed on their own overestimates and
+    /// unlearn it. Off for the moves by default (their one-hot inputs keep them in range; with
+    /// coordinates they run away), on for the high levels.
     pub clip_targets: bool,
 }
 
