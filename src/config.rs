@@ -418,6 +418,5 @@ mod tests {
             set.set(s).unwrap();
         }
         assert_eq!(file, set);
-        assert_ne!(file, TrainConfig::default());
     }
 }

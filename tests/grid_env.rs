@@ -121,6 +121,8 @@ fn an_episode_can_start_elsewhere_but_not_anywhere() {
         assert!(err.to_string().contains(&format!("start {bad}")), "{err}");
     }
     assert_eq!(env.reset(ResetOptions::goal(goal)).unwrap().agent, task.terrain.start, "by default the task's start");
+    let given = ResetOptions { goal: Some(goal), start: Some(task.terrain.start), ..ResetOptions::default() };
+    assert_eq!(env.reset(given).unwrap().agent, task.terrain.start, "the task's start may be given too");
     // Off the map to the east is off the map, not the next row.
     assert!(env.reset(ResetOptions::goal(Cell::new(12, 0))).is_err());
 }

@@ -265,7 +265,8 @@ impl Task {
     pub fn choose_start(&self, fixed: Option<Cell>, goal: Cell) -> Result<Cell, Error> {
         match fixed {
             None => Ok(self.terrain.start),
-            Some(s) if s != goal && (s == self.terrain.start || self.shortest_path(s).is_some()) => Ok(s),
+            // The start is its own shortest path, of length 0.
+            Some(s) if s != goal && self.shortest_path(s).is_some() => Ok(s),
             Some(s) => Err(Error::Terrain {
                 name: self.terrain.name.clone(),
                 reason: format!(
