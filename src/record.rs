@@ -18,7 +18,7 @@
 //! | `world/{…}/path` | the cells' centres (grid) or poses (physics) so far | per move |
 //! | `world/{…}/subgoals` | the subgoals under way, labelled with the level that chose them | per move |
 //! | `world/{…}/contacts` | contact points (physics) | per contact |
-//! | `metrics/train/{success,collision,timeout,epsilon,loss}` | per window of training episodes | per window |
+//! | `metrics/train/{success,collision,timeout,epsilon,loss,subgoal}` | per window of training episodes (`subgoal`: the hierarchies' share of level 1's subgoals reached) | per window |
 //! | `metrics/eval/{success,spl}` | greedy evaluations | per evaluation |
 //! | `log` | one line per recorded episode: where it went and how it ended | per episode |
 //!
@@ -528,6 +528,7 @@ impl<O: TrainObserver> RunRecorder<O> {
             ("metrics/train/timeout", "timeout", (230, 150, 20)),
             ("metrics/train/epsilon", "ε", (110, 110, 110)),
             ("metrics/train/loss", "loss", (40, 80, 200)),
+            ("metrics/train/subgoal", "subgoals reached", (140, 60, 170)),
             ("metrics/eval/success", "greedy success", (30, 140, 60)),
             ("metrics/eval/spl", "SPL", (40, 80, 200)),
         ] {
@@ -581,7 +582,12 @@ impl<O: TrainObserver> TrainObserver for RunRecorder<O> {
             ("metrics/train/timeout", w.timeout_rate),
             ("metrics/train/epsilon", w.epsilon),
             ("metrics/train/loss", w.loss),
+            ("metrics/train/subgoal", w.subgoal_rate),
         ] {
+            // NaN: no gradient step yet, or no subgoals (a flat learner).
+            if v.is_nan() {
+                continue;
+            }
             let _ = rec.log(path, &Scalars::single(v));
         }
         self.inner.on_window(w);

@@ -56,6 +56,9 @@ pub struct WindowStats {
     pub loss: f64,
     /// Environment steps done at the end of the window.
     pub env_steps: u64,
+    /// Fraction of level 1's subgoals in the window's episodes that the moves reached (NaN for the flat
+    /// algorithms): whether the low level delivers what the level above asks of it.
+    pub subgoal_rate: f64,
 }
 
 /// Where training stands, reported after every episode.
@@ -344,6 +347,13 @@ pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize) -> 
     Box::new(HierPolicy::new(spec.clone(), nets, cells))
 }
 
+/// Level 1's subgoals of one episode: how many ended, how many of those the moves reached.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct SubgoalCount {
+    set: u64,
+    reached: u64,
+}
+
 /// Accumulates one window of episodes.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 struct WindowAcc {
@@ -354,12 +364,16 @@ struct WindowAcc {
     steps: u64,
     loss_sum: f64,
     loss_n: u64,
+    subgoals: u64,
+    subgoals_reached: u64,
 }
 
 impl WindowAcc {
-    fn add(&mut self, outcome: Outcome, steps: u32) {
+    fn add(&mut self, outcome: Outcome, steps: u32, subgoals: SubgoalCount) {
         self.episodes += 1;
         self.steps += steps as u64;
+        self.subgoals += subgoals.set;
+        self.subgoals_reached += subgoals.reached;
         match outcome {
             Outcome::Success => self.successes += 1,
             Outcome::Collision => self.collisions += 1,
@@ -379,6 +393,11 @@ impl WindowAcc {
             epsilon,
             loss: if self.loss_n > 0 { self.loss_sum / self.loss_n as f64 } else { f64::NAN },
             env_steps,
+            subgoal_rate: if self.subgoals > 0 {
+                self.subgoals_reached as f64 / self.subgoals as f64
+            } else {
+                f64::NAN
+            },
         };
         *self = Self::default();
         w
@@ -480,6 +499,7 @@ pub fn train_from(
         };
         let mut obs = env.reset(reset)?;
         t.stack.begin();
+        t.subgoals = SubgoalCount::default();
         let mut sink = observer.train_sink(t.st.episodes + 1);
         if let Some(s) = sink.as_deref_mut() {
             s.begin(&obs);
@@ -541,7 +561,7 @@ pub fn train_from(
             st.practice_episodes += 1;
         } else {
             st.successes += (outcome == Outcome::Success) as u64;
-            st.window.add(outcome, steps);
+            st.window.add(outcome, steps, t.subgoals);
         }
         if st.window.episodes == cfg.window {
             let w = st.window.finish(st.episodes, epsilon, st.env_steps);
@@ -663,6 +683,8 @@ struct Trainer<'c> {
     spaces: Vec<SubgoalSpace>,
     /// Exploration weights of a high level's actions.
     weight: Vec<f64>,
+    /// Level 1's subgoals in the episode so far.
+    subgoals: SubgoalCount,
 }
 
 /// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
@@ -741,6 +763,7 @@ impl<'c> Trainer<'c> {
             valid: Vec::new(),
             spaces,
             weight: Vec::new(),
+            subgoals: SubgoalCount::default(),
         }
     }
 
@@ -751,6 +774,10 @@ impl<'c> Trainer<'c> {
         for i in 0..self.ended.len() {
             let e = self.ended[i];
             let level = e.frame.level;
+            if level == 1 {
+                self.subgoals.set += 1;
+                self.subgoals.reached += (e.reached == e.frame.subgoal) as u64;
+            }
             self.flush(level - 1);
             let t = OptionTransition::of(&e, self.stack.spec().space(level));
             for t in std::iter::once(t).chain(t.missed()) {

@@ -25,6 +25,10 @@ fn gdh_dqn_solves_the_10x10_map_on_a_bounded_budget() {
     assert!(e.success_rate >= 0.95, "greedy success {:.3} after {} episodes", e.success_rate, r.episodes);
     assert!(e.collision_rate <= 0.02, "collisions {:.3}", e.collision_rate);
     assert!(r.high_updates[0] > 1_000, "the high level learned: {:?} gradient steps", r.high_updates);
+    // Under ε-greedy moves the low level still delivers most of the subgoals it is set (an untrained one
+    // reaches a few per cent); the first window's rate is below.
+    let (first, last) = (r.windows[0].subgoal_rate, r.windows.last().unwrap().subgoal_rate);
+    assert!(last >= 0.5 && last > first, "subgoals reached: {first:.3} in the first window, {last:.3} in the last");
 }
 
 #[test]

@@ -65,6 +65,11 @@ fn every_algorithm_trains_and_reports_consistent_rates() {
         for w in &r.windows {
             let total = w.success_rate + w.collision_rate + w.timeout_rate;
             assert!((total - 1.0).abs() < 1e-9, "{algo}: rates sum to {total}");
+            if algo.is_hierarchical() {
+                assert!((0.0..=1.0).contains(&w.subgoal_rate), "{algo}: subgoal rate {}", w.subgoal_rate);
+            } else {
+                assert!(w.subgoal_rate.is_nan(), "{algo} has no subgoals");
+            }
         }
         let e = r.final_eval.stats;
         assert!((e.success_rate + e.collision_rate + e.timeout_rate - 1.0).abs() < 1e-9);

@@ -70,6 +70,7 @@ fn a_training_recording_has_the_documented_entities_timelines_and_rows() {
     assert_eq!(rows.get("/log"), Some(&(train + evals)));
     // The series' static style, then one row per window of 100 and per evaluation.
     assert_eq!(rows.get("/metrics/train/success"), Some(&(1 + 3)), "one row per window of 100");
+    assert_eq!(rows.get("/metrics/train/subgoal"), Some(&(1 + 3)), "the hierarchy's subgoal rate");
     assert_eq!(rows.get("/metrics/eval/success"), Some(&(1 + 3)));
     // A rover footprint at the start of each episode and after every move.
     assert!(rows["/world/train/rover"] > train && rows["/world/eval/rover"] > evals);

@@ -31,6 +31,10 @@ pub struct TrainFigures {
     pub mean_steps_at_best: f64,
     /// Success rate of the last window.
     pub final_window_success_rate: f64,
+    /// Fraction of level 1's subgoals that the moves reached in the best window (absent for the flat
+    /// algorithms, and before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subgoal_rate_at_best: Option<f64>,
 }
 
 impl TrainFigures {
@@ -46,6 +50,7 @@ impl TrainFigures {
         let (h, e, c, t, s) = best.map_or((0.0, 0, 0.0, 0.0, 0.0), |b| {
             (b.success_rate, b.episode, b.collision_rate, b.timeout_rate, b.mean_steps)
         });
+        let subgoals = best.map(|b| b.subgoal_rate).filter(|r| !r.is_nan());
         Self {
             highest_success_rate: h,
             best_window_episode: e,
@@ -54,6 +59,7 @@ impl TrainFigures {
             timeout_rate_at_best: t,
             mean_steps_at_best: s,
             final_window_success_rate: windows.last().map_or(0.0, |w| w.success_rate),
+            subgoal_rate_at_best: subgoals,
         }
     }
 }
@@ -151,13 +157,15 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), Error> {
 
 /// The training curve as CSV, one row per window.
 pub fn curve_csv(windows: &[WindowStats]) -> String {
-    let mut s =
-        String::from("episode,episodes,success_rate,collision_rate,timeout_rate,mean_steps,epsilon,loss,env_steps\n");
+    let mut s = String::from(
+        "episode,episodes,success_rate,collision_rate,timeout_rate,mean_steps,epsilon,loss,env_steps,subgoal_rate\n",
+    );
+    // NaN (no gradient step yet; no subgoals for a flat learner) as an empty field.
+    let field = |v: f64, digits: usize| if v.is_nan() { String::new() } else { format!("{v:.digits$}") };
     for w in windows {
-        let loss = if w.loss.is_nan() { String::new() } else { format!("{:.6}", w.loss) };
         writeln!(
             s,
-            "{},{},{:.4},{:.4},{:.4},{:.3},{:.4},{},{}",
+            "{},{},{:.4},{:.4},{:.4},{:.3},{:.4},{},{},{}",
             w.episode,
             w.episodes,
             w.success_rate,
@@ -165,8 +173,9 @@ pub fn curve_csv(windows: &[WindowStats]) -> String {
             w.timeout_rate,
             w.mean_steps,
             w.epsilon,
-            loss,
-            w.env_steps
+            field(w.loss, 6),
+            w.env_steps,
+            field(w.subgoal_rate, 4)
         )
         .expect("writing to a string");
     }
@@ -215,9 +224,10 @@ pub fn summary_table(s: &Summary) -> String {
     let _ = writeln!(t, "             average success {}", pct(s.train.average_success_rate));
     let _ = writeln!(
         t,
-        "             at best window: collision {}  timeout {}",
+        "             at best window: collision {}  timeout {}{}",
         pct(s.train.collision_rate_at_best),
-        pct(s.train.timeout_rate_at_best)
+        pct(s.train.timeout_rate_at_best),
+        s.train.subgoal_rate_at_best.map_or(String::new(), |r| format!("  subgoals reached {}", pct(r)))
     );
     t.push_str(&eval_table(&s.eval));
     if let Some(b) = s.best_eval.filter(|b| b.episode != s.episodes) {
@@ -288,6 +298,7 @@ mod tests {
             epsilon: 0.1,
             loss: f64::NAN,
             env_steps: episode * 5,
+            subgoal_rate: f64::NAN,
         }
     }
 
@@ -301,6 +312,11 @@ mod tests {
         assert_eq!(f.final_window_success_rate, 1.0);
         let partial = TrainFigures::of(&[w(50, 50, 0.3)], 100, 15, 50);
         assert_eq!(partial.highest_success_rate, 0.3);
+        // A flat learner has no subgoals; a hierarchy's rate is the best window's.
+        assert_eq!(f.subgoal_rate_at_best, None);
+        let hier = |e, s, g| WindowStats { subgoal_rate: g, ..w(e, 100, s) };
+        let f = TrainFigures::of(&[hier(100, 0.5, 0.4), hier(200, 0.9, 0.8), hier(300, 0.7, 0.9)], 100, 210, 300);
+        assert_eq!(f.subgoal_rate_at_best, Some(0.8));
     }
 
     #[test]
@@ -310,6 +326,11 @@ mod tests {
         assert_eq!(lines.len(), 3);
         assert!(lines[0].starts_with("episode,episodes,success_rate"));
         assert!(lines[2].starts_with("200,100,0.7500,0.2500,"));
+        assert!(lines[0].ends_with(",loss,env_steps,subgoal_rate"));
+        // NaN figures (no gradient step yet, no subgoals) are empty fields.
+        assert!(lines[1].ends_with(",,500,"), "{}", lines[1]);
+        let hier = curve_csv(&[WindowStats { subgoal_rate: 0.625, ..w(100, 100, 0.5) }]);
+        assert!(hier.lines().nth(1).unwrap().ends_with(",500,0.6250"));
     }
 }
 
@@ -325,7 +346,7 @@ pub struct Band {
 }
 
 impl Band {
-    /// The band of `values` (at least one).
+    /// The band of `values` (at least one); NaN throughout if any is NaN.
     pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
         let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
         for v in values {
@@ -333,6 +354,10 @@ impl Band {
             sum += v;
             min = min.min(v);
             max = max.max(v);
+        }
+        if sum.is_nan() {
+            // A seed without the figure: the band has none either (min and max would skip the NaN).
+            return Self { mean: f64::NAN, min: f64::NAN, max: f64::NAN };
         }
         Self { mean: sum / n.max(1) as f64, min, max }
     }
@@ -351,6 +376,8 @@ pub struct WindowBand {
     pub timeout: Band,
     /// Mean steps per episode.
     pub mean_steps: Band,
+    /// Fraction of level 1's subgoals reached (NaN throughout for the flat algorithms).
+    pub subgoal: Band,
 }
 
 /// The curves of several seeds, window by window, as far as every seed got.
@@ -365,22 +392,28 @@ pub fn aggregate_windows(curves: &[&[WindowStats]]) -> Vec<WindowBand> {
                 collision: col(|w| w.collision_rate),
                 timeout: col(|w| w.timeout_rate),
                 mean_steps: col(|w| w.mean_steps),
+                subgoal: col(|w| w.subgoal_rate),
             }
         })
         .collect()
 }
 
-/// The curve over seeds as CSV: mean, min and max of every rate and of the mean steps, per window.
+/// The curve over seeds as CSV: mean, min and max of every rate and of the mean steps, per window
+/// (the subgoal rate's fields empty for the flat algorithms).
 pub fn band_csv(bands: &[WindowBand]) -> String {
     let mut s = String::from("episode");
-    for name in ["success_rate", "collision_rate", "timeout_rate", "mean_steps"] {
+    for name in ["success_rate", "collision_rate", "timeout_rate", "mean_steps", "subgoal_rate"] {
         let _ = write!(s, ",{name}_mean,{name}_min,{name}_max");
     }
     s.push('\n');
     for b in bands {
         let _ = write!(s, "{}", b.episode);
-        for band in [b.success, b.collision, b.timeout, b.mean_steps] {
-            let _ = write!(s, ",{:.4},{:.4},{:.4}", band.mean, band.min, band.max);
+        for band in [b.success, b.collision, b.timeout, b.mean_steps, b.subgoal] {
+            if band.mean.is_nan() {
+                s.push_str(",,,");
+            } else {
+                let _ = write!(s, ",{:.4},{:.4},{:.4}", band.mean, band.min, band.max);
+            }
         }
         s.push('\n');
     }
@@ -433,6 +466,11 @@ impl SeedsSummary {
             timeout_rate_at_best: mean(|s| s.train.timeout_rate_at_best),
             mean_steps_at_best: mean(|s| s.train.mean_steps_at_best),
             final_window_success_rate: mean(|s| s.train.final_window_success_rate),
+            subgoal_rate_at_best: runs
+                .iter()
+                .map(|s| s.train.subgoal_rate_at_best)
+                .collect::<Option<Vec<f64>>>()
+                .map(|r| Band::of(r).mean),
         };
         let mean_eval = |of: &[EvalStats]| {
             let mean = |f: fn(&EvalStats) -> f64| Band::of(of.iter().map(f)).mean;
@@ -512,6 +550,7 @@ mod band_tests {
             epsilon: 0.1,
             loss: 0.0,
             env_steps: 0,
+            subgoal_rate: f64::NAN,
         };
         let a = [w(100, 0.2), w(200, 0.6)];
         let b = [w(100, 0.4)];
@@ -520,5 +559,14 @@ mod band_tests {
         let s = bands[0].success;
         assert!((s.mean - 0.3).abs() < 1e-12 && s.min == 0.2 && s.max == 0.4);
         assert!((bands[0].mean_steps.mean - 3.0).abs() < 1e-12);
+        // Flat learners have no subgoal rate: its fields stay empty.
+        assert!(bands[0].subgoal.mean.is_nan() && bands[0].subgoal.min.is_nan());
+        let row = band_csv(&bands).lines().nth(1).unwrap().to_string();
+        assert!(row.ends_with(",,,"), "{row}");
+        let h = |g| WindowStats { subgoal_rate: g, ..w(100, 0.5) };
+        let bands = aggregate_windows(&[&[h(0.5)], &[h(0.7)]]);
+        let g = bands[0].subgoal;
+        assert!((g.mean - 0.6).abs() < 1e-12 && g.min == 0.5 && g.max == 0.7);
+        assert!(band_csv(&bands).lines().nth(1).unwrap().ends_with(",0.6000,0.5000,0.7000"));
     }
 }
