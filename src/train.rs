@@ -347,10 +347,10 @@ pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize) -> 
     Box::new(HierPolicy::new(spec.clone(), nets, cells))
 }
 
-/// Level 1's subgoals of one episode: how many ended, how many of those the moves reached.
+/// Level 1's subgoals of one episode: how many it chose (counted as each ends), how many the moves reached.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct SubgoalCount {
-    set: u64,
+    chosen: u64,
     reached: u64,
 }
 
@@ -372,7 +372,7 @@ impl WindowAcc {
     fn add(&mut self, outcome: Outcome, steps: u32, subgoals: SubgoalCount) {
         self.episodes += 1;
         self.steps += steps as u64;
-        self.subgoals += subgoals.set;
+        self.subgoals += subgoals.chosen;
         self.subgoals_reached += subgoals.reached;
         match outcome {
             Outcome::Success => self.successes += 1,
@@ -775,7 +775,7 @@ impl<'c> Trainer<'c> {
             let e = self.ended[i];
             let level = e.frame.level;
             if level == 1 {
-                self.subgoals.set += 1;
+                self.subgoals.chosen += 1;
                 self.subgoals.reached += (e.reached == e.frame.subgoal) as u64;
             }
             self.flush(level - 1);
