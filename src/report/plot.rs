@@ -130,6 +130,16 @@ fn plot(path: &Path, title: &str, bands: &[WindowBand], evals: &[(u64, EvalStats
             .label(format!("{name}{label}"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
+    if !bands.is_empty() && bands.iter().all(|b| !b.subgoal.mean.is_nan()) {
+        // The hierarchies' share of level 1's subgoals reached, dashed: a rate of subgoals, not of episodes.
+        let purple = RGBColor(140, 60, 170);
+        let points = bands.iter().map(|b| (b.episode as f64, 100.0 * b.subgoal.mean));
+        rates
+            .draw_series(DashedLineSeries::new(points, 6, 4, purple.stroke_width(2)))
+            .map_err(|e| fail(e.to_string()))?
+            .label(format!("subgoals reached{label}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], purple.stroke_width(2)));
+    }
     if !evals.is_empty() {
         let blue = RGBColor(40, 80, 200);
         rates
