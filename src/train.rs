@@ -186,19 +186,40 @@ impl RunLog {
     }
 }
 
+/// What a training state file begins with: the encoding is not self-describing, so a state written by a
+/// release with other fields would otherwise decode into nonsense or fail with a bare decoding error.
+const STATE_MAGIC: &[u8; 8] = b"MNSTATE\0";
+
 impl TrainState {
-    /// Writes the state to `path` (a compact binary encoding).
+    /// The layout of the state file this release writes and reads; raised whenever any type inside
+    /// [`TrainState`] changes its fields. Files from before the header (format 1) have no magic.
+    pub const FORMAT: u32 = 2;
+
+    /// Writes the state to `path`: a header (magic and [`TrainState::FORMAT`]), then a compact binary
+    /// encoding.
     pub fn save(&self, path: &std::path::Path) -> Result<(), Error> {
-        let bytes =
-            postcard::to_allocvec(self).map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })?;
-        std::fs::write(path, bytes).map_err(|e| crate::error::io_error(path, e))
+        let mut bytes = STATE_MAGIC.to_vec();
+        bytes.extend_from_slice(&Self::FORMAT.to_le_bytes());
+        postcard::to_extend(self, bytes)
+            .map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })
+            .and_then(|bytes| std::fs::write(path, bytes).map_err(|e| crate::error::io_error(path, e)))
     }
 
-    /// Reads a state written by [`TrainState::save`].
+    /// Reads a state written by [`TrainState::save`] of a release with the same [`TrainState::FORMAT`].
     pub fn load(path: &std::path::Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path).map_err(|e| crate::error::io_error(path, e))?;
-        postcard::from_bytes(&bytes)
-            .map_err(|e| Error::Checkpoint { path: path.into(), reason: format!("not a training state: {e}") })
+        let bad = |reason: String| Error::Checkpoint { path: path.into(), reason };
+        let Some(rest) = bytes.strip_prefix(STATE_MAGIC) else {
+            return Err(bad("not a training state of this release (an earlier release's, or another file)".into()));
+        };
+        let (format, body) = rest.split_first_chunk::<4>().ok_or_else(|| bad("truncated header".into()))?;
+        match u32::from_le_bytes(*format) {
+            Self::FORMAT => postcard::from_bytes(body).map_err(|e| bad(format!("not a training state: {e}"))),
+            other => Err(bad(format!(
+                "training state format {other}, this release reads format {}: resume it with the release that wrote it",
+                Self::FORMAT
+            ))),
+        }
     }
 }
 

@@ -149,6 +149,24 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     let empty = tempfile::tempdir().unwrap();
     let err = marsnav::run::resume_dir(empty.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap_err();
     assert!(err.to_string().contains("state.bin"), "{err}");
+
+    // A state from another release is refused by its header, not misread.
+    let state = b.path().join("state.bin");
+    let bytes = std::fs::read(&state).unwrap();
+    let resume = || marsnav::run::resume_dir(b.path(), Some(2_200), &mut Quiet, &AtomicBool::new(false)).unwrap_err();
+    let f = marsnav::train::TrainState::FORMAT;
+    let mut newer = bytes.clone();
+    newer[8..12].copy_from_slice(&(f + 1).to_le_bytes());
+    std::fs::write(&state, &newer).unwrap();
+    let err = resume().to_string();
+    assert!(err.contains(&format!("format {}, this release reads format {f}", f + 1)), "{err}");
+    std::fs::write(&state, &bytes[12..]).unwrap();
+    assert!(resume().to_string().contains("not a training state of this release"));
+    std::fs::write(&state, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(resume().to_string().contains("not a training state:"));
+    std::fs::write(&state, &bytes).unwrap();
+    let (again, _) = marsnav::run::resume_dir(b.path(), Some(2_200), &mut Quiet, &AtomicBool::new(false)).unwrap();
+    assert_eq!(again.episodes, 2_200);
 }
 
 #[test]
