@@ -162,6 +162,8 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     assert!(err.contains(&format!("format {}, this release reads format {f}", f + 1)), "{err}");
     std::fs::write(&state, &bytes[12..]).unwrap();
     assert!(resume().to_string().contains("not a training state of this release"));
+    std::fs::write(&state, &bytes[..10]).unwrap();
+    assert!(resume().to_string().contains("truncated header"));
     std::fs::write(&state, &bytes[..bytes.len() / 2]).unwrap();
     assert!(resume().to_string().contains("not a training state:"));
     std::fs::write(&state, &bytes).unwrap();
