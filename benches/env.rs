@@ -4,10 +4,10 @@ use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::{Env, GridEnv, ResetOptions};
-use marsnav::terrain::Terrain;
+use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, train};
+use marsnav::world::env::{Env, GridEnv, ResetOptions};
+use marsnav::world::terrain::Terrain;
 
 fn grid_step(c: &mut Criterion) {
     let mut env = GridEnv::new(Terrain::bundled("paper-20x20").unwrap(), 0).unwrap();

@@ -1,7 +1,7 @@
 //! The Q-network's hot paths: acting (one forward + argmax) and learning (one Adam step on a batch).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use marsnav::nn::{Adam, AdamConfig, Mlp, argmax, clip_grad_norm, huber};
+use marsnav::agent::nn::{Adam, AdamConfig, Mlp, argmax, clip_grad_norm, huber};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;

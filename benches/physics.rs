@@ -4,11 +4,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use marsnav::env::{Env, PhysicsEnv, ResetOptions};
-use marsnav::grid::{Cell, Move};
-use marsnav::physics::{Command, PhysicsConfig, RoverSim};
-use marsnav::terrain::Terrain;
-use marsnav::terrain::field::{Field, Rock};
+use marsnav::world::env::{Env, PhysicsEnv, ResetOptions};
+use marsnav::world::physics::{Command, PhysicsConfig, RoverSim};
+use marsnav::world::terrain::Terrain;
+use marsnav::world::terrain::{Field, Rock};
+use marsnav::world::{Cell, Move};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -74,7 +74,7 @@ fn physics_env_step(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             if k.is_multiple_of(50) {
-                sim.reset(marsnav::physics::Pose2d { x: 1.5, y: 1.5, heading: 0.0 }, [30.0, 30.0]).unwrap();
+                sim.reset(marsnav::world::physics::Pose2d { x: 1.5, y: 1.5, heading: 0.0 }, [30.0, 30.0]).unwrap();
             }
             // Turning in place on the start cell: no contact ends the period early.
             black_box(sim.step(Command { forward: 0.0, turn: 1.0 }).slip)

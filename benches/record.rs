@@ -4,11 +4,11 @@
 use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use marsnav::config::{Algo, RecordConfig, TrainConfig};
-use marsnav::env::GridEnv;
-use marsnav::record::{Layout, RecordSetup, RunRecorder, Viewer, open};
-use marsnav::terrain::Terrain;
+use marsnav::output::recording::{Layout, RecordSetup, RunRecorder, Viewer, open};
+use marsnav::train::{Algo, RecordConfig, TrainConfig};
 use marsnav::train::{Quiet, train};
+use marsnav::world::env::GridEnv;
+use marsnav::world::terrain::Terrain;
 
 fn recording_overhead(c: &mut Criterion) {
     let cfg = TrainConfig { algo: Algo::DqnHer, episodes: 2_000, eval_every: 0, ..TrainConfig::default() };

@@ -1,8 +1,8 @@
 //! Generating and rasterising a 1,000 × 1,000-cell (3 km × 3 km) field at rock abundance k = 0.15.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use marsnav::terrain::generate::{GeneratorConfig, generate};
-use marsnav::terrain::{RasterConfig, rasterise};
+use marsnav::world::terrain::{GeneratorConfig, generate};
+use marsnav::world::terrain::{RasterConfig, rasterise};
 
 fn big_field(c: &mut Criterion) {
     let mut cfg = GeneratorConfig::preset("jezero").unwrap();

@@ -3,11 +3,11 @@
 //!
 //! `cargo run --release --example drive`
 
-use marsnav::env::{Env, PhysicsEnv, ResetOptions};
-use marsnav::grid::{Cell, Move};
-use marsnav::physics::{Command, PhysicsConfig, Pose2d, RoverSim};
-use marsnav::terrain::Terrain;
-use marsnav::terrain::field::{Field, Rock, SandPatch};
+use marsnav::world::env::{Env, PhysicsEnv, ResetOptions};
+use marsnav::world::physics::{Command, PhysicsConfig, Pose2d, RoverSim};
+use marsnav::world::terrain::Terrain;
+use marsnav::world::terrain::{Field, Rock, SandPatch};
+use marsnav::world::{Cell, Move};
 
 fn main() -> Result<(), marsnav::Error> {
     // A 30 m × 15 m field: a rock ahead of the rover, a sand patch beyond it.

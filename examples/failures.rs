@@ -3,9 +3,9 @@
 //!
 //! `cargo run --release --example failures -- runs/gdh-dqn-paper-10x10-s0`
 
-use marsnav::env::Outcome;
-use marsnav::grid::Cell;
-use marsnav::run::{EvalSpec, eval_policy, policy_terrain};
+use marsnav::usecase::{EvalSpec, eval_policy, policy_terrain};
+use marsnav::world::Cell;
+use marsnav::world::env::Outcome;
 
 fn main() -> Result<(), marsnav::Error> {
     let dir = std::env::args().nth(1).unwrap_or_else(|| "runs/gdh-dqn-paper-10x10-s0".into());

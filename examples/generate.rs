@@ -5,13 +5,13 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::TrainConfig;
-use marsnav::env::GridEnv;
-use marsnav::report::plot_field;
-use marsnav::terrain::generate::{GeneratorConfig, Placement, generate};
-use marsnav::terrain::survey::survey;
-use marsnav::terrain::{RasterConfig, Terrain};
+use marsnav::output::plot_field;
+use marsnav::train::TrainConfig;
 use marsnav::train::{Quiet, train};
+use marsnav::world::env::GridEnv;
+use marsnav::world::terrain::survey;
+use marsnav::world::terrain::{GeneratorConfig, Placement, generate};
+use marsnav::world::terrain::{RasterConfig, Terrain};
 
 fn main() -> Result<(), marsnav::Error> {
     let mut args = std::env::args().skip(1);

@@ -5,10 +5,10 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::TrainConfig;
-use marsnav::reproduce::{PaperTable, ReproduceSpec, markdown, reproduce};
-use marsnav::run::RunSpec;
+use marsnav::train::TrainConfig;
 use marsnav::train::{Quiet, TrainObserver};
+use marsnav::usecase::RunSpec;
+use marsnav::usecase::{PaperTable, ReproduceSpec, reproduce};
 
 fn main() -> Result<(), marsnav::Error> {
     let out = std::env::args().nth(1).unwrap_or_else(|| "/tmp/marsnav-table-3".into());
@@ -22,6 +22,6 @@ fn main() -> Result<(), marsnav::Error> {
     };
     let quiet = |_: &RunSpec| -> Box<dyn TrainObserver + Send> { Box::new(Quiet) };
     let table = reproduce(&spec, &quiet, &AtomicBool::new(false))?;
-    print!("{}", markdown(&table));
+    print!("{}", table.markdown());
     Ok(())
 }

@@ -6,10 +6,10 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use marsnav::config::TrainConfig;
-use marsnav::run::{RunSpec, resume_dir, train_seeds, train_to_dir};
-use marsnav::terrain::Terrain;
+use marsnav::train::TrainConfig;
 use marsnav::train::{Progress, Quiet, TrainObserver};
+use marsnav::usecase::{RunSpec, resume_dir, train_seeds, train_to_dir};
+use marsnav::world::terrain::Terrain;
 
 /// Asks training to stop once `at` episodes are done, as Ctrl-C does.
 struct StopAt<'a>(u64, &'a AtomicBool);
@@ -31,7 +31,7 @@ fn main() -> Result<(), marsnav::Error> {
     let spec = RunSpec { terrain: terrain.clone(), config: config.clone(), out: root.join("seeds") };
     let quiet = |_: &RunSpec| -> Box<dyn TrainObserver + Send> { Box::new(Quiet) };
     let summary = train_seeds(&spec, &[0, 1, 2], 2, &quiet, &AtomicBool::new(false))?;
-    print!("{}", marsnav::report::seeds_table(&summary));
+    print!("{}", marsnav::output::seeds_table(&summary));
 
     // A run stopped after 1,500 episodes, then resumed to the end.
     let spec = RunSpec { terrain, config, out: root.join("resumed") };

@@ -6,11 +6,12 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::agent::{HierPolicy, Policy};
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::{Env, GridEnv, ResetOptions};
-use marsnav::terrain::Terrain;
+use marsnav::agent::Policy;
+use marsnav::agent::hierarchy::HierPolicy;
+use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, train};
+use marsnav::world::env::{Env, GridEnv, ResetOptions};
+use marsnav::world::terrain::Terrain;
 
 fn main() -> Result<(), marsnav::Error> {
     let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 5_000, ..TrainConfig::default() };

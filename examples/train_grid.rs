@@ -5,11 +5,11 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::{Env, GridEnv};
-use marsnav::eval::evaluate;
-use marsnav::terrain::Terrain;
+use marsnav::train::evaluate;
+use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Progress, TrainObserver, train};
+use marsnav::world::env::{Env, GridEnv};
+use marsnav::world::terrain::Terrain;
 
 /// Prints a line every 1,000 episodes.
 struct Every1000;
@@ -42,7 +42,7 @@ fn main() -> Result<(), marsnav::Error> {
         s.goals,
         s.spl
     );
-    let worst = report.episodes.iter().filter(|e| e.outcome != marsnav::env::Outcome::Success).count();
+    let worst = report.episodes.iter().filter(|e| e.outcome != marsnav::world::env::Outcome::Success).count();
     println!(
         "{worst} goal(s) missed; the map is {}×{}",
         env.task().terrain.grid.width(),

@@ -5,13 +5,13 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::physics::PhysicsConfig;
-use marsnav::report::transfer_table;
-use marsnav::run::{RunSpec, train_to_dir};
-use marsnav::terrain::Terrain;
 use marsnav::train::Quiet;
-use marsnav::transfer::{Goals, TransferSpec, transfer, write_transfer};
+use marsnav::train::{Algo, TrainConfig};
+use marsnav::usecase::transfer_table;
+use marsnav::usecase::{Goals, TransferSpec, transfer, write_transfer};
+use marsnav::usecase::{RunSpec, train_to_dir};
+use marsnav::world::physics::PhysicsConfig;
+use marsnav::world::terrain::Terrain;
 
 fn main() -> Result<(), marsnav::Error> {
     let terrain = Terrain::bundled("paper-10x10")?;

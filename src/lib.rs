@@ -1,42 +1,39 @@
 //! marsnav: training and checking map-less navigation policies for a Mars rover.
 //!
-//! The modules follow the data flow:
-//! [`terrain`] (files, bundled maps, continuous fields and their rasterisation) → [`grid`] (cells, moves,
-//! shortest paths) and [`physics`] (the rapier2d rover) → [`env`](mod@env) (the episode contract, the grid world
-//! and the physics world's discrete-action wrapper) → [`agent`] (the DQN learner and its [`nn`]
-//! Q-network, fed by [`replay`] with hindsight relabelling) → [`train`] and [`eval`] → [`report`]
-//! (summary, curves, plots), tied together on disk by [`run`], with [`transfer`] comparing one policy in
-//! both worlds and [`reproduce`] rerunning the paper's tables; [`config`] holds every hyper-parameter. The
-//! `marsnav` binary is a thin command line over these calls.
+//! The modules follow the data flow, each importing only those before it:
 //!
-//! ```no_run
+//! | module | what it holds |
+//! |---|---|
+//! | [`world`] | the grid of 3 m cells, [terrains](world::terrain) (files, bundled maps, generated Mars-like fields), the rapier2d [physics](world::physics) rover, and the [`env`](world::env) contract both worlds keep |
+//! | [`agent`] | the learners: the Q-network ([`agent::nn`]), replay with hindsight ([`agent::replay`]), the DQN learner, the [hierarchy](agent::hierarchy) above it, saved policies |
+//! | [`train`] | every hyper-parameter ([`train::TrainConfig`]), the training loop ([`train::train`]) and greedy evaluation ([`train::evaluate`]) |
+//! | [`output`] | results as files and pictures: `summary.json`, curves, tables, plots, Rerun recordings |
+//! | [`usecase`] | what a user asks for: a run folder, several seeds, a saved policy's evaluation, the transfer check, the paper's tables, a recording of a policy |
+//!
+//! [`error`] is shared by all. The `marsnav` binary is a thin command line over [`usecase`] and
+//! [`output`]. Train DQN-HER on the bundled 10×10 map and evaluate the policy greedily on every
+//! reachable goal:
+//!
+//! ```
 //! use std::sync::atomic::AtomicBool;
-//! use marsnav::{config::{Algo, TrainConfig}, env::GridEnv, terrain::Terrain, train::{train, Quiet}};
+//! use marsnav::train::{Algo, Quiet, TrainConfig, train};
+//! use marsnav::world::{env::GridEnv, terrain::Terrain};
 //!
 //! let terrain = Terrain::bundled("paper-10x10")?;
 //! let mut env = GridEnv::new(terrain, 0)?;
-//! let cfg = TrainConfig { algo: Algo::DqnHer, episodes: 3_000, ..TrainConfig::default() };
+//! let cfg = TrainConfig { algo: Algo::DqnHer, episodes: 300, eval_every: 0, ..TrainConfig::default() };
 //! let run = train(&mut env, &cfg, &mut Quiet, &AtomicBool::new(false))?;
-//! println!("greedy success {:.2}", run.final_eval.stats.success_rate);
+//! let eval = &run.final_eval.stats;
+//! assert_eq!(eval.goals, 75);
+//! println!("greedy success {:.2}, SPL {:.3}", eval.success_rate, eval.spl);
 //! # Ok::<(), marsnav::Error>(())
 //! ```
 
 pub mod agent;
-pub mod config;
-pub mod env;
 pub mod error;
-pub mod eval;
-pub mod grid;
-pub mod nn;
-pub mod physics;
-#[cfg(feature = "rerun")]
-pub mod record;
-pub mod replay;
-pub mod report;
-pub mod reproduce;
-pub mod run;
-pub mod terrain;
+pub mod output;
 pub mod train;
-pub mod transfer;
+pub mod usecase;
+pub mod world;
 
 pub use error::{Error, Result};

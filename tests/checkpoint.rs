@@ -3,12 +3,12 @@
 use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::Checkpoint;
-use marsnav::config::TrainConfig;
-use marsnav::run::{EvalSpec, RunSpec, eval_policy, train_to_dir};
-use marsnav::terrain::Terrain;
 use marsnav::train::Quiet;
+use marsnav::train::TrainConfig;
+use marsnav::usecase::{EvalSpec, RunSpec, eval_policy, train_to_dir};
+use marsnav::world::terrain::Terrain;
 
-fn trained(dir: &std::path::Path) -> marsnav::report::Summary {
+fn trained(dir: &std::path::Path) -> marsnav::output::Summary {
     let spec = RunSpec {
         terrain: Terrain::bundled("paper-10x10").unwrap(),
         config: TrainConfig { episodes: 200, eval_every: 100, ..TrainConfig::default() },
@@ -116,9 +116,9 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     assert!(stopped.updates > 0 && straight.updates > stopped.updates, "learning must be under way when stopped");
     let mut resumed_bests = Bests::default();
     let (resumed, resumed_run) =
-        marsnav::run::resume_dir(b.path(), None, &mut resumed_bests, &AtomicBool::new(false)).unwrap();
+        marsnav::usecase::resume_dir(b.path(), None, &mut resumed_bests, &AtomicBool::new(false)).unwrap();
 
-    let strip = |mut s: marsnav::report::Summary| {
+    let strip = |mut s: marsnav::output::Summary| {
         (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
         s
     };
@@ -142,18 +142,19 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     assert_eq!(Some(best_a.meta.episodes), straight.best_eval.map(|b| b.episode));
 
     // Extending a finished run, and refusing what cannot be resumed.
-    let (longer, _) = marsnav::run::resume_dir(b.path(), Some(2_100), &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let (longer, _) = marsnav::usecase::resume_dir(b.path(), Some(2_100), &mut Quiet, &AtomicBool::new(false)).unwrap();
     assert_eq!(longer.episodes, 2_100);
-    let err = marsnav::run::resume_dir(b.path(), Some(1_000), &mut Quiet, &AtomicBool::new(false)).unwrap_err();
+    let err = marsnav::usecase::resume_dir(b.path(), Some(1_000), &mut Quiet, &AtomicBool::new(false)).unwrap_err();
     assert!(err.to_string().contains("more than 1000"), "{err}");
     let empty = tempfile::tempdir().unwrap();
-    let err = marsnav::run::resume_dir(empty.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap_err();
+    let err = marsnav::usecase::resume_dir(empty.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap_err();
     assert!(err.to_string().contains("state.bin"), "{err}");
 
     // A state from another release is refused by its header, not misread.
     let state = b.path().join("state.bin");
     let bytes = std::fs::read(&state).unwrap();
-    let resume = || marsnav::run::resume_dir(b.path(), Some(2_200), &mut Quiet, &AtomicBool::new(false)).unwrap_err();
+    let resume =
+        || marsnav::usecase::resume_dir(b.path(), Some(2_200), &mut Quiet, &AtomicBool::new(false)).unwrap_err();
     let f = marsnav::train::TrainState::FORMAT;
     let mut newer = bytes.clone();
     newer[8..12].copy_from_slice(&(f + 1).to_le_bytes());
@@ -167,7 +168,7 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     std::fs::write(&state, &bytes[..bytes.len() / 2]).unwrap();
     assert!(resume().to_string().contains("not a training state:"));
     std::fs::write(&state, &bytes).unwrap();
-    let (again, _) = marsnav::run::resume_dir(b.path(), Some(2_200), &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let (again, _) = marsnav::usecase::resume_dir(b.path(), Some(2_200), &mut Quiet, &AtomicBool::new(false)).unwrap();
     assert_eq!(again.episodes, 2_200);
 }
 
@@ -180,10 +181,10 @@ fn stopping_several_seeds_keeps_what_ran() {
         out: d.path().to_path_buf(),
     };
     let stop = AtomicBool::new(false);
-    let observer = |_: &marsnav::run::RunSpec| -> Box<dyn marsnav::train::TrainObserver + Send + '_> {
+    let observer = |_: &marsnav::usecase::RunSpec| -> Box<dyn marsnav::train::TrainObserver + Send + '_> {
         Box::new(StopAt(150, &stop))
     };
-    let s = marsnav::run::train_seeds(&spec, &[7, 8, 9], 1, &observer, &stop).unwrap();
+    let s = marsnav::usecase::train_seeds(&spec, &[7, 8, 9], 1, &observer, &stop).unwrap();
     assert_eq!(s.seeds, vec![7], "one job: the first seed is stopped, the others never begin");
     assert!(s.interrupted);
     assert_eq!(s.per_seed[0].episodes, 150);

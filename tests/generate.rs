@@ -1,12 +1,12 @@
 //! Generated fields: the rocks follow the Golombek–Rapp model, the craters the power law asked for, the
 //! same seed gives the same file byte for byte, and every field's start is free with a reachable goal set.
 
-use marsnav::env::Task;
-use marsnav::terrain::generate::{GeneratorConfig, PRESETS, cumulative_area_fraction, generate};
-use marsnav::terrain::survey::area_fraction_at_least;
-use marsnav::terrain::{RasterConfig, Terrain};
+use marsnav::world::env::Task;
+use marsnav::world::terrain::area_fraction_at_least;
+use marsnav::world::terrain::{GeneratorConfig, PRESETS, cumulative_area_fraction, generate};
+use marsnav::world::terrain::{RasterConfig, Terrain};
 
-fn field(cfg: &GeneratorConfig, seed: u64) -> marsnav::terrain::Field {
+fn field(cfg: &GeneratorConfig, seed: u64) -> marsnav::world::terrain::Field {
     generate(cfg, seed, &RasterConfig::default(), "test").unwrap()
 }
 
@@ -87,8 +87,8 @@ fn every_preset_field_has_a_free_start_and_reachable_goals() {
 
 #[test]
 fn a_pool_draws_a_new_field_per_batch_and_keeps_it_for_evaluations() {
-    use marsnav::env::{Env, GridEnv, PoolEnv, ResetOptions};
-    use marsnav::terrain::GenSpec;
+    use marsnav::world::env::{Env, GridEnv, PoolEnv, ResetOptions};
+    use marsnav::world::terrain::GenSpec;
     let grid = |t: Terrain| Box::new(GridEnv::new(t, 0).unwrap()) as Box<dyn Env>;
     let spec = GenSpec::parse("gen:gusev:10x10:0-3").unwrap().unwrap();
     let pool = spec.pool(&RasterConfig::default()).unwrap();

@@ -1,8 +1,10 @@
 //! The grid world keeps the paper's task and the env contract.
 
-use marsnav::env::{Collision, Env, GoalReward, GridEnv, ObsEncoding, Observation, Outcome, ResetOptions, StepInfo};
-use marsnav::grid::Cell;
-use marsnav::terrain::ascii;
+use marsnav::world::Cell;
+use marsnav::world::env::{
+    Collision, Env, GoalReward, GridEnv, ObsEncoding, Observation, Outcome, ResetOptions, StepInfo,
+};
+use marsnav::world::terrain::parse_ascii;
 
 const UP: usize = 0;
 const DOWN: usize = 1;
@@ -11,7 +13,7 @@ const RIGHT: usize = 3;
 
 /// North row first: obstacle at (1, 1).
 fn env() -> GridEnv {
-    GridEnv::new(ascii::parse("...\n.#.\nS..\n", "small").unwrap(), 0).unwrap()
+    GridEnv::new(parse_ascii("...\n.#.\nS..\n", "small").unwrap(), 0).unwrap()
 }
 
 #[test]
@@ -108,7 +110,7 @@ fn observations_encode_the_two_cells() {
 
 #[test]
 fn an_episode_can_start_elsewhere_but_not_anywhere() {
-    let mut env = GridEnv::new(marsnav::terrain::Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+    let mut env = GridEnv::new(marsnav::world::terrain::Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
     let task = env.task().clone();
     let (start, goal) = (task.goals[10], task.goals[20]);
     let obs = env.reset(ResetOptions { goal: Some(goal), start: Some(start), ..ResetOptions::default() }).unwrap();

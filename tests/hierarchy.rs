@@ -4,12 +4,12 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::agent::{ActionSpace, Levels};
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::{Env, GridEnv};
-use marsnav::run::{EvalSpec, RunSpec, eval_policy, train_to_dir};
-use marsnav::terrain::Terrain;
+use marsnav::agent::hierarchy::{ActionSpace, Levels};
+use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainObserver, TrainRun, TrainState, train};
+use marsnav::usecase::{EvalSpec, RunSpec, eval_policy, train_to_dir};
+use marsnav::world::env::{Env, GridEnv};
+use marsnav::world::terrain::Terrain;
 
 fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
     let mut env = GridEnv::new(Terrain::bundled(terrain).unwrap(), cfg.seed).unwrap();

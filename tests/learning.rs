@@ -3,11 +3,11 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::GridEnv;
-use marsnav::report::Summary;
-use marsnav::terrain::Terrain;
+use marsnav::output::Summary;
+use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainRun, train};
+use marsnav::world::env::GridEnv;
+use marsnav::world::terrain::Terrain;
 
 fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
     let mut env = GridEnv::new(Terrain::bundled(terrain).unwrap(), cfg.seed).unwrap();
@@ -80,14 +80,14 @@ fn every_algorithm_trains_and_reports_consistent_rates() {
 
 #[test]
 fn practice_episodes_draw_hard_goals_and_stay_out_of_the_training_figures() {
-    use marsnav::grid::Cell;
     use marsnav::train::PracticeConfig;
+    use marsnav::world::Cell;
     use rand::SeedableRng;
 
     // The draw: a goal estimated as never reached against goals estimated as always reached.
     let terrain = Terrain::bundled("paper-10x10").unwrap();
     let env = GridEnv::new(terrain, 0).unwrap();
-    let task = marsnav::env::Env::task(&env);
+    let task = marsnav::world::env::Env::task(&env);
     let grid = &task.terrain.grid;
     let hard = task.goals[7];
     let mut estimate = vec![1.0f32; grid.len()];
@@ -118,18 +118,24 @@ fn practice_episodes_draw_hard_goals_and_stay_out_of_the_training_figures() {
 
 /// The cells training episodes start from.
 #[derive(Default)]
-struct Starts(Vec<marsnav::grid::Cell>);
+struct Starts(Vec<marsnav::world::Cell>);
 
-impl marsnav::eval::EpisodeSink for Starts {
-    fn begin(&mut self, obs: &marsnav::env::Observation) {
+impl marsnav::train::EpisodeSink for Starts {
+    fn begin(&mut self, obs: &marsnav::world::env::Observation) {
         self.0.push(obs.agent);
     }
-    fn step(&mut self, _: marsnav::env::Action, _: &marsnav::env::Step, _: &[(usize, marsnav::grid::Cell)]) {}
-    fn end(&mut self, _: marsnav::env::Outcome) {}
+    fn step(
+        &mut self,
+        _: marsnav::world::env::Action,
+        _: &marsnav::world::env::Step,
+        _: &[(usize, marsnav::world::Cell)],
+    ) {
+    }
+    fn end(&mut self, _: marsnav::world::env::Outcome) {}
 }
 
 impl marsnav::train::TrainObserver for Starts {
-    fn train_sink(&mut self, _episode: u64) -> Option<&mut dyn marsnav::eval::EpisodeSink> {
+    fn train_sink(&mut self, _episode: u64) -> Option<&mut dyn marsnav::train::EpisodeSink> {
         Some(self)
     }
 }
@@ -141,7 +147,7 @@ fn practice_episodes_with_random_starts_start_anywhere_but_on_their_goal() {
 
     // The draw: uniform over the reachable cells and the start, never the goal.
     let env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
-    let task = marsnav::env::Env::task(&env).clone();
+    let task = marsnav::world::env::Env::task(&env).clone();
     let practice = PracticeConfig { fraction: 0.5, random_start: true, ..PracticeConfig::default() };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     let goal = task.goals[0];

@@ -4,13 +4,13 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::{Algo, TrainConfig};
-use marsnav::env::{Collision, Env, GridEnv, Outcome, PhysicsEnv, ResetOptions, Step};
-use marsnav::grid::{Cell, Move};
-use marsnav::physics::{Command, PhysicsConfig, Pose2d, RoverSim};
-use marsnav::terrain::field::{Field, Rock, SandPatch};
-use marsnav::terrain::{ObstacleSource, RasterConfig, Terrain, rasterise};
+use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, train};
+use marsnav::world::env::{Collision, Env, GridEnv, Outcome, PhysicsEnv, ResetOptions, Step};
+use marsnav::world::physics::{Command, PhysicsConfig, Pose2d, RoverSim};
+use marsnav::world::terrain::{Field, Rock, SandPatch};
+use marsnav::world::terrain::{ObstacleSource, RasterConfig, Terrain, rasterise};
+use marsnav::world::{Cell, Move};
 
 /// An empty 5×5-cell field (15 m square) with the rover on cell `start`.
 fn field(start: Cell) -> Field {
@@ -208,7 +208,7 @@ fn a_policy_trained_on_the_grid_keeps_its_success_in_physics() {
     let run = train(&mut grid, &cfg, &mut Quiet, &AtomicBool::new(false)).unwrap();
     let mut physics = PhysicsEnv::new(terrain, &PhysicsConfig::default(), cfg.seed).unwrap();
     let mut policy = run.policy(physics.task().terrain.grid.len());
-    let p = marsnav::eval::evaluate(&mut physics, policy.as_mut(), None).unwrap().stats;
+    let p = marsnav::train::evaluate(&mut physics, policy.as_mut(), None).unwrap().stats;
     let g = run.final_eval.stats;
     assert!(g.success_rate >= 0.9, "grid success {:.3}", g.success_rate);
     assert!(

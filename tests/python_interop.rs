@@ -6,10 +6,10 @@
 
 use std::process::Command;
 
+use marsnav::agent::nn::Mlp;
 use marsnav::agent::{Checkpoint, PolicyMeta};
-use marsnav::env::ObsEncoding;
-use marsnav::grid::Cell;
-use marsnav::nn::Mlp;
+use marsnav::world::Cell;
+use marsnav::world::env::ObsEncoding;
 use rand::SeedableRng;
 
 fn python() -> Option<String> {

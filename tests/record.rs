@@ -6,16 +6,17 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use marsnav::config::{Algo, RecordConfig, TrainConfig};
-use marsnav::env::GridEnv;
-use marsnav::physics::PhysicsConfig;
-use marsnav::record::{Layout, RecordSetup, RecordSpec, RunRecorder, Viewer, open, record_policy};
-use marsnav::run::{EvalSpec, RunSpec, train_to_dir};
-use marsnav::terrain::Terrain;
+use marsnav::output::recording::{Layout, RecordSetup, RunRecorder, Viewer, open};
+use marsnav::train::{Algo, RecordConfig, TrainConfig};
 use marsnav::train::{Quiet, train};
-use rerun::external::re_log_encoding::DecoderApp;
-use rerun::external::re_log_types::StoreKind;
-use rerun::log::{Chunk, LogMsg};
+use marsnav::usecase::{EvalSpec, RunSpec, train_to_dir};
+use marsnav::usecase::{RecordSpec, record_policy};
+use marsnav::world::env::GridEnv;
+use marsnav::world::physics::PhysicsConfig;
+use marsnav::world::terrain::Terrain;
+use re_log_encoding::DecoderApp;
+use re_sdk::StoreKind;
+use re_sdk::log::{Chunk, LogMsg};
 
 /// Rows per entity path and the timelines of the recording's data (the blueprint left out).
 fn decode(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>) {
@@ -104,7 +105,7 @@ fn a_physics_recording_has_sim_time_and_recording_is_bounded() {
     let file = d.path().join("physics.rrd");
     let rec = open(&file, &Viewer::None, Layout::Training).unwrap();
     let spec = RecordSpec {
-        eval: EvalSpec { terrain: None, env: marsnav::config::EnvKind::Physics, physics: PhysicsConfig::default() },
+        eval: EvalSpec { terrain: None, env: marsnav::train::EnvKind::Physics, physics: PhysicsConfig::default() },
         episodes: Some(5),
         seed: 0,
     };

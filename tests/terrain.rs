@@ -1,12 +1,12 @@
 //! Terrain files: the bundled maps, and the error a malformed file gets.
 
 use marsnav::Error;
-use marsnav::env::Task;
-use marsnav::grid::{Cell, Grid};
-use marsnav::terrain::{Terrain, ascii};
+use marsnav::world::env::Task;
+use marsnav::world::terrain::{Terrain, parse_ascii};
+use marsnav::world::{Cell, Grid};
 
 fn syntax_error(text: &str) -> (usize, usize, String) {
-    match ascii::parse(text, "maps/bad.txt") {
+    match parse_ascii(text, "maps/bad.txt") {
         Err(Error::TerrainSyntax { path, line, column, message }) => {
             assert_eq!(path, "maps/bad.txt");
             (line, column, message)
@@ -25,7 +25,7 @@ fn bundled_maps_match_the_shared_reference_maps() {
         assert!((0.15..0.35).contains(&frac), "{name}: obstacle fraction {frac}");
         let shared = format!("{}/../shared/maps/grid-{}x{}.txt", env!("CARGO_MANIFEST_DIR"), h, w);
         if let Ok(text) = std::fs::read_to_string(&shared) {
-            assert_eq!(ascii::parse(&text, &shared).unwrap().grid, t.grid, "{name} differs from {shared}");
+            assert_eq!(parse_ascii(&text, &shared).unwrap().grid, t.grid, "{name} differs from {shared}");
         }
         let task = Task::new(t.clone()).unwrap();
         assert!(task.unreachable.is_empty(), "{name}: the reference maps have no unreachable cells");
@@ -36,13 +36,13 @@ fn bundled_maps_match_the_shared_reference_maps() {
 
 #[test]
 fn rows_read_north_first_and_round_trip() {
-    let t = ascii::parse("; a comment\n#..\n.S.\n\n\n", "t.txt").unwrap();
+    let t = parse_ascii("; a comment\n#..\n.S.\n\n\n", "t.txt").unwrap();
     assert_eq!((t.grid.width(), t.grid.height()), (3, 2));
     assert_eq!(t.start, Cell::new(1, 0));
     assert!(t.grid.is_blocked(Cell::new(0, 1)), "the first row is the north row");
-    let again = ascii::parse(&t.to_ascii(), "again").unwrap();
+    let again = parse_ascii(&t.to_ascii(), "again").unwrap();
     assert_eq!((again.grid, again.start), (t.grid, t.start));
-    assert!(ascii::parse("S.\r\n..\r\n", "crlf").is_ok());
+    assert!(parse_ascii("S.\r\n..\r\n", "crlf").is_ok());
 }
 
 #[test]
@@ -89,13 +89,13 @@ fn start_on_an_obstacle_or_off_the_map() {
 #[test]
 fn unreachable_cells_are_reported_and_not_goals() {
     // The north-east cell is walled off.
-    let t = ascii::parse("..#.\n...#\nS...\n", "walled").unwrap();
+    let t = parse_ascii("..#.\n...#\nS...\n", "walled").unwrap();
     let task = Task::new(t).unwrap();
     assert_eq!(task.unreachable, vec![Cell::new(3, 2)]);
     assert!(!task.goals.contains(&Cell::new(3, 2)));
     assert!(!task.goals.contains(&Cell::new(0, 0)), "the start is not a goal");
     assert_eq!(task.goals.len(), 8);
-    let boxed = ascii::parse("S#\n#.\n", "boxed").unwrap();
+    let boxed = parse_ascii("S#\n#.\n", "boxed").unwrap();
     assert!(Task::new(boxed).unwrap_err().to_string().contains("goal set is empty"));
 }
 

@@ -7,11 +7,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::HierSpec;
-use crate::env::{ObsEncoding, Task};
+use super::hierarchy::{HierSpec, greedy_policy};
+use super::nn::{Mlp, load_safetensors, save_safetensors};
+use super::policy::Policy;
 use crate::error::{Error, io_error};
-use crate::grid::Cell;
-use crate::nn::{Mlp, load_safetensors, save_safetensors};
+use crate::world::Cell;
+use crate::world::env::{ObsEncoding, Task};
 
 /// Version of the checkpoint layout written by this build.
 pub const CHECKPOINT_FORMAT: u32 = 1;
@@ -60,7 +61,7 @@ pub struct PolicyMeta {
 impl PolicyMeta {
     /// Reads and checks the metadata of a policy folder (`dir`, or `dir/policy`), without the weights.
     pub fn load(dir: &Path) -> Result<Self, Error> {
-        let dir = policy_dir(dir);
+        let dir = checkpoint_dir(dir);
         let meta_path = dir.join(META_FILE);
         let text = std::fs::read_to_string(&meta_path).map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => Error::Checkpoint {
@@ -123,7 +124,7 @@ impl Checkpoint {
     /// Reads a policy folder: `dir` itself, or a run folder holding it as `policy/`.
     pub fn load(dir: &Path) -> Result<Self, Error> {
         let meta = PolicyMeta::load(dir)?;
-        let dir = policy_dir(dir);
+        let dir = checkpoint_dir(dir);
         let net = load_safetensors(&dir.join(WEIGHTS_FILE), &meta.sizes)?;
         let high = (meta.high_sizes.iter().enumerate())
             .map(|(i, sizes)| load_safetensors(&dir.join(weights_file(i + 1)), sizes))
@@ -132,9 +133,9 @@ impl Checkpoint {
     }
 
     /// The greedy policy of the networks.
-    pub fn policy(&self, cells: usize) -> Box<dyn super::Policy> {
+    pub fn policy(&self, cells: usize) -> Box<dyn Policy> {
         let spec = self.meta.hierarchy.clone().unwrap_or_else(HierSpec::flat);
-        crate::train::greedy_policy(&spec, &self.net, &self.high, cells)
+        greedy_policy(&spec, &self.net, &self.high, cells)
     }
 
     /// Checks that the policy can run on `task` with inputs of `obs_dim` and `n_actions` actions.
@@ -182,7 +183,7 @@ impl Checkpoint {
 }
 
 /// The policy folder inside `dir`: `dir/policy` when it exists, else `dir`.
-pub fn policy_dir(dir: &Path) -> PathBuf {
+pub fn checkpoint_dir(dir: &Path) -> PathBuf {
     let inner = dir.join(POLICY_DIR);
     if inner.join(META_FILE).exists() { inner } else { dir.to_path_buf() }
 }

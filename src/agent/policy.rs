@@ -1,7 +1,7 @@
 //! Greedy policies: what evaluation runs and what a checkpoint holds.
 
-use crate::env::{Action, Env, Observation};
-use crate::nn::{Mlp, SingleBuffer, argmax};
+use super::nn::{Mlp, SingleBuffer, argmax};
+use crate::world::env::{Action, Env, Observation};
 
 /// Something that picks an action for an observation in an environment.
 pub trait Policy {
@@ -11,7 +11,7 @@ pub trait Policy {
     fn reset(&mut self) {}
     /// The subgoals under way after the last action, as (level that chose it, cell), top level first;
     /// empty for a flat policy.
-    fn subgoals(&self) -> Vec<(usize, crate::grid::Cell)> {
+    fn subgoals(&self) -> Vec<(usize, crate::world::Cell)> {
         Vec::new()
     }
 }

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::Observation;
+use crate::world::env::Observation;
 
 /// DQN-SHAPE's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -35,7 +35,7 @@ impl ShapeConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::Cell;
+    use crate::world::Cell;
 
     #[test]
     fn rewards_progress_and_penalises_retreat() {

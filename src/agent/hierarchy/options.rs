@@ -1,0 +1,407 @@
+//! The options under way, one frame per level above the low one, and the options that end.
+
+use super::spec::HierSpec;
+use crate::world::env::Observation;
+use crate::world::{Cell, Grid};
+
+/// One option under way: a subgoal that level `level` gave level `level − 1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// The level that chose the subgoal (≥ 1).
+    pub level: usize,
+    /// The agent's cell when the subgoal was chosen.
+    pub start: Cell,
+    /// The choosing level's own goal at that moment.
+    pub goal: Cell,
+    /// The subgoal.
+    pub subgoal: Cell,
+    /// Its action index in the level's action space.
+    pub action: u32,
+    /// Whether the goal was handed down unchanged (adaptive mode) rather than chosen by the network.
+    pub handed_down: bool,
+    /// Decisions of the level below made for it so far.
+    pub used: u32,
+    /// Moves made under it so far.
+    pub moves: u32,
+    /// Extrinsic reward summed over its moves.
+    pub reward: f32,
+    /// Moves of the episode before it began.
+    started_at: u32,
+}
+
+/// An option that ended: the frame, where the agent ended up, and why.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EndedOption {
+    /// The option.
+    pub frame: Frame,
+    /// The agent's cell when it ended.
+    pub reached: Cell,
+    /// Whether the cell had been reached before the option began (earlier in the episode, or its start).
+    pub revisit: bool,
+    /// Whether the episode ended in a collision during it.
+    pub collision: bool,
+    /// Whether the episode reached a terminal state (goal or collision) during it.
+    pub terminated: bool,
+}
+
+/// Picks a subgoal action for a high level.
+pub trait Chooser {
+    /// The action of level `level` for `obs` (agent, that level's goal) among the `valid` ones;
+    /// `fresh` marks the valid ones that name a cell not reached yet in the episode (all valid ones
+    /// without [`HierConfig::explore_new`]), for exploration to draw from.
+    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize;
+    /// The low level's greedy Q-value for `obs` (agent, goal).
+    fn low_value(&mut self, obs: &Observation) -> f32;
+}
+
+/// The options under way in one episode.
+#[derive(Clone, Debug)]
+pub struct OptionStack {
+    spec: HierSpec,
+    frames: Vec<Frame>,
+    moves: u32,
+    first_visit: Vec<u32>,
+    /// Per cell: the move count at the agent's latest visit.
+    last_visit: Vec<u32>,
+    /// Per level above 0 (level 1 first): (start, subgoal) of the options of this level in this episode
+    /// that are not to be repeated (all of them, or those the level below missed).
+    tried: Vec<Vec<(Cell, Cell)>>,
+    valid: Vec<bool>,
+    fresh: Vec<bool>,
+}
+
+impl OptionStack {
+    /// An empty stack for `spec` on a map of `cells` cells.
+    pub fn new(spec: HierSpec, cells: usize) -> Self {
+        let tried = vec![Vec::new(); spec.levels.saturating_sub(1)];
+        let (first_visit, last_visit) = (vec![u32::MAX; cells], vec![u32::MAX; cells]);
+        Self {
+            spec,
+            frames: Vec::new(),
+            moves: 0,
+            first_visit,
+            last_visit,
+            tried,
+            valid: Vec::new(),
+            fresh: Vec::new(),
+        }
+    }
+
+    /// The hierarchy.
+    pub fn spec(&self) -> &HierSpec {
+        &self.spec
+    }
+
+    /// The options under way, outermost (top level's) first.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// Starts an episode.
+    pub fn begin(&mut self) {
+        self.frames.clear();
+        self.moves = 0;
+        self.first_visit.fill(u32::MAX);
+        self.last_visit.fill(u32::MAX);
+        for m in &mut self.tried {
+            m.clear();
+        }
+    }
+
+    /// The goal of level 0 for an agent at `agent` heading for `goal`: ends the options that are over
+    /// (subgoal reached, the level below out of decisions, or level 0 back on a cell it already stood on
+    /// under the innermost option: a loop, certain under a greedy low level), appending them to `ended`
+    /// innermost first, then chooses new subgoals from the top down as needed.
+    pub fn target(
+        &mut self,
+        grid: &Grid,
+        agent: Cell,
+        goal: Cell,
+        chooser: &mut dyn Chooser,
+        ended: &mut Vec<EndedOption>,
+    ) -> Cell {
+        let cell = grid.index(agent);
+        self.first_visit[cell] = self.first_visit[cell].min(self.moves);
+        let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
+        let innermost = self.frames.len().wrapping_sub(1);
+        let looped = |i: usize, f: &Frame| i == innermost && f.moves > 0 && last != u32::MAX && last >= f.started_at;
+        // The outermost finished option ends with every option below it; its parent then counts one
+        // decision more, and may be finished in turn.
+        let h = self.spec.subgoal_steps;
+        while let Some(k) =
+            self.frames.iter().enumerate().position(|(i, f)| f.subgoal == agent || f.used >= h || looped(i, f))
+        {
+            self.end_from(k, grid, agent, false, false, ended);
+            if let Some(parent) = k.checked_sub(1) {
+                self.frames[parent].used += 1;
+            }
+        }
+        while self.frames.len() + 1 < self.spec.levels {
+            let level = self.spec.levels - 1 - self.frames.len();
+            let level_goal = self.frames.last().map_or(goal, |f| f.subgoal);
+            let space = *self.spec.space(level);
+            let handed = self.spec.adaptive
+                && (agent.manhattan(level_goal) as u64) <= self.spec.reach(level - 1)
+                && (level > 1
+                    || chooser.low_value(&Observation { agent, goal: level_goal }) >= self.spec.hand_down_value);
+            space.valid(grid, agent, self.spec.reach(level - 1), &mut self.valid);
+            // A subgoal already tried from this very cell is not tried again from it in the episode (a
+            // greedy choice would otherwise repeat it until the time runs out).
+            for &(_, subgoal) in self.tried[level - 1].iter().filter(|(from, _)| *from == agent) {
+                if let Some(a) = space.index(agent, subgoal) {
+                    self.valid[a as usize] = false;
+                }
+            }
+            let handed = handed && !self.tried[level - 1].contains(&(agent, level_goal));
+            let named = space.index(agent, level_goal);
+            let (subgoal, action) = match named.filter(|_| handed || !self.valid.contains(&true)) {
+                Some(a) => (level_goal, a),
+                None => {
+                    self.fresh.clone_from(&self.valid);
+                    if self.spec.explore_new {
+                        for (a, f) in self.fresh.iter_mut().enumerate().filter(|(_, f)| **f) {
+                            let c = space.cell(agent, a).expect("a valid action names a cell");
+                            *f = self.first_visit[grid.index(c)] == u32::MAX;
+                        }
+                    }
+                    let obs = Observation { agent, goal: level_goal };
+                    let a = chooser.choose(level, &obs, &self.valid, &self.fresh);
+                    (space.cell(agent, a).expect("a valid action names a cell"), a as u32)
+                }
+            };
+            self.frames.push(Frame {
+                level,
+                start: agent,
+                goal: level_goal,
+                subgoal,
+                action,
+                handed_down: handed,
+                used: 0,
+                moves: 0,
+                reward: 0.0,
+                started_at: self.moves,
+            });
+        }
+        self.frames.last().map_or(goal, |f| f.subgoal)
+    }
+
+    /// Records a move of level 0 towards the current target, with its extrinsic reward.
+    pub fn moved(&mut self, reward: f32) {
+        self.moves += 1;
+        if let Some(f) = self.frames.last_mut() {
+            f.used += 1;
+        }
+        for f in &mut self.frames {
+            f.moves += 1;
+            f.reward += reward;
+        }
+    }
+
+    /// Ends every option: the episode is over with the agent at `agent`.
+    pub fn finish(
+        &mut self,
+        grid: &Grid,
+        agent: Cell,
+        collision: bool,
+        terminated: bool,
+        ended: &mut Vec<EndedOption>,
+    ) {
+        if !self.frames.is_empty() {
+            self.end_from(0, grid, agent, collision, terminated, ended);
+        }
+    }
+
+    fn end_from(
+        &mut self,
+        k: usize,
+        grid: &Grid,
+        agent: Cell,
+        collision: bool,
+        terminated: bool,
+        ended: &mut Vec<EndedOption>,
+    ) {
+        let first = self.first_visit[grid.index(agent)];
+        while self.frames.len() > k {
+            let frame = self.frames.pop().expect("frames above k");
+            if frame.subgoal != agent || self.spec.mask_repeats {
+                self.tried[frame.level - 1].push((frame.start, frame.subgoal));
+            }
+            let revisit = first <= frame.started_at;
+            ended.push(EndedOption { frame, reached: agent, revisit, collision, terminated });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::config::{ActionSpace, HierConfig, Levels};
+    use super::super::subgoal::SubgoalSpace;
+    use super::*;
+    use crate::world::env::Task;
+
+    /// Always picks the valid action naming the cell `step` columns east (or the first valid one).
+    struct East(u16);
+    impl Chooser for East {
+        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
+            let space = SubgoalSpace::Map { width: 10, height: 10 };
+            let c = Cell::new((obs.agent.x + self.0).min(9), obs.agent.y);
+            space
+                .index(obs.agent, c)
+                .map(|a| a as usize)
+                .filter(|&a| valid[a])
+                .unwrap_or_else(|| valid.iter().position(|&v| v).expect("some valid action"))
+        }
+
+        fn low_value(&mut self, _obs: &Observation) -> f32 {
+            1.0
+        }
+    }
+
+    /// Picks the valid action naming its cell, or the first valid one; keeps the cells offered for
+    /// exploration.
+    struct Prefer(Cell, Vec<Cell>);
+    impl Chooser for Prefer {
+        fn choose(&mut self, _level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize {
+            let space = SubgoalSpace::Map { width: 10, height: 10 };
+            self.1 = (0..fresh.len()).filter(|&a| fresh[a]).filter_map(|a| space.cell(obs.agent, a)).collect();
+            (space.index(obs.agent, self.0).map(|a| a as usize))
+                .filter(|&a| valid[a])
+                .unwrap_or_else(|| valid.iter().position(|&v| v).expect("some valid action"))
+        }
+
+        fn low_value(&mut self, _obs: &Observation) -> f32 {
+            0.0
+        }
+    }
+
+    fn open_task() -> Task {
+        let text = format!("S{}\n", ".".repeat(9)) + &format!("{}\n", ".".repeat(10)).repeat(9);
+        Task::new(crate::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap()
+    }
+
+    #[test]
+    fn options_end_on_their_subgoal_or_budget_and_cascade() {
+        let task = open_task();
+        let grid = &task.terrain.grid;
+        let cfg = HierConfig { levels: Levels::Fixed(3), subgoal_steps: 2, ..HierConfig::default() };
+        let spec = HierSpec::resolve(&cfg, 0.95, &task).unwrap();
+        assert_eq!(spec.levels, 3);
+        let mut stack = OptionStack::new(spec, grid.len());
+        let mut ended = Vec::new();
+        let start = task.terrain.start;
+        let goal = Cell::new(9, 0);
+        stack.begin();
+        // Level 2 picks 2 east, level 1 picks 2 east of the agent (within level 0's reach of 2 moves):
+        // level 0 heads there.
+        let t = stack.target(grid, start, goal, &mut East(2), &mut ended);
+        assert_eq!(t, Cell::new(start.x + 2, start.y));
+        assert_eq!(stack.frames().len(), 2);
+        // Two moves that make no progress exhaust level 0's budget: level 1's option ends, the agent
+        // revisits its start, level 1 counts one decision and picks again.
+        stack.moved(0.0);
+        stack.moved(0.0);
+        let t = stack.target(grid, start, goal, &mut East(1), &mut ended);
+        assert_eq!(ended.len(), 1);
+        let e = ended[0];
+        assert_eq!((e.frame.level, e.frame.start, e.reached, e.revisit, e.frame.moves), (1, start, start, true, 2));
+        assert_eq!(stack.frames()[0].used, 1);
+        assert_eq!(t, Cell::new(start.x + 1, start.y));
+        // Reaching the level-1 subgoal ends that option; a second decision of level 1 exhausts the
+        // level-2 option's budget too: both end, innermost first.
+        ended.clear();
+        stack.moved(1.0);
+        let at = Cell::new(start.x + 1, start.y);
+        stack.target(grid, at, goal, &mut East(3), &mut ended);
+        assert_eq!(ended.iter().map(|e| e.frame.level).collect::<Vec<_>>(), vec![1, 2]);
+        assert!(ended.iter().all(|e| e.reached == at && !e.revisit));
+        assert_eq!(ended[1].frame.reward, 1.0);
+        assert_eq!(ended[1].frame.moves, 3);
+        assert_eq!(stack.frames().len(), 2, "new options were chosen");
+        ended.clear();
+        stack.finish(grid, at, true, true, &mut ended);
+        assert_eq!(ended.len(), 2);
+        assert!(ended.iter().all(|e| e.collision && e.terminated));
+    }
+
+    #[test]
+    fn repeated_decisions_are_masked_and_exploration_offers_new_cells() {
+        let task = open_task();
+        let grid = &task.terrain.grid;
+        let start = task.terrain.start;
+        let (next, goal) = (Cell::new(start.x + 1, start.y), Cell::new(9, 0));
+        for mask_repeats in [true, false] {
+            let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, mask_repeats, ..HierConfig::default() };
+            let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
+            let mut ended = Vec::new();
+            stack.begin();
+            assert_eq!(stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended), next);
+            stack.moved(0.0);
+            // At `next` the high level sends the agent back to the start: allowed, it is a new decision;
+            // exploration is offered every valid cell but the two reached ones.
+            let mut back = Prefer(start, Vec::new());
+            assert_eq!(stack.target(grid, next, goal, &mut back, &mut ended), start);
+            assert_eq!(ended.len(), 1, "the first subgoal was reached");
+            assert!(!back.1.is_empty() && !back.1.contains(&start) && !back.1.contains(&next));
+            stack.moved(0.0);
+            // Back at the start, `next` again would repeat the first decision: a loop.
+            let again = stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended);
+            assert_eq!(again == next, !mask_repeats, "mask_repeats {mask_repeats}: chose {again}");
+        }
+        // Without explore_new, exploration is offered every valid cell.
+        let cfg =
+            HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, explore_new: false, ..HierConfig::default() };
+        let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
+        let mut ended = Vec::new();
+        stack.begin();
+        stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended);
+        stack.moved(0.0);
+        let mut back = Prefer(start, Vec::new());
+        stack.target(grid, next, goal, &mut back, &mut ended);
+        assert!(back.1.contains(&start));
+    }
+
+    #[test]
+    fn adaptive_mode_hands_nearby_goals_down() {
+        let task = open_task();
+        let grid = &task.terrain.grid;
+        let four = HierSpec::resolve(&HierConfig { subgoal_steps: 4, ..HierConfig::default() }, 0.95, &task).unwrap();
+        assert_eq!(four.levels, 3, "the farthest goal lies 18 moves away: 4² = 16 does not cover it, 4³ does");
+        let spec = HierSpec::resolve(&HierConfig { subgoal_steps: 5, ..HierConfig::default() }, 0.95, &task).unwrap();
+        assert!(spec.adaptive);
+        assert_eq!(spec.levels, 2);
+        let mut stack = OptionStack::new(spec, grid.len());
+        stack.begin();
+        let mut ended = Vec::new();
+        // (1, 7) lies 3 moves from the start (0, 9), within level 0's reach of 5: handed down.
+        let near = Cell::new(1, 7);
+        assert_eq!(stack.target(grid, task.terrain.start, near, &mut East(1), &mut ended), near);
+        assert!(stack.frames()[0].handed_down);
+        // (9, 0) lies 18 moves away: level 1 chooses.
+        stack.begin();
+        assert_eq!(stack.target(grid, task.terrain.start, Cell::new(9, 0), &mut East(1), &mut ended), Cell::new(1, 9));
+        assert!(!stack.frames()[0].handed_down);
+    }
+
+    #[test]
+    fn bad_hierarchies_are_refused() {
+        let task = open_task();
+        let err = HierSpec::resolve(&HierConfig { levels: Levels::Fixed(0), ..HierConfig::default() }, 0.95, &task);
+        assert!(err.unwrap_err().to_string().contains("hier.levels"));
+        let cfg = HierConfig { action_space: ActionSpace::Window, window_radius: 10, ..HierConfig::default() };
+        let err = HierSpec::resolve(&cfg, 0.95, &task).unwrap_err().to_string();
+        assert!(err.contains("larger than the 10×10 map"), "{err}");
+        // A map of 300 × 300 cells is too large for a high level over every cell, not for a window.
+        let row = ".".repeat(300) + "\n";
+        let big = Task::new(
+            crate::world::terrain::parse_ascii(&("S".to_string() + &row[1..] + &row.repeat(299)), "big").unwrap(),
+        )
+        .unwrap();
+        let err = HierSpec::resolve(&HierConfig::default(), 0.95, &big).unwrap_err().to_string();
+        assert!(err.contains("90000 actions") && err.contains("window"), "{err}");
+        let window =
+            HierConfig { action_space: ActionSpace::Window, levels: Levels::Fixed(2), ..HierConfig::default() };
+        assert_eq!(HierSpec::resolve(&window, 0.95, &big).unwrap().space(1).n_actions(), 289);
+        assert!("two".parse::<Levels>().is_err());
+        assert_eq!("3".parse::<Levels>().unwrap(), Levels::Fixed(3));
+    }
+}

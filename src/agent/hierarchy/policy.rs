@@ -1,0 +1,94 @@
+//! Acting greedily with a hierarchy's networks.
+
+use super::options::{Chooser, EndedOption, Frame, OptionStack};
+use super::spec::HierSpec;
+use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
+use crate::agent::{Policy, QPolicy};
+use crate::world::Cell;
+use crate::world::env::{Action, Env, Observation};
+
+/// The greedy policy of a hierarchy: every level argmax over its valid actions.
+#[derive(Clone, Debug)]
+pub struct HierPolicy {
+    nets: Vec<Mlp>,
+    bufs: Vec<SingleBuffer>,
+    input: Vec<f32>,
+    stack: OptionStack,
+    ended: Vec<EndedOption>,
+    started: bool,
+}
+
+impl HierPolicy {
+    /// The policy of `nets` (level 0 first) under `spec`; `cells` is the map's cell count.
+    pub fn new(spec: HierSpec, nets: Vec<Mlp>, cells: usize) -> Self {
+        assert_eq!(nets.len(), spec.levels, "one network per level");
+        let bufs = nets.iter().map(Mlp::single_buffer).collect();
+        let input = vec![0.0; nets[0].n_inputs()];
+        Self { nets, bufs, input, stack: OptionStack::new(spec, cells), ended: Vec::new(), started: false }
+    }
+
+    /// The networks, level 0 first.
+    pub fn networks(&self) -> &[Mlp] {
+        &self.nets
+    }
+
+    /// The options under way.
+    pub fn frames(&self) -> &[Frame] {
+        self.stack.frames()
+    }
+}
+
+/// Greedy choices of the high levels' networks.
+struct Greedy<'a> {
+    nets: &'a [Mlp],
+    bufs: &'a mut [SingleBuffer],
+    input: &'a mut [f32],
+    env: &'a dyn Env,
+}
+
+impl Chooser for Greedy<'_> {
+    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
+        self.env.encode(obs, self.input);
+        argmax_masked(self.nets[level].forward_one(self.input, &mut self.bufs[level]), valid)
+    }
+
+    fn low_value(&mut self, obs: &Observation) -> f32 {
+        self.env.encode(obs, self.input);
+        let q = self.nets[0].forward_one(self.input, &mut self.bufs[0]);
+        q[argmax(q)]
+    }
+}
+
+impl Policy for HierPolicy {
+    fn subgoals(&self) -> Vec<(usize, Cell)> {
+        self.frames().iter().map(|f| (f.level, f.subgoal)).collect()
+    }
+
+    fn reset(&mut self) {
+        self.stack.begin();
+        self.started = false;
+    }
+
+    fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action {
+        if self.started {
+            self.stack.moved(0.0);
+        }
+        self.started = true;
+        self.ended.clear();
+        let grid = &env.task().terrain.grid;
+        let mut greedy = Greedy { nets: &self.nets, bufs: &mut self.bufs, input: &mut self.input, env };
+        let target = self.stack.target(grid, obs.agent, obs.goal, &mut greedy, &mut self.ended);
+        env.encode(&Observation { agent: obs.agent, goal: target }, &mut self.input);
+        argmax(self.nets[0].forward_one(&self.input, &mut self.bufs[0]))
+    }
+}
+
+/// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`: a plain
+/// [`QPolicy`] for one level, a [`HierPolicy`] for more.
+pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize) -> Box<dyn Policy> {
+    if spec.levels == 1 {
+        return Box::new(QPolicy::new(low.clone()));
+    }
+    let nets = std::iter::once(low).chain(high).cloned().collect();
+    Box::new(HierPolicy::new(spec.clone(), nets, cells))
+}

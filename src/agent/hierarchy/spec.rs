@@ -1,0 +1,116 @@
+//! The hierarchy resolved for one task: its levels, budgets and action spaces.
+
+use serde::{Deserialize, Serialize};
+
+use super::config::{ActionSpace, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS};
+use super::subgoal::SubgoalSpace;
+use crate::error::Error;
+use crate::world::env::Task;
+
+/// The hierarchy resolved for one task: levels, budgets, action spaces.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HierSpec {
+    /// Number of levels (1: the low level alone).
+    pub levels: usize,
+    /// Decisions per subgoal of the level above.
+    pub subgoal_steps: u32,
+    /// Whether levels hand nearby goals down unchanged.
+    pub adaptive: bool,
+    /// Action space of level `i` at index `i − 1`.
+    pub spaces: Vec<SubgoalSpace>,
+    /// Lowest greedy Q-value of the low level at which level 1 hands its goal down (adaptive mode).
+    pub hand_down_value: f32,
+    /// Whether a level's decisions already taken from a cell in the episode are masked out of its
+    /// choices there ([`HierConfig::mask_repeats`]; absent in policies saved before it existed, which
+    /// masked only missed subgoals).
+    #[serde(default)]
+    pub mask_repeats: bool,
+    /// Whether exploratory subgoals are drawn among cells not reached yet ([`HierConfig::explore_new`];
+    /// training only).
+    #[serde(default)]
+    pub explore_new: bool,
+}
+
+impl HierSpec {
+    /// The low level alone.
+    pub fn flat() -> Self {
+        Self {
+            levels: 1,
+            subgoal_steps: u32::MAX,
+            adaptive: false,
+            spaces: Vec::new(),
+            hand_down_value: 0.0,
+            mask_repeats: false,
+            explore_new: false,
+        }
+    }
+
+    /// Resolves `cfg` on `task` for a low level of discount `low_gamma`; the error says what does not
+    /// fit the terrain.
+    pub fn resolve(cfg: &HierConfig, low_gamma: f32, task: &Task) -> Result<Self, Error> {
+        cfg.validate()?;
+        let g = &task.terrain.grid;
+        let (w, h) = (g.width(), g.height());
+        let farthest = task.goals.iter().filter_map(|&c| task.shortest_path(c)).max().unwrap_or(1) as u64;
+        let (levels, adaptive) = match cfg.levels {
+            Levels::Fixed(n) => (n as usize, false),
+            Levels::Auto => {
+                let mut n = 1;
+                while reach(cfg.subgoal_steps, n - 1) < farthest && n < MAX_LEVELS as usize {
+                    n += 1;
+                }
+                (n, true)
+            }
+        };
+        let largest = w.max(h) - 1;
+        if cfg.action_space == ActionSpace::Window && cfg.window_radius > largest {
+            return Err(Error::Config(format!(
+                "hier.window_radius {} is larger than the {w}×{h} map '{}' (a radius of {largest} already \
+                 reaches every cell from anywhere): use a smaller radius or hier.action_space = \"map\"",
+                cfg.window_radius, task.terrain.name
+            )));
+        }
+        let spaces: Vec<SubgoalSpace> = (1..levels)
+            .map(|i| match cfg.action_space {
+                ActionSpace::Map => SubgoalSpace::Map { width: w, height: h },
+                ActionSpace::Window => {
+                    let scale = (cfg.subgoal_steps as u64).saturating_pow(i as u32 - 1);
+                    let radius = (cfg.window_radius as u64).saturating_mul(scale).min(largest as u64) as u16;
+                    SubgoalSpace::Window { radius, width: w, height: h }
+                }
+            })
+            .collect();
+        if let Some(s) = spaces.iter().find(|s| s.n_actions() > MAX_SUBGOAL_ACTIONS) {
+            return Err(Error::Config(format!(
+                "a high level over the {w}×{h} map '{}' would have {} actions, more than {MAX_SUBGOAL_ACTIONS}: \
+                 use hier.action_space = \"window\"",
+                task.terrain.name,
+                s.n_actions()
+            )));
+        }
+        let hand_down_value = low_gamma.powi(cfg.subgoal_steps as i32);
+        Ok(Self {
+            levels,
+            subgoal_steps: cfg.subgoal_steps,
+            adaptive,
+            spaces,
+            hand_down_value,
+            mask_repeats: cfg.mask_repeats,
+            explore_new: cfg.explore_new,
+        })
+    }
+
+    /// The action space of level `level ≥ 1`.
+    pub fn space(&self, level: usize) -> &SubgoalSpace {
+        &self.spaces[level - 1]
+    }
+
+    /// Moves level `level` covers per decision of its parent: `subgoal_steps^(level+1)`.
+    pub fn reach(&self, level: usize) -> u64 {
+        reach(self.subgoal_steps, level)
+    }
+}
+
+fn reach(subgoal_steps: u32, level: usize) -> u64 {
+    (subgoal_steps as u64).saturating_pow(level as u32 + 1)
+}

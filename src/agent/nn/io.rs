@@ -1,0 +1,104 @@
+//! Weights as safetensors, in the key layout of PyTorch's `nn.Sequential(Linear, ReLU, …, Linear)`:
+//! layer `i` is stored as `"{2i}.weight"` (`[out × in]`) and `"{2i}.bias"` (`[out]`), so that
+//! `model.load_state_dict(safetensors.torch.load_file(path))` loads it into the same architecture.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use safetensors::{Dtype, SafeTensors, tensor::TensorView};
+
+use super::mlp::Mlp;
+use crate::error::{Error, io_error};
+
+/// Writes the network's weights to `path`.
+pub fn save_safetensors(net: &Mlp, path: &Path) -> Result<(), Error> {
+    let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
+    for i in 0..net.n_layers() {
+        let (w, b) = net.layer(i);
+        let (n_in, n_out) = (net.sizes()[i], net.sizes()[i + 1]);
+        // Transpose [in × out] → [out × in], PyTorch's Linear layout.
+        let mut wt = Vec::with_capacity(w.len() * 4);
+        for o in 0..n_out {
+            for j in 0..n_in {
+                wt.extend_from_slice(&w[j * n_out + o].to_le_bytes());
+            }
+        }
+        owned.push((format!("{}.weight", 2 * i), vec![n_out, n_in], wt));
+        owned.push((format!("{}.bias", 2 * i), vec![n_out], b.iter().flat_map(|v| v.to_le_bytes()).collect()));
+    }
+    let views = owned
+        .iter()
+        .map(|(name, shape, data)| {
+            let view = TensorView::new(Dtype::F32, shape.clone(), data).expect("shape matches data");
+            (name.clone(), view)
+        })
+        .collect::<Vec<_>>();
+    let meta = HashMap::from([("sizes".to_string(), format!("{:?}", net.sizes()))]);
+    let bytes = safetensors::serialize(views, Some(meta))
+        .map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })?;
+    std::fs::write(path, bytes).map_err(|e| io_error(path, e))
+}
+
+/// Reads weights from `path` into a network of layer widths `sizes`; every tensor must be present with
+/// the shape `sizes` implies, and the error says which one does not fit.
+pub fn load_safetensors(path: &Path, sizes: &[usize]) -> Result<Mlp, Error> {
+    let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
+    let bad = |reason: String| Error::Checkpoint { path: path.into(), reason };
+    let st = SafeTensors::deserialize(&bytes).map_err(|e| bad(format!("not a safetensors file: {e}")))?;
+    // Check the claimed sizes against the file before allocating a network of them.
+    let n_params = sizes.windows(2).try_fold(0usize, |n, p| n.checked_add(p[0].checked_mul(p[1])?.checked_add(p[1])?));
+    if n_params.is_none_or(|n| n > bytes.len() / 4) {
+        return Err(bad(format!("layer sizes {sizes:?} need more weights than the file holds")));
+    }
+    // The initial weights are overwritten below; the seed only fills them meanwhile.
+    let mut net = Mlp::new(sizes, &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0));
+    let expected = 2 * net.n_layers();
+    if st.len() != expected {
+        return Err(bad(format!("{} tensors, expected {expected} for layer sizes {sizes:?}", st.len())));
+    }
+    for i in 0..net.n_layers() {
+        let (n_in, n_out) = (sizes[i], sizes[i + 1]);
+        let read = |name: String, shape: &[usize]| -> Result<Vec<f32>, Error> {
+            let t = st.tensor(&name).map_err(|_| bad(format!("tensor {name} is missing")))?;
+            if t.dtype() != Dtype::F32 {
+                return Err(bad(format!("tensor {name} is {:?}, expected F32", t.dtype())));
+            }
+            if t.shape() != shape {
+                return Err(bad(format!(
+                    "tensor {name} has shape {:?}, expected {shape:?} for layer sizes {sizes:?}",
+                    t.shape()
+                )));
+            }
+            Ok(t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+        };
+        let wt = read(format!("{}.weight", 2 * i), &[n_out, n_in])?;
+        let b = read(format!("{}.bias", 2 * i), &[n_out])?;
+        let (w, bias) = net.layer_mut(i);
+        for o in 0..n_out {
+            for j in 0..n_in {
+                w[j * n_out + o] = wt[o * n_in + j];
+            }
+        }
+        bias.copy_from_slice(&b);
+    }
+    Ok(net)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn round_trips_and_rejects_other_shapes() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.safetensors");
+        let net = Mlp::new(&[4, 8, 3], &mut rand_chacha::ChaCha8Rng::seed_from_u64(9));
+        save_safetensors(&net, &path).unwrap();
+        assert_eq!(load_safetensors(&path, &[4, 8, 3]).unwrap(), net);
+        let err = load_safetensors(&path, &[4, 9, 3]).unwrap_err().to_string();
+        assert!(err.contains("0.weight") && err.contains("[8, 4]") && err.contains("[9, 4]"), "{err}");
+        let err = load_safetensors(&path, &[4, 8, 8, 3]).unwrap_err().to_string();
+        assert!(err.contains("expected 6"), "{err}");
+    }
+}

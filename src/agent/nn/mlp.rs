@@ -1,0 +1,520 @@
+//! The network itself: layers in one flat parameter vector, forward and backward passes.
+
+use rand::RngExt;
+
+/// Output block width of [`Mlp::forward_one`]: four 512-bit registers of accumulators.
+const CHUNK: usize = 64;
+
+/// Where one layer's parameters sit in the flat parameter vector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+struct Layer {
+    n_in: usize,
+    n_out: usize,
+    /// Offset of the `[n_in × n_out]` weight matrix.
+    w: usize,
+    /// Offset of the `n_out` biases.
+    b: usize,
+}
+
+/// A multi-layer perceptron with ReLU on every hidden layer and a linear output.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Mlp {
+    sizes: Vec<usize>,
+    layers: Vec<Layer>,
+    params: Vec<f32>,
+}
+
+/// Gradients of every parameter, in the layout of [`Mlp::params`].
+#[derive(Clone, Debug)]
+pub struct Grads(pub Vec<f32>);
+
+/// Reusable buffers for batch forward and backward passes of one network, up to `capacity` rows.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    capacity: usize,
+    /// Output of every layer (post-activation for hidden layers), `[capacity × n_out]` each.
+    acts: Vec<Vec<f32>>,
+    /// Two ping-pong buffers for the backpropagated error.
+    delta: [Vec<f32>; 2],
+    /// Non-zero masks of one input row (sparse first layer).
+    masks: Vec<u64>,
+}
+
+/// Reusable buffers for one observation (acting), sized for the widest layer.
+#[derive(Clone, Debug)]
+pub struct SingleBuffer {
+    a: Vec<f32>,
+    b: Vec<f32>,
+    /// Bit masks of the non-zero entries of `a` (see [`nonzero_masks`]).
+    nonzero: Vec<u64>,
+}
+
+impl Mlp {
+    /// A network with layer widths `sizes` (input first, output last), initialised as PyTorch's
+    /// `nn.Linear` is: weights and biases uniform in ±1/√fan_in.
+    ///
+    /// # Panics
+    /// If fewer than two sizes are given or a size is zero (a programming error, not user input: the
+    /// configuration layer validates hidden sizes before building a network).
+    pub fn new(sizes: &[usize], rng: &mut impl rand::Rng) -> Self {
+        assert!(sizes.len() >= 2 && sizes.iter().all(|&s| s > 0), "bad layer sizes {sizes:?}");
+        let mut layers = Vec::with_capacity(sizes.len() - 1);
+        let mut offset = 0;
+        for pair in sizes.windows(2) {
+            let (n_in, n_out) = (pair[0], pair[1]);
+            layers.push(Layer { n_in, n_out, w: offset, b: offset + n_in * n_out });
+            offset += n_in * n_out + n_out;
+        }
+        let mut params = vec![0.0; offset];
+        for layer in &layers {
+            let bound = 1.0 / (layer.n_in as f32).sqrt();
+            for p in &mut params[layer.w..layer.b + layer.n_out] {
+                *p = rng.random_range(-bound..bound);
+            }
+        }
+        Self { sizes: sizes.to_vec(), layers, params }
+    }
+
+    /// Layer widths, input first.
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+
+    /// Number of inputs.
+    pub fn n_inputs(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Number of outputs.
+    pub fn n_outputs(&self) -> usize {
+        *self.sizes.last().expect("at least two sizes")
+    }
+
+    /// All parameters, layer by layer (weights `[in × out]` row-major, then biases).
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    /// Mutable access to the parameters (for optimisers and tests).
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    /// Number of parameters.
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// Multiply–accumulate operations of one forward pass of one observation.
+    pub fn macs(&self) -> usize {
+        self.layers.iter().map(|l| l.n_in * l.n_out).sum()
+    }
+
+    /// Weight matrix (`[in × out]`, row-major) and bias of layer `i`.
+    pub fn layer(&self, i: usize) -> (&[f32], &[f32]) {
+        let l = self.layers[i];
+        (&self.params[l.w..l.b], &self.params[l.b..l.b + l.n_out])
+    }
+
+    /// Mutable weight matrix and bias of layer `i`.
+    pub fn layer_mut(&mut self, i: usize) -> (&mut [f32], &mut [f32]) {
+        let l = self.layers[i];
+        let (w, b) = self.params[l.w..l.b + l.n_out].split_at_mut(l.n_in * l.n_out);
+        (w, b)
+    }
+
+    /// Number of layers with parameters.
+    pub fn n_layers(&self) -> usize {
+        self.layers.len()
+    }
+
+    /// A zeroed gradient vector for this network.
+    pub fn grads(&self) -> Grads {
+        Grads(vec![0.0; self.params.len()])
+    }
+
+    /// Buffers for batches of up to `capacity` rows.
+    pub fn workspace(&self, capacity: usize) -> Workspace {
+        let widest = *self.sizes.iter().max().expect("sizes");
+        Workspace {
+            capacity,
+            acts: self.layers.iter().map(|l| vec![0.0; capacity * l.n_out]).collect(),
+            delta: [vec![0.0; capacity * widest], vec![0.0; capacity * widest]],
+            masks: Vec::with_capacity(self.sizes[0].div_ceil(64)),
+        }
+    }
+
+    /// Buffers for [`Mlp::forward_one`].
+    pub fn single_buffer(&self) -> SingleBuffer {
+        let widest = *self.sizes.iter().max().expect("sizes");
+        SingleBuffer { a: vec![0.0; widest], b: vec![0.0; widest], nonzero: Vec::with_capacity(widest.div_ceil(64)) }
+    }
+
+    /// Copies the parameters of `other` (a hard target-network update).
+    pub fn copy_from(&mut self, other: &Mlp) {
+        assert_eq!(self.sizes, other.sizes, "copy between networks of different shapes");
+        self.params.copy_from_slice(&other.params);
+    }
+
+    /// Polyak averaging: `self ← τ·other + (1 − τ)·self` (a soft target-network update).
+    pub fn soft_update_from(&mut self, other: &Mlp, tau: f32) {
+        assert_eq!(self.sizes, other.sizes, "update between networks of different shapes");
+        for (t, &o) in self.params.iter_mut().zip(&other.params) {
+            *t += tau * (o - *t);
+        }
+    }
+
+    /// Forward pass of one observation; returns the outputs (valid until the buffer is reused).
+    ///
+    /// A matrix–vector product done as a sum of weight rows scaled by the inputs, skipping the inputs
+    /// that ReLU zeroed: about half of every hidden layer, so about half the work of a dense product.
+    pub fn forward_one<'b>(&self, x: &[f32], buf: &'b mut SingleBuffer) -> &'b [f32] {
+        debug_assert_eq!(x.len(), self.n_inputs());
+        let SingleBuffer { a, b, nonzero } = buf;
+        a[..x.len()].copy_from_slice(x);
+        let last = self.layers.len() - 1;
+        for (i, l) in self.layers.iter().enumerate() {
+            let out = &mut b[..l.n_out];
+            nonzero_masks(&a[..l.n_in], nonzero);
+            sparse_affine(&self.params[l.w..l.b], &self.params[l.b..l.b + l.n_out], &a[..l.n_in], nonzero, out);
+            if i != last {
+                for o in out.iter_mut() {
+                    *o = o.max(0.0);
+                }
+            }
+            std::mem::swap(a, b);
+        }
+        &a[..self.n_outputs()]
+    }
+
+    /// Forward pass of `batch` rows of `x` (`[batch × n_inputs]`, row-major). Returns the outputs
+    /// `[batch × n_outputs]`; the workspace keeps every layer's activations for [`Mlp::backward`].
+    pub fn forward<'w>(&self, x: &[f32], batch: usize, ws: &'w mut Workspace) -> &'w [f32] {
+        assert!(batch <= ws.capacity, "batch {batch} exceeds workspace capacity {}", ws.capacity);
+        assert_eq!(x.len(), batch * self.n_inputs(), "input is not [batch × inputs]");
+        let last = self.layers.len() - 1;
+        for (i, l) in self.layers.iter().enumerate() {
+            let (before, rest) = ws.acts.split_at_mut(i);
+            let input: &[f32] = if i == 0 { x } else { &before[i - 1][..batch * l.n_in] };
+            let out = &mut rest[0][..batch * l.n_out];
+            let bias = &self.params[l.b..l.b + l.n_out];
+            // out[batch × n_out] += input[batch × n_in] · W[n_in × n_out]
+            let w = &self.params[l.w..l.b];
+            if i == 0 && is_sparse(x) {
+                for (row, xr) in out.chunks_exact_mut(l.n_out).zip(x.chunks_exact(l.n_in)) {
+                    nonzero_masks(xr, &mut ws.masks);
+                    sparse_affine(w, bias, xr, &ws.masks, row);
+                }
+            } else {
+                for row in out.chunks_exact_mut(l.n_out) {
+                    row.copy_from_slice(bias);
+                }
+                gemm(batch, l.n_in, l.n_out, input, (l.n_in, 1), w, (l.n_out, 1), 1.0, out);
+            }
+            if i != last {
+                for v in out.iter_mut() {
+                    *v = v.max(0.0);
+                }
+            }
+        }
+        &ws.acts[last][..batch * self.n_outputs()]
+    }
+
+    /// Backward pass after [`Mlp::forward`] on the same `x` and `batch`: given ∂L/∂output
+    /// (`[batch × n_outputs]`), writes ∂L/∂θ into `grads` (overwriting it).
+    pub fn backward(&self, x: &[f32], batch: usize, ws: &mut Workspace, d_out: &[f32], grads: &mut Grads) {
+        assert_eq!(d_out.len(), batch * self.n_outputs(), "output gradient is not [batch × outputs]");
+        let Workspace { acts, delta, masks, .. } = ws;
+        let [d_cur, d_prev] = delta;
+        d_cur[..d_out.len()].copy_from_slice(d_out);
+        let g = &mut grads.0;
+        for i in (0..self.layers.len()).rev() {
+            let l = self.layers[i];
+            let input: &[f32] = if i == 0 { x } else { &acts[i - 1][..batch * l.n_in] };
+            let d = &d_cur[..batch * l.n_out];
+            // ∂L/∂W[n_in × n_out] = inputᵀ · δ
+            let gw = &mut g[l.w..l.b];
+            if i == 0 && is_sparse(x) {
+                gw.fill(0.0);
+                for (dr, xr) in d.chunks_exact(l.n_out).zip(x.chunks_exact(l.n_in)) {
+                    nonzero_masks(xr, masks);
+                    for_each_set_bit(masks, |j| {
+                        let v = xr[j];
+                        for (gv, &dv) in gw[j * l.n_out..(j + 1) * l.n_out].iter_mut().zip(dr) {
+                            *gv = v.mul_add(dv, *gv);
+                        }
+                    });
+                }
+            } else {
+                gemm(l.n_in, batch, l.n_out, input, (1, l.n_in), d, (l.n_out, 1), 0.0, gw);
+            }
+            // ∂L/∂b = column sums of δ
+            let gb = &mut g[l.b..l.b + l.n_out];
+            gb.fill(0.0);
+            for row in d.chunks_exact(l.n_out) {
+                for (s, &v) in gb.iter_mut().zip(row) {
+                    *s += v;
+                }
+            }
+            if i > 0 {
+                // δ_prev[batch × n_in] = δ · Wᵀ, masked by ReLU′ of the layer below.
+                let dp = &mut d_prev[..batch * l.n_in];
+                gemm(batch, l.n_out, l.n_in, d, (l.n_out, 1), &self.params[l.w..l.b], (1, l.n_out), 0.0, dp);
+                for (v, &a) in dp.iter_mut().zip(input) {
+                    if a <= 0.0 {
+                        *v = 0.0;
+                    }
+                }
+                std::mem::swap(d_cur, d_prev);
+            }
+        }
+    }
+}
+
+/// Writes bit masks of the non-zero entries of `a` into `masks` (bit `k` of word `w`: entry `64·w + k`),
+/// without a branch per entry: which entries are zero (which ReLUs fired) is unpredictable, and a
+/// mispredicted branch per entry would cost more than the weight row it lets us skip.
+fn nonzero_masks(a: &[f32], masks: &mut Vec<u64>) {
+    masks.clear();
+    masks.extend(a.chunks(64).map(|c| c.iter().enumerate().fold(0u64, |m, (k, &v)| m | (((v != 0.0) as u64) << k))));
+}
+
+/// `out = bias + Σ a[j] · W[j, :]` over the non-zero `a[j]` marked in `masks`, for a row-major
+/// `W[n_in × n_out]`: a matrix–vector product that skips zero inputs. Outputs go in blocks of CHUNK, so
+/// that a block's accumulators stay in vector registers while the weight rows stream past.
+#[inline(always)]
+fn sparse_affine(w: &[f32], bias: &[f32], a: &[f32], masks: &[u64], out: &mut [f32]) {
+    let n_out = out.len();
+    let mut o0 = 0;
+    while o0 + CHUNK <= n_out {
+        let mut acc: [f32; CHUNK] = bias[o0..o0 + CHUNK].try_into().expect("chunk");
+        for_each_set_bit(masks, |j| {
+            let v = a[j];
+            let start = j * n_out + o0;
+            let row: &[f32; CHUNK] = w[start..start + CHUNK].try_into().expect("chunk");
+            for k in 0..CHUNK {
+                acc[k] = v.mul_add(row[k], acc[k]);
+            }
+        });
+        out[o0..o0 + CHUNK].copy_from_slice(&acc);
+        o0 += CHUNK;
+    }
+    if o0 < n_out {
+        let tail = &mut out[o0..];
+        tail.copy_from_slice(&bias[o0..]);
+        for_each_set_bit(masks, |j| {
+            let v = a[j];
+            for (o, &wv) in tail.iter_mut().zip(&w[j * n_out + o0..(j + 1) * n_out]) {
+                *o = v.mul_add(wv, *o);
+            }
+        });
+    }
+}
+
+/// Whether a network input is mostly zeros (one-hot encodings): then the first layer adds up the weight
+/// rows of the non-zero inputs instead of multiplying dense matrices, several times less work.
+fn is_sparse(x: &[f32]) -> bool {
+    4 * x.iter().filter(|&&v| v != 0.0).count() <= x.len()
+}
+
+/// Calls `f` with the index of every set bit of `words` (bit `k` of word `w` is index `64·w + k`).
+#[inline(always)]
+fn for_each_set_bit(words: &[u64], mut f: impl FnMut(usize)) {
+    for (w, &word) in words.iter().enumerate() {
+        let mut m = word;
+        while m != 0 {
+            f(64 * w + m.trailing_zeros() as usize);
+            m &= m - 1;
+        }
+    }
+}
+
+/// `c[m × n] = beta·c + a[m × k] · b[k × n]`, `a` and `b` with their (row, column) strides, `c` row-major.
+#[allow(clippy::too_many_arguments)]
+fn gemm(
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    sa: (usize, usize),
+    b: &[f32],
+    sb: (usize, usize),
+    beta: f32,
+    c: &mut [f32],
+) {
+    assert!(a.len() > (m - 1) * sa.0 + (k - 1) * sa.1, "gemm: a too short");
+    assert!(b.len() > (k - 1) * sb.0 + (n - 1) * sb.1, "gemm: b too short");
+    assert!(c.len() >= m * n, "gemm: c too short");
+    // SAFETY: the asserts above keep every index the kernel touches inside the three slices, and `c`
+    // is borrowed mutably, so it aliases neither `a` nor `b`.
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            sa.0 as isize,
+            sa.1 as isize,
+            b.as_ptr(),
+            sb.0 as isize,
+            sb.1 as isize,
+            beta,
+            c.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::ops::{argmax, clip_grad_norm, huber};
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn net(sizes: &[usize], seed: u64) -> Mlp {
+        Mlp::new(sizes, &mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    fn random_input(n: usize, seed: u64) -> Vec<f32> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()
+    }
+
+    #[test]
+    fn paper_network_has_the_papers_parameter_count() {
+        let m = net(&[4, 256, 64, 4], 0);
+        assert_eq!(m.n_params(), 17_988);
+        assert_eq!(m.macs(), 4 * 256 + 256 * 64 + 64 * 4);
+    }
+
+    #[test]
+    fn batch_forward_matches_single_forward() {
+        let m = net(&[4, 32, 16, 4], 1);
+        let x = random_input(7 * 4, 2);
+        let mut ws = m.workspace(8);
+        let batch = m.forward(&x, 7, &mut ws).to_vec();
+        let mut buf = m.single_buffer();
+        for r in 0..7 {
+            let one = m.forward_one(&x[r * 4..r * 4 + 4], &mut buf);
+            for (a, b) in one.iter().zip(&batch[r * 4..r * 4 + 4]) {
+                assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+            }
+        }
+    }
+
+    /// Loss used by the gradient check: ½·Σ (output · c)² with fixed coefficients c, so that every
+    /// output gets a different, non-trivial upstream gradient.
+    fn check_loss(m: &Mlp, x: &[f32], batch: usize, c: &[f32]) -> f64 {
+        let mut ws = m.workspace(batch);
+        let y = m.forward(x, batch, &mut ws);
+        y.iter().zip(c).map(|(&y, &c)| 0.5 * (y as f64 * c as f64).powi(2)).sum()
+    }
+
+    #[test]
+    fn gradients_match_finite_differences() {
+        check_gradients(random_input(5 * 4, 4));
+    }
+
+    #[test]
+    fn gradients_match_finite_differences_for_sparse_inputs() {
+        // One non-zero input per row of four: the sparse first-layer path.
+        let mut x = vec![0.0; 5 * 4];
+        for r in 0..5 {
+            x[r * 4 + r % 4] = 0.5 + r as f32 * 0.25;
+        }
+        assert!(is_sparse(&x));
+        check_gradients(x);
+    }
+
+    #[test]
+    fn sparse_and_dense_paths_agree() {
+        let m = net(&[8, 16, 4], 11);
+        let mut x = vec![0.0; 3 * 8];
+        x[1] = 1.0;
+        x[8 + 6] = -0.5;
+        x[16 + 3] = 2.0;
+        let mut ws = m.workspace(3);
+        let sparse = m.forward(&x, 3, &mut ws).to_vec();
+        let mut buf = m.single_buffer();
+        for r in 0..3 {
+            let one = m.forward_one(&x[r * 8..(r + 1) * 8], &mut buf);
+            for (a, b) in one.iter().zip(&sparse[r * 4..(r + 1) * 4]) {
+                assert!((a - b).abs() < 1e-5);
+            }
+        }
+    }
+
+    fn check_gradients(x: Vec<f32>) {
+        let sizes = [4, 12, 6, 3];
+        let batch = 5;
+        let mut m = net(&sizes, 3);
+        let c = random_input(batch * 3, 5);
+        let mut ws = m.workspace(batch);
+        let y = m.forward(&x, batch, &mut ws).to_vec();
+        let d_out: Vec<f32> = y.iter().zip(&c).map(|(&y, &c)| y * c * c).collect();
+        let mut g = m.grads();
+        m.backward(&x, batch, &mut ws, &d_out, &mut g);
+        let h = 1e-3f32;
+        let l0 = check_loss(&m, &x, batch, &c);
+        let (mut checked, mut kinks) = (0, 0);
+        for i in 0..m.n_params() {
+            let orig = m.params[i];
+            m.params[i] = orig + h;
+            let lp = check_loss(&m, &x, batch, &c);
+            m.params[i] = orig - h;
+            let lm = check_loss(&m, &x, batch, &c);
+            m.params[i] = orig;
+            // A ReLU switching inside ±h makes the two one-sided slopes disagree: no derivative to check.
+            let (right, left) = ((lp - l0) / h as f64, (l0 - lm) / h as f64);
+            if (right - left).abs() > 1e-2 * right.abs().max(left.abs()).max(1e-2) {
+                kinks += 1;
+                continue;
+            }
+            let numeric = (lp - lm) / (2.0 * h as f64);
+            let analytic = g.0[i] as f64;
+            let tol = 1e-3 + 1e-2 * numeric.abs().max(analytic.abs());
+            assert!((numeric - analytic).abs() < tol, "param {i}: numeric {numeric} analytic {analytic}");
+            if analytic.abs() > 1e-4 {
+                checked += 1;
+            }
+        }
+        assert!(kinks < m.n_params() / 20, "too many kinks: {kinks}");
+        assert!(checked > m.n_params() / 3, "too few non-zero gradients checked: {checked}");
+    }
+
+    #[test]
+    fn huber_is_quadratic_inside_and_linear_outside() {
+        let mut g = [0.0; 2];
+        let loss = huber(&[0.5, -3.0], 1.0, &mut g);
+        assert!((loss - (0.125 + 2.5) / 2.0).abs() < 1e-6);
+        assert!((g[0] - 0.25).abs() < 1e-6 && (g[1] + 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn clipping_bounds_the_norm() {
+        let mut g = Grads(vec![3.0, 4.0]);
+        assert_eq!(clip_grad_norm(&mut g, 1.0), 5.0);
+        assert!((g.0[0] - 0.6).abs() < 1e-6 && (g.0[1] - 0.8).abs() < 1e-6);
+    }
+
+    #[test]
+    fn soft_and_hard_updates() {
+        let a = net(&[2, 3, 1], 1);
+        let mut b = net(&[2, 3, 1], 2);
+        let before = b.params.clone();
+        b.soft_update_from(&a, 0.25);
+        for ((&n, &o), &t) in b.params.iter().zip(&before).zip(&a.params) {
+            assert!((n - (0.75 * o + 0.25 * t)).abs() < 1e-6);
+        }
+        b.copy_from(&a);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn argmax_takes_the_first_of_ties() {
+        assert_eq!(argmax(&[1.0, 3.0, 3.0, -1.0]), 1);
+    }
+}

@@ -1,0 +1,298 @@
+//! The command line's arguments, as clap parses them.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use marsnav::train::TrainConfig;
+use marsnav::usecase;
+use marsnav::world::terrain::RasterConfig;
+
+use super::app::{base_config, load_terrain};
+
+/// Train and check map-less navigation policies for a Mars rover.
+#[derive(Parser)]
+#[command(name = "marsnav", version, about)]
+pub(super) struct Cli {
+    #[command(subcommand)]
+    pub(super) command: Command,
+}
+
+#[derive(Subcommand)]
+pub(super) enum Command {
+    /// Train a policy and evaluate it greedily on every reachable goal; writes a run folder.
+    Train(TrainArgs),
+    /// Evaluate a saved policy greedily on every reachable goal.
+    Eval(EvalArgs),
+    /// Evaluate a policy greedily in the grid world and the physics world on the same goals, side by side.
+    Transfer(TransferArgs),
+    /// Record greedy episodes of a saved policy for the Rerun viewer.
+    Record(RecordArgs),
+    /// Generate Mars-like fields and look at terrains.
+    #[command(subcommand)]
+    Terrain(TerrainCommand),
+    /// Run the paper's Table 2 or Table 3 experiments on the reference maps and print our table beside
+    /// the paper's.
+    Reproduce(ReproduceArgs),
+    /// Tabulate run folders from their summaries: one row per run (a single seed or the mean over seeds).
+    Report(ReportArgs),
+}
+
+#[derive(clap::Args)]
+pub(super) struct TrainArgs {
+    /// Learner: gdh-dqn, h-dqn, dqn-her, dqn or dqn-shape [default: gdh-dqn, or the config file's]
+    #[arg(long)]
+    pub(super) algo: Option<String>,
+    /// Levels of the hierarchy (gdh-dqn, h-dqn): a number from 1 (the low level alone) or "auto"
+    /// (adaptive) [default: auto, or the config file's]
+    #[arg(long)]
+    pub(super) levels: Option<String>,
+    /// Terrain file (ASCII grid, or a continuous field as .json), generator spec gen:PRESET[:WxH][:SEED]
+    /// (SEED may be a range A-B: a pool of fields, a new one every pool.episodes_per_field episodes), or
+    /// bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
+    #[arg(long)]
+    pub(super) terrain: Option<String>,
+    /// World to train in: grid or physics [default: grid, or the config file's]
+    #[arg(long)]
+    pub(super) env: Option<String>,
+    /// Training episodes [default: 10000, or the config file's]
+    #[arg(long)]
+    pub(super) episodes: Option<u64>,
+    /// Seed of every random stream [default: 0, or the config file's]
+    #[arg(long)]
+    pub(super) seed: Option<u64>,
+    /// Train this many seeds (SEED, SEED+1, …), each into OUT/seed-S/, and aggregate them in OUT
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(super) seeds: u64,
+    /// Seeds trained at once [default: the number of cores]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(super) jobs: Option<u64>,
+    /// Output folder [default: runs/ALGO-TERRAIN-sSEED]
+    #[arg(long)]
+    pub(super) out: Option<PathBuf>,
+    /// TOML file of settings (see `config.toml` in any run folder for every key)
+    #[arg(long)]
+    pub(super) config: Option<PathBuf>,
+    /// Override one setting, e.g. --set dqn.gamma=0.9 (repeatable; applied after --config)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(super) set: Vec<String>,
+    /// Continue the run in this folder from its last saved state (up to --episodes, by default the
+    /// number it was started with)
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "levels", "terrain", "env", "seed", "seeds", "out", "config", "set"])]
+    pub(super) resume: Option<PathBuf>,
+    /// Print the summary as JSON on stdout
+    #[arg(long)]
+    pub(super) json: bool,
+    #[command(flatten)]
+    pub(super) viewer: ViewerArgs,
+    /// Record every N-th training episode in recording.rrd [default: 100, or the config file's]
+    #[arg(long, value_name = "N")]
+    pub(super) record_every: Option<u64>,
+    /// Write no recording
+    #[arg(long, conflicts_with_all = ["spawn", "connect", "record_every"])]
+    pub(super) no_record: bool,
+}
+
+/// The settings of the worlds (the `[physics]` section, rasterisation included) for the commands that
+/// run a saved policy or look at a terrain.
+#[derive(clap::Args, Clone, Default)]
+pub(super) struct SettingsArgs {
+    /// TOML file of settings; its [physics] section configures the physics world and the rasterisation
+    #[arg(long)]
+    pub(super) config: Option<PathBuf>,
+    /// Override one setting, e.g. --set physics.raster.margin=0 (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(super) set: Vec<String>,
+}
+
+impl SettingsArgs {
+    pub(super) fn config(&self) -> Result<TrainConfig> {
+        base_config(self.config.as_deref(), &self.set)
+    }
+}
+
+/// Where a recording streams besides its file.
+#[derive(clap::Args, Clone, Default)]
+pub(super) struct ViewerArgs {
+    /// Also stream the recording to a Rerun viewer started from PATH (the file is written anyway)
+    #[arg(long, conflicts_with = "connect")]
+    pub(super) spawn: bool,
+    /// Also stream the recording to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy (if none
+    /// answers, the file is written alone)
+    #[arg(long, value_name = "URL")]
+    pub(super) connect: Option<String>,
+}
+
+/// The saved policy a command runs, and where: shared by `eval` and `record`.
+#[derive(clap::Args)]
+pub(super) struct PolicyArgs {
+    /// Policy folder, or a run folder holding policy/
+    #[arg(long)]
+    pub(super) policy: PathBuf,
+    /// Terrain file or bundled name [default: the terrain the policy was trained on]
+    #[arg(long)]
+    pub(super) terrain: Option<String>,
+    /// World to run the policy in: grid or physics
+    #[arg(long, default_value = "grid")]
+    pub(super) env: String,
+}
+
+impl PolicyArgs {
+    /// The evaluation these arguments and `cfg`'s physics describe.
+    pub(super) fn eval_spec(&self, cfg: &marsnav::train::TrainConfig) -> Result<usecase::EvalSpec> {
+        let terrain = self.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
+        Ok(usecase::EvalSpec { terrain, env: self.env.parse()?, physics: cfg.physics })
+    }
+}
+
+#[derive(clap::Args)]
+pub(super) struct RecordArgs {
+    #[command(flatten)]
+    pub(super) target: PolicyArgs,
+    /// Episodes: goals drawn from the goal set [default: every reachable goal once]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(super) episodes: Option<u64>,
+    /// Seed of the goal draw of --episodes
+    #[arg(long, default_value_t = 0)]
+    pub(super) seed: u64,
+    /// The recording to write [default: record-ENV.rrd in the run folder]
+    #[arg(long)]
+    pub(super) out: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) settings: SettingsArgs,
+    #[command(flatten)]
+    pub(super) viewer: ViewerArgs,
+}
+
+#[derive(clap::Args)]
+pub(super) struct EvalArgs {
+    #[command(flatten)]
+    pub(super) target: PolicyArgs,
+    #[command(flatten)]
+    pub(super) settings: SettingsArgs,
+    /// Print the results as JSON on stdout
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+#[derive(Subcommand)]
+pub(super) enum TerrainCommand {
+    /// Generate a field from a site preset and write it as a field file (JSON).
+    Generate(GenerateArgs),
+    /// Summarise a terrain (obstacles, reachable cells, measured rock abundance) and draw it.
+    Show(ShowArgs),
+}
+
+#[derive(clap::Args)]
+pub(super) struct GenerateArgs {
+    /// Site preset: phoenix, insight, gusev, jezero or pathfinder
+    #[arg(long)]
+    pub(super) preset: String,
+    /// Size in cells, WIDTHxHEIGHT [default: 30x30]
+    #[arg(long)]
+    pub(super) cells: Option<String>,
+    /// Rock abundance k, in (0, 1) [default: the preset's]
+    #[arg(long)]
+    pub(super) rock_abundance: Option<f64>,
+    /// Seed of the generator
+    #[arg(long, default_value_t = 0)]
+    pub(super) seed: u64,
+    /// The field file to write
+    #[arg(long)]
+    pub(super) out: PathBuf,
+    /// TOML file of generator settings, over the preset's (see the README for every key)
+    #[arg(long)]
+    pub(super) config: Option<PathBuf>,
+    /// Override one generator setting, e.g. --set rocks.placement=clustered (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(super) set: Vec<String>,
+    /// Rasterisation margin the start cell is kept free under, m
+    #[arg(long, default_value_t = RasterConfig::default().margin)]
+    pub(super) margin: f32,
+}
+
+#[derive(clap::Args)]
+pub(super) struct ShowArgs {
+    /// Terrain file, gen:PRESET[:WxH][:SEED] or bundled name
+    pub(super) terrain: String,
+    /// Draw it into this PNG
+    #[arg(long)]
+    pub(super) png: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) settings: SettingsArgs,
+    /// Print the summary as JSON on stdout
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+#[derive(clap::Args)]
+pub(super) struct TransferArgs {
+    /// Policy folder, or a run folder holding policy/
+    #[arg(long)]
+    pub(super) policy: PathBuf,
+    /// Terrain file or bundled name [default: the terrain the policy was trained on]
+    #[arg(long)]
+    pub(super) terrain: Option<String>,
+    /// Episodes: goals drawn from the goal set (shuffled, repeated when needed) [default: every goal once]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..), conflicts_with = "all_goals")]
+    pub(super) episodes: Option<u64>,
+    /// One episode per reachable goal (the default)
+    #[arg(long)]
+    pub(super) all_goals: bool,
+    /// Seed of the goal draw of --episodes
+    #[arg(long, default_value_t = 0)]
+    pub(super) seed: u64,
+    /// Output folder for transfer.json and transfer.png [default: TRANSFER next to the policy folder]
+    #[arg(long)]
+    pub(super) out: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) settings: SettingsArgs,
+    /// Print the report as JSON on stdout
+    #[arg(long)]
+    pub(super) json: bool,
+    /// Write no recording of the episodes where the worlds disagree (transfer.rrd)
+    #[arg(long)]
+    pub(super) no_record: bool,
+}
+
+#[derive(clap::Args)]
+pub(super) struct ReproduceArgs {
+    /// The paper's table: 2 (DQN-HER, DQN, DQN-SHAPE on 10x10 and 20x20) or 3 (GDH-DQN, H-DQN, DQN-HER
+    /// on 10x10, 20x20 and 20x30)
+    #[arg(long)]
+    pub(super) table: String,
+    /// Seeds per algorithm and map (0, 1, …)
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(super) seeds: u64,
+    /// Episodes per seed on every map [default: per map, see the README]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(super) episodes: Option<u64>,
+    /// Training runs at once [default: the number of cores]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(super) jobs: Option<u64>,
+    /// Output folder
+    #[arg(long, default_value = "runs/reproduce")]
+    pub(super) out: PathBuf,
+    /// TOML file of settings every run starts from
+    #[arg(long)]
+    pub(super) config: Option<PathBuf>,
+    /// Override one setting of every run (repeatable; applied after --config)
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(super) set: Vec<String>,
+    /// Print the table as JSON on stdout
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+#[derive(clap::Args)]
+pub(super) struct ReportArgs {
+    /// Run folders (each with its `summary.json`)
+    #[arg(required = true, value_name = "DIR")]
+    pub(super) dirs: Vec<PathBuf>,
+    /// Print a Markdown table, with the releases and machines of the runs and this command under it
+    #[arg(long, conflicts_with = "json")]
+    pub(super) markdown: bool,
+    /// Print the rows as JSON
+    #[arg(long)]
+    pub(super) json: bool,
+}

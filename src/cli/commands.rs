@@ -1,0 +1,217 @@
+//! `marsnav eval`, `transfer`, `record`, `terrain generate|show` and `reproduce`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use marsnav::output::{eval_table, plot_field, runs_markdown, runs_table};
+use marsnav::train::{TrainObserver, merge_toml, set_key};
+use marsnav::usecase::{self, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
+use marsnav::world::terrain::{GeneratorConfig, RasterConfig, Terrain, generate, parse_cells, survey};
+
+use super::app::{base_config, default_jobs, load_terrain};
+use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
+use super::progress::{ProgressDisplay, interrupt_flag};
+
+pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
+    let spec = ReproduceSpec {
+        table: a.table.parse()?,
+        seeds: (0..a.seeds).collect(),
+        episodes: a.episodes,
+        jobs: default_jobs(a.jobs),
+        out: a.out.clone(),
+        config: base_config(a.config.as_deref(), &a.set)?,
+    };
+    let stop = interrupt_flag();
+    let bars = indicatif::MultiProgress::new();
+    let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
+        let label = format!("{} {} seed {}", one.config.algo, one.terrain.name, one.config.seed);
+        Box::new(ProgressDisplay::labelled(one.config.episodes, &label, &bars).quiet_evals())
+    };
+    let table = usecase::reproduce(&spec, &observer, &stop)
+        .with_context(|| format!("reproducing table {} into {}", a.table, a.out.display()))?;
+    let _ = bars.clear();
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&table)?);
+    } else {
+        out!("{}", table.markdown());
+        outln!("\nresults in {}", a.out.display());
+    }
+    if table.interrupted {
+        eprintln!("interrupted: the table covers the runs that ended; their folders are in {}", a.out.display());
+    }
+    Ok(())
+}
+
+pub(super) fn eval(a: EvalArgs) -> Result<()> {
+    let spec = a.target.eval_spec(&a.settings.config()?)?;
+    let (summary, _) = usecase::eval_policy(&a.target.policy, &spec)?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        outln!("{} policy {} on {} ({} world)", summary.algo, summary.policy.display(), summary.terrain, summary.env);
+        out!("{}", eval_table(&summary.eval));
+    }
+    Ok(())
+}
+
+/// Where a command writes by default for `policy` (a run folder or a policy folder in one): `stem` and
+/// `ext` in the run folder, with the policy folder's name after `stem` for any policy but the last (so
+/// that `policy-best/` does not overwrite what `policy/` wrote).
+fn beside_policy(policy: &Path, stem: &str, ext: &str) -> PathBuf {
+    if policy.join(marsnav::agent::POLICY_DIR).is_dir() {
+        return policy.join(format!("{stem}{ext}"));
+    }
+    let name = policy.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let suffix = if name.is_empty() || name == marsnav::agent::POLICY_DIR { String::new() } else { format!("-{name}") };
+    policy.join("..").join(format!("{stem}{suffix}{ext}"))
+}
+
+pub(super) fn transfer(a: TransferArgs) -> Result<()> {
+    let cfg = a.settings.config()?;
+    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
+    let goals = match a.episodes {
+        Some(n) => Goals::Sample { n: n as usize, seed: a.seed },
+        None => Goals::All,
+    };
+    let spec = TransferSpec { policy: a.policy.clone(), terrain, goals, physics: cfg.physics };
+    let report = usecase::transfer(&spec)?;
+    let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", ""));
+    let shown = match &spec.terrain {
+        Some(t) => t.clone(),
+        None => usecase::policy_terrain(&a.policy)?,
+    };
+    usecase::write_transfer(&out, &report, &shown).with_context(|| format!("writing {}", out.display()))?;
+    #[cfg(feature = "rerun")]
+    if !a.no_record {
+        let file = out.join("transfer.rrd");
+        let rec = marsnav::output::recording::open(
+            &file,
+            &marsnav::output::recording::Viewer::None,
+            marsnav::output::recording::Layout::Episodes,
+        )?;
+        let n = usecase::record_disagreements(&spec, &report, &rec)?;
+        let _ = rec.flush_blocking();
+        eprintln!("{n} episode(s) where the worlds disagree recorded in {}", file.display());
+    }
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        out!("{}", transfer_table(&report));
+        outln!("  results in {}", out.display());
+    }
+    Ok(())
+}
+
+pub(super) fn terrain_generate(a: GenerateArgs) -> Result<()> {
+    let mut cfg = GeneratorConfig::preset(&a.preset)?;
+    if let Some(path) = &a.config {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        cfg = merge_toml(&cfg, &text, &path.display().to_string())?;
+    }
+    for s in &a.set {
+        cfg = set_key(&cfg, s)?;
+    }
+    if let Some(cells) = &a.cells {
+        cfg.cells = parse_cells(cells).map_err(|e| anyhow::anyhow!("--cells {e}"))?;
+    }
+    if let Some(k) = a.rock_abundance {
+        cfg.rocks.abundance = k;
+    }
+    let raster = RasterConfig { margin: a.margin, ..RasterConfig::default() };
+    let name = a.out.file_stem().map_or_else(|| a.preset.clone(), |s| s.to_string_lossy().into_owned());
+    let field = generate(&cfg, a.seed, &raster, &name)?;
+    let rocks = field.rocks.len();
+    let craters = field.craters.len();
+    let json = field.to_json();
+    std::fs::write(&a.out, json).with_context(|| format!("writing {}", a.out.display()))?;
+    eprintln!(
+        "{}: {}×{} cells ({} m × {} m), {rocks} rocks, {craters} craters, {} sand patches",
+        a.out.display(),
+        cfg.cells[0],
+        cfg.cells[1],
+        field.size[0],
+        field.size[1],
+        field.sand.len()
+    );
+    Ok(())
+}
+
+pub(super) fn terrain_show(a: ShowArgs) -> Result<()> {
+    let cfg = a.settings.config()?;
+    let raster = cfg.physics.raster;
+    let terrain = Terrain::resolve(&a.terrain, &raster)?;
+    let s = survey(&terrain, raster.hazard_height);
+    if let Some(png) = &a.png {
+        plot_field(png, &terrain.name, &terrain, raster.hazard_height)?;
+    }
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&s)?);
+        return Ok(());
+    }
+    outln!("{}: {}×{} cells, {} m × {} m", s.name, s.cells[0], s.cells[1], s.size_m[0], s.size_m[1]);
+    outln!(
+        "  rocks {} ({} obstacles, ≥ {} m high), rock cover {:.2} %{}",
+        s.rocks,
+        s.hazard_rocks,
+        raster.hazard_height,
+        100.0 * s.rock_area_fraction,
+        s.estimated_abundance.map_or(String::new(), |k| format!(
+            ", rock abundance k ≈ {k:.3} (Golombek–Rapp, from the cover of rocks ≥ {:.2} m)",
+            s.smallest_rock_m
+        ))
+    );
+    outln!("  craters {}, sand patches {}", s.craters, s.sand_patches);
+    outln!(
+        "  blocked cells {:.1} % (margin {} m), reachable cells {}, unreachable free cells {}",
+        100.0 * s.obstacle_fraction,
+        raster.margin,
+        s.reachable_cells,
+        s.unreachable_cells
+    );
+    if let Some(png) = &a.png {
+        outln!("  picture in {}", png.display());
+    }
+    Ok(())
+}
+
+#[cfg(feature = "rerun")]
+pub(super) fn record(a: RecordArgs) -> Result<()> {
+    use marsnav::output::recording::{Viewer, open};
+    use marsnav::usecase::{RecordSpec, record_policy};
+    let spec = RecordSpec {
+        eval: a.target.eval_spec(&a.settings.config()?)?,
+        episodes: a.episodes.map(|n| n as usize),
+        seed: a.seed,
+    };
+    let (policy, env) = (&a.target.policy, spec.eval.env);
+    let out = a.out.clone().unwrap_or_else(|| beside_policy(policy, &format!("record-{env}"), ".rrd"));
+    let viewer = match (&a.viewer.connect, a.viewer.spawn) {
+        (Some(url), _) => Viewer::Connect(url.clone()),
+        (None, true) => Viewer::Spawn,
+        (None, false) => Viewer::None,
+    };
+    let rec = open(&out, &viewer, marsnav::output::recording::Layout::Episodes)?;
+    let report = record_policy(policy, &spec, &rec)?;
+    let _ = rec.flush_blocking();
+    outln!("{} greedy episodes ({} world) recorded in {}", report.stats.goals, env, out.display());
+    out!("{}", eval_table(&report.stats));
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+pub(super) fn record(_: RecordArgs) -> Result<()> {
+    anyhow::bail!("this marsnav was built without the rerun feature: `record` is not available")
+}
+
+pub(super) fn report(a: ReportArgs) -> Result<()> {
+    let rows = a.dirs.iter().map(|d| usecase::read_run(d)).collect::<Result<Vec<_>, _>>()?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
+    } else if a.markdown {
+        let dirs: Vec<String> = a.dirs.iter().map(|d| d.display().to_string()).collect();
+        out!("{}", runs_markdown(&rows, &format!("marsnav report {} --markdown", dirs.join(" "))));
+    } else {
+        out!("{}", runs_table(&rows));
+    }
+    Ok(())
+}

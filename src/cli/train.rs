@@ -1,0 +1,195 @@
+//! `marsnav train`: one run, several seeds, or a resumed run, with progress and recordings.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use marsnav::output::{seeds_table, summary_table};
+use marsnav::train::{Algo, TrainConfig, TrainObserver};
+use marsnav::usecase::{self, RunSpec};
+use marsnav::world::terrain::{DEFAULT_TERRAIN, GenSpec};
+
+use super::app::{base_config, default_jobs, load_terrain};
+use super::args::{TrainArgs, ViewerArgs};
+use super::progress::{ProgressDisplay, interrupt_flag};
+
+pub(super) fn train(a: TrainArgs) -> Result<()> {
+    if let Some(dir) = &a.resume {
+        return resume(dir, a.episodes, a.json);
+    }
+    let mut cfg = base_config(a.config.as_deref(), &[])?;
+    if let Some(algo) = &a.algo {
+        cfg.algo = algo.parse::<Algo>()?;
+    }
+    if let Some(levels) = &a.levels {
+        cfg.hier.levels = levels.parse()?;
+    }
+    if let Some(env) = &a.env {
+        cfg.env = env.parse()?;
+    }
+    if let Some(n) = a.episodes {
+        cfg.episodes = n;
+    }
+    if let Some(s) = a.seed {
+        cfg.seed = s;
+    }
+    for s in &a.set {
+        cfg.set(s)?;
+    }
+    if a.no_record {
+        cfg.record.enabled = false;
+    }
+    if let Some(n) = a.record_every {
+        cfg.record.every = n;
+    }
+    cfg.validate()?;
+    let spec = a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
+    // A generator spec with a seed range is a pool: train on its fields, starting with the first.
+    let terrain = match GenSpec::parse(spec)? {
+        Some(g) if g.last_seed.is_some() => {
+            cfg.pool.fields = spec.to_string();
+            g.terrain(&cfg.physics.raster)?
+        }
+        _ => load_terrain(spec, &cfg.physics.raster)?,
+    };
+    let out = a.out.clone().unwrap_or_else(|| usecase::default_out_dir(Path::new("runs"), &cfg, &terrain));
+    let spec = RunSpec { terrain, config: cfg, out };
+    if a.seeds > 1 {
+        return train_several(&spec, a.seeds, default_jobs(a.jobs), a.json, &a.viewer);
+    }
+    let stop = interrupt_flag();
+    let progress = ProgressDisplay::new(spec.config.episodes);
+    let training = || format!("training into {}", spec.out.display());
+    let summary = match recorder(&spec, &a.viewer, progress)? {
+        #[cfg(feature = "rerun")]
+        Recorded::Yes(mut rec) => {
+            let (summary, _) = usecase::train_to_dir(&spec, rec.as_mut(), &stop).with_context(training)?;
+            rec.flush();
+            rec.inner().finish();
+            summary
+        }
+        Recorded::No(mut progress) => {
+            let (summary, _) = usecase::train_to_dir(&spec, &mut progress, &stop).with_context(training)?;
+            progress.finish();
+            summary
+        }
+    };
+    report_single(&summary, &spec.out, a.json)
+}
+
+/// A run's observer, with or without a recording.
+enum Recorded<O: TrainObserver> {
+    /// `recording.rrd` in the run folder.
+    #[cfg(feature = "rerun")]
+    Yes(Box<marsnav::output::recording::RunRecorder<O>>),
+    /// No recording.
+    No(O),
+}
+
+/// The observer of `spec`'s run: `inner`, under a recorder into `OUT/recording.rrd` when recording is on.
+fn recorder<O: TrainObserver>(spec: &RunSpec, viewer: &ViewerArgs, inner: O) -> Result<Recorded<O>> {
+    if !spec.config.record.enabled {
+        return Ok(Recorded::No(inner));
+    }
+    #[cfg(feature = "rerun")]
+    {
+        use marsnav::output::recording::{Layout, RecordSetup, RunRecorder, Viewer, open};
+        // A run that cannot start must leave nothing behind: check it before making its folder.
+        usecase::check_run(spec)?;
+        std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
+        let viewer = match (&viewer.connect, viewer.spawn) {
+            (Some(url), _) => Viewer::Connect(url.clone()),
+            (None, true) => Viewer::Spawn,
+            (None, false) => Viewer::None,
+        };
+        let rec = open(&spec.out.join("recording.rrd"), &viewer, Layout::Training)?;
+        let c = &spec.config;
+        let setup =
+            RecordSetup { hazard_height: c.physics.raster.hazard_height, rover: c.physics.rover, encoding: c.obs };
+        Ok(Recorded::Yes(Box::new(RunRecorder::new(rec, &spec.terrain, setup, c.record.clone(), inner)?)))
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        if viewer.spawn || viewer.connect.is_some() {
+            anyhow::bail!("this marsnav was built without the rerun feature: no recording, no viewer");
+        }
+        Ok(Recorded::No(inner))
+    }
+}
+
+/// `train --resume DIR`.
+fn resume(dir: &Path, episodes: Option<u64>, json: bool) -> Result<()> {
+    let stop = interrupt_flag();
+    let planned = match episodes {
+        Some(n) => n,
+        None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
+    };
+    let mut progress = ProgressDisplay::new(planned);
+    let (summary, _) = usecase::resume_dir(dir, episodes, &mut progress, &stop)
+        .with_context(|| format!("resuming {}", dir.display()))?;
+    progress.finish();
+    report_single(&summary, dir, json)
+}
+
+/// `train --seeds N`: seeds `spec.config.seed` onwards, `jobs` at a time, a progress bar each (and a
+/// recording each, in its seed's folder).
+fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool, viewer: &ViewerArgs) -> Result<()> {
+    let seeds: Vec<u64> = (spec.config.seed..spec.config.seed + n).collect();
+    let stop = interrupt_flag();
+    let bars = indicatif::MultiProgress::new();
+    let episodes = spec.config.episodes;
+    // One viewer for all seeds would interleave their runs: each seed records to its own file only.
+    if viewer.spawn || viewer.connect.is_some() {
+        eprintln!(
+            "note: with --seeds no viewer is used; each seed's recording is in its folder (OUT/seed-S/recording.rrd)"
+        );
+    }
+    let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
+        let progress = ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars);
+        match recorder(one, &ViewerArgs::default(), progress) {
+            #[cfg(feature = "rerun")]
+            Ok(Recorded::Yes(rec)) => rec,
+            Ok(Recorded::No(progress)) => Box::new(progress),
+            Err(e) => {
+                eprintln!("note: seed {}: no recording ({e:#})", one.config.seed);
+                Box::new(ProgressDisplay::labelled(episodes, &format!("seed {}", one.config.seed), &bars))
+            }
+        }
+    };
+    let summary = usecase::train_seeds(spec, &seeds, jobs, &observer, &stop)
+        .with_context(|| format!("training into {}", spec.out.display()))?;
+    let _ = bars.clear();
+    if json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        out!("{}", seeds_table(&summary));
+        outln!("  results in {}", spec.out.display());
+    }
+    if summary.interrupted {
+        eprintln!("interrupted: the checkpoints and results of what ran are in {}", spec.out.display());
+    }
+    Ok(())
+}
+
+fn report_single(summary: &marsnav::output::Summary, out: &Path, json: bool) -> Result<()> {
+    if summary.updates == 0 {
+        eprintln!(
+            "note: no gradient step was taken: the run ended before dqn.learning_starts env steps; \
+             train longer or lower dqn.learning_starts"
+        );
+    }
+    if json {
+        outln!("{}", serde_json::to_string_pretty(summary)?);
+    } else {
+        out!("{}", summary_table(summary));
+        outln!("  results in {}", out.display());
+    }
+    if summary.interrupted {
+        eprintln!(
+            "interrupted: the checkpoint and results of the {} episodes run are in {}; `marsnav train --resume {}` continues",
+            summary.episodes,
+            out.display(),
+            out.display()
+        );
+    }
+    Ok(())
+}

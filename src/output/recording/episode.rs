@@ -1,0 +1,264 @@
+//! One episode's moves as entities: the rover, its path, the goal, the subgoals, contacts, the value map.
+
+use re_sdk::RecordingStream;
+use re_sdk_types::archetypes::{LineStrips2D, Points2D, TextLog};
+use re_sdk_types::components::Color;
+
+use crate::agent::nn::Mlp;
+use crate::train::EpisodeSink;
+use crate::world::env::{Action, ObsEncoding, Observation, Outcome, Step, Task};
+use crate::world::physics::RoverConfig;
+use crate::world::{Cell, Move};
+
+/// Colours of the levels' subgoals, level 1 first.
+const LEVEL_COLORS: [(u8, u8, u8); 4] = [(230, 120, 20), (170, 40, 160), (20, 150, 150), (90, 90, 90)];
+
+/// Logs one episode's moves under `world/PREFIX/…` (a [`EpisodeSink`]).
+pub struct EpisodeLogger {
+    pub(super) rec: RecordingStream,
+    prefix: &'static str,
+    cell_size: f32,
+    rover: RoverConfig,
+    /// (timeline, value) of the episode, set before every log call.
+    episode: i64,
+    eval_episode: Option<i64>,
+    step: i64,
+    path: Vec<[f32; 2]>,
+    heading: f32,
+    goal: Cell,
+    start: Cell,
+    values: Option<ValueMap>,
+    /// Estimated bytes logged so far.
+    pub bytes: u64,
+}
+
+/// What the value map needs: the task, the observation encoding and the low level's network.
+struct ValueMap {
+    task: Task,
+    encoding: ObsEncoding,
+    net: Option<Mlp>,
+}
+
+impl ValueMap {
+    /// The low level's max-Q for `goal` over every free cell, as coloured discs under `world/values`;
+    /// returns the estimated bytes.
+    fn log(&self, rec: &RecordingStream, goal: Cell) -> u64 {
+        let Some(net) = &self.net else { return 0 };
+        let g = &self.task.terrain.grid;
+        let mut x = vec![0.0; self.task.obs_dim(self.encoding)];
+        let mut buf = net.single_buffer();
+        let (mut points, mut values) = (Vec::new(), Vec::new());
+        let s = self.task.terrain.cell_size;
+        for i in 0..g.len() {
+            let c = g.cell(i);
+            if g.is_blocked(c) {
+                continue;
+            }
+            self.task.encode(self.encoding, &Observation { agent: c, goal }, &mut x);
+            let q = net.forward_one(&x, &mut buf);
+            points.push([(c.x as f32 + 0.5) * s, (c.y as f32 + 0.5) * s]);
+            values.push(q.iter().copied().fold(f32::NEG_INFINITY, f32::max));
+        }
+        // Values run from −1 (a collision ahead) to 1 (the goal next): red through yellow to green.
+        let colors: Vec<Color> = values
+            .iter()
+            .map(|&v| {
+                let t = ((v + 1.0) / 2.0).clamp(0.0, 1.0);
+                Color::from_unmultiplied_rgba((255.0 * (1.0 - t)) as u8, (200.0 * t + 55.0) as u8, 60, 90)
+            })
+            .collect();
+        let labels: Vec<String> = values.iter().map(|v| format!("max Q {v:.2}")).collect();
+        let n = points.len() as u64;
+        let arch =
+            Points2D::new(points).with_colors(colors).with_radii([0.3 * s]).with_labels(labels).with_show_labels(false);
+        let _ = rec.log("world/values", &arch);
+        40 * n
+    }
+}
+
+impl EpisodeLogger {
+    /// A logger of episodes under `world/{prefix}` on `rec`.
+    pub fn new(rec: RecordingStream, prefix: &'static str, cell_size: f32, rover: RoverConfig) -> Self {
+        Self {
+            rec,
+            prefix,
+            cell_size,
+            rover,
+            episode: 0,
+            eval_episode: None,
+            step: 0,
+            path: Vec::new(),
+            heading: std::f32::consts::FRAC_PI_2,
+            goal: Cell::new(0, 0),
+            start: Cell::new(0, 0),
+            values: None,
+            bytes: 0,
+        }
+    }
+
+    /// Evaluation episodes: numbered on the `eval_episode` timeline from 1.
+    pub fn numbered(mut self) -> Self {
+        self.eval_episode = Some(0);
+        self
+    }
+
+    /// Draws the value map of `net` over `task` for each episode's goal as it begins.
+    pub fn with_values(mut self, task: Task, encoding: ObsEncoding) -> Self {
+        self.values = Some(ValueMap { task, encoding, net: None });
+        self
+    }
+
+    /// The network of the value map (the low level's).
+    pub fn set_value_net(&mut self, net: &Mlp) {
+        if let Some(v) = &mut self.values {
+            v.net = Some(net.clone());
+        }
+    }
+
+    /// The next episodes belong to training episode `episode`.
+    pub fn at(&mut self, episode: u64) {
+        self.episode = episode as i64;
+    }
+
+    fn times(&self) {
+        // Only this episode's timelines: what an earlier episode set must not stick to its rows.
+        self.rec.reset_time();
+        self.rec.set_time_sequence("episode", self.episode);
+        if let Some(e) = self.eval_episode {
+            self.rec.set_time_sequence("eval_episode", e);
+        }
+        self.rec.set_time_sequence("step", self.step);
+    }
+
+    fn centre(&self, c: Cell) -> [f32; 2] {
+        [(c.x as f32 + 0.5) * self.cell_size, (c.y as f32 + 0.5) * self.cell_size]
+    }
+
+    fn footprint(&self, at: [f32; 2], heading: f32) -> Vec<[f32; 2]> {
+        let (hl, hw) = (self.rover.length / 2.0, self.rover.width / 2.0);
+        let (c, s) = (heading.cos(), heading.sin());
+        let corner = |dx: f32, dy: f32| [at[0] + dx * c - dy * s, at[1] + dx * s + dy * c];
+        let mut v = vec![corner(hl, hw), corner(-hl, hw), corner(-hl, -hw), corner(hl, -hw)];
+        v.push(v[0]);
+        // A nose line shows the heading.
+        v.push(corner(hl * 0.4, 0.0));
+        v.push(corner(hl, -hw));
+        v
+    }
+
+    fn log(&mut self, what: &str, arch: &impl re_sdk::AsComponents, bytes: u64) {
+        // A failed log call only loses this entry; recording errors must not stop training.
+        let _ = self.rec.log(format!("world/{}/{what}", self.prefix), arch);
+        self.bytes += bytes + 64;
+    }
+}
+
+impl EpisodeSink for EpisodeLogger {
+    fn begin(&mut self, obs: &Observation) {
+        self.step = 0;
+        if let Some(e) = &mut self.eval_episode {
+            *e += 1;
+        }
+        self.start = obs.agent;
+        self.goal = obs.goal;
+        self.heading = std::f32::consts::FRAC_PI_2;
+        self.path = vec![self.centre(obs.agent)];
+        self.times();
+        let goal = self.centre(obs.goal);
+        self.log(
+            "goal",
+            &Points2D::new([goal]).with_colors([Color::from_rgb(20, 170, 60)]).with_radii([0.9]).with_labels(["goal"]),
+            16,
+        );
+        let rover = self.footprint(self.path[0], self.heading);
+        self.log(
+            "rover",
+            &LineStrips2D::new([rover]).with_colors([Color::from_rgb(30, 90, 220)]).with_radii([0.1]),
+            64,
+        );
+        self.log("path", &LineStrips2D::clear_fields(), 0);
+        self.log("contacts", &Points2D::clear_fields(), 0);
+        self.log("subgoals", &Points2D::clear_fields(), 0);
+        if let Some(v) = &self.values {
+            self.bytes += v.log(&self.rec, obs.goal);
+        }
+    }
+
+    fn step(&mut self, action: Action, step: &Step, subgoals: &[(usize, Cell)]) {
+        self.step += 1;
+        self.times();
+        let (at, heading) = match &step.info.physics {
+            Some(p) => {
+                self.rec.set_duration_secs("sim_time", p.sim_time as f64);
+                ([p.pose.x, p.pose.y], p.pose.heading)
+            }
+            None => {
+                let (dx, dy) = Move::from_index(action).map_or((0, 1), Move::delta);
+                (self.centre(step.obs.agent), (dy as f32).atan2(dx as f32))
+            }
+        };
+        self.heading = heading;
+        self.path.push(at);
+        let color = match step.outcome() {
+            Some(Outcome::Collision) => Color::from_rgb(210, 40, 40),
+            Some(Outcome::Success) => Color::from_rgb(20, 170, 60),
+            _ => Color::from_rgb(30, 90, 220),
+        };
+        // Each move's outcome, on the footprint: the move, the cell it ended in, and how the episode ended.
+        let m = Move::from_index(action).map_or_else(|| "?".to_string(), |m| format!("{m:?}").to_lowercase());
+        let end = match step.outcome() {
+            Some(o) => format!(": {o:?}"),
+            None if step.info.physics.is_some_and(|p| !p.arrived) => ": stopped short".to_string(),
+            None => String::new(),
+        };
+        let label = format!("move {}: {m} → {}{end}", self.step, step.obs.agent);
+        let rover = LineStrips2D::new([self.footprint(at, heading)])
+            .with_colors([color])
+            .with_radii([0.1])
+            .with_labels([label]);
+        self.log("rover", &rover, 96);
+        let path = self.path.clone();
+        let n = path.len() as u64;
+        self.log(
+            "path",
+            &LineStrips2D::new([path]).with_colors([Color::from_rgb(30, 90, 220)]).with_radii([0.15]),
+            8 * n,
+        );
+        if !subgoals.is_empty() {
+            let points: Vec<[f32; 2]> = subgoals.iter().map(|&(_, c)| self.centre(c)).collect();
+            let colors: Vec<Color> = subgoals
+                .iter()
+                .map(|&(l, _)| {
+                    let (r, g, b) = LEVEL_COLORS[(l.max(1) - 1).min(LEVEL_COLORS.len() - 1)];
+                    Color::from_rgb(r, g, b)
+                })
+                .collect();
+            let labels: Vec<String> = subgoals.iter().map(|&(l, c)| format!("level {l}: {c}")).collect();
+            self.log("subgoals", &Points2D::new(points).with_colors(colors).with_radii([0.7]).with_labels(labels), 24);
+        }
+        if let Some(c) = step.info.physics.and_then(|p| p.contact) {
+            self.log(
+                "contacts",
+                &Points2D::new([c.point])
+                    .with_colors([Color::from_rgb(230, 30, 30)])
+                    .with_radii([0.4])
+                    .with_labels([format!("contact {:?}, impulse {:.1} N·s", c.obstacle, c.impulse)]),
+                32,
+            );
+        }
+    }
+
+    fn end(&mut self, outcome: Outcome) {
+        let what = match self.eval_episode {
+            Some(e) if self.episode > 0 => {
+                format!("{} episode {e} (after training episode {})", self.prefix, self.episode)
+            }
+            Some(e) => format!("{} episode {e}", self.prefix),
+            None => format!("{} episode {}", self.prefix, self.episode),
+        };
+        let level = if outcome == Outcome::Success { "INFO" } else { "WARN" };
+        let text = format!("{what}: {} → {}: {outcome:?} in {} moves", self.start, self.goal, self.step);
+        let _ = self.rec.log("log", &TextLog::new(text).with_level(level));
+        self.bytes += 128;
+    }
+}

@@ -1,0 +1,178 @@
+//! A table over run folders (`marsnav report DIR…`): one row per run, each figure from its
+//! `summary.json`, with the release and machine that produced it.
+
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+use super::seeds::SeedsSummary;
+use super::summary::Summary;
+
+/// One run folder's figures, a single seed or the mean over several.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// The folder, as given.
+    pub run: String,
+    /// The algorithm.
+    pub algo: String,
+    /// The terrain trained on.
+    pub terrain: String,
+    /// The world trained in.
+    pub env: String,
+    /// The seeds (one for a single run).
+    pub seeds: Vec<u64>,
+    /// Episodes planned per seed.
+    pub episodes: u64,
+    /// Highest training success (best window), mean over seeds.
+    pub highest: f64,
+    /// Average training success, mean over seeds.
+    pub average: f64,
+    /// Collision and timeout rates at the best window, mean over seeds.
+    pub collision_at_best: f64,
+    /// See `collision_at_best`.
+    pub timeout_at_best: f64,
+    /// Final greedy evaluation: success and SPL, mean over seeds.
+    pub eval_success: f64,
+    /// See `eval_success`.
+    pub eval_spl: f64,
+    /// The best evaluation's success (the policy in `policy-best/`), mean over seeds.
+    pub best_eval_success: Option<f64>,
+    /// Wall-clock seconds of the whole run (all seeds).
+    pub wall_s: f64,
+    /// Whether any seed stopped early.
+    pub interrupted: bool,
+    /// The release that wrote the summary.
+    pub release: String,
+    /// The machine it ran on, when the summary says (summaries from before it was recorded do not).
+    pub machine: Option<String>,
+}
+
+impl RunRow {
+    /// The row of a single run's summary.
+    pub fn of_summary(run: &str, s: &Summary) -> Self {
+        Self {
+            run: run.to_string(),
+            algo: s.algo.clone(),
+            terrain: s.terrain.clone(),
+            env: s.env.clone(),
+            seeds: vec![s.seed],
+            episodes: s.episodes_planned,
+            highest: s.train.highest_success_rate,
+            average: s.train.average_success_rate,
+            collision_at_best: s.train.collision_rate_at_best,
+            timeout_at_best: s.train.timeout_rate_at_best,
+            eval_success: s.eval.success_rate,
+            eval_spl: s.eval.spl,
+            best_eval_success: s.best_eval.map(|b| b.stats.success_rate),
+            wall_s: s.wall_s,
+            interrupted: s.interrupted,
+            release: s.marsnav_version.clone(),
+            machine: s.machine.clone(),
+        }
+    }
+
+    /// The row of a multi-seed run's summary.
+    pub fn of_seeds(run: &str, s: &SeedsSummary) -> Self {
+        Self {
+            run: run.to_string(),
+            algo: s.algo.clone(),
+            terrain: s.terrain.clone(),
+            env: s.env.clone(),
+            seeds: s.seeds.clone(),
+            episodes: s.episodes_planned,
+            highest: s.train.highest_success_rate,
+            average: s.train.average_success_rate,
+            collision_at_best: s.train.collision_rate_at_best,
+            timeout_at_best: s.train.timeout_rate_at_best,
+            eval_success: s.eval.success_rate,
+            eval_spl: s.eval.spl,
+            best_eval_success: s.best_eval.map(|b| b.success_rate),
+            wall_s: s.wall_s,
+            interrupted: s.interrupted,
+            release: s.marsnav_version.clone(),
+            machine: s.per_seed.iter().find_map(|p| p.machine.clone()),
+        }
+    }
+}
+
+/// The rows as a Markdown table, followed by where they came from: the releases and machines the runs
+/// name, and `command`, the command that made the table.
+pub fn runs_markdown(rows: &[RunRow], command: &str) -> String {
+    let pct = |v: f64| format!("{:.1} %", 100.0 * v);
+    let mut s = String::from(
+        "| run | algorithm | terrain | world | seeds | episodes | highest | average | collision / timeout at best | greedy success | SPL | best eval | wall time |\n\
+         |---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} | {:.3} | {} | {:.0} s{} |",
+            r.run,
+            r.algo,
+            r.terrain,
+            r.env,
+            r.seeds.len(),
+            r.episodes,
+            pct(r.highest),
+            pct(r.average),
+            pct(r.collision_at_best),
+            pct(r.timeout_at_best),
+            pct(r.eval_success),
+            r.eval_spl,
+            r.best_eval_success.map_or("—".to_string(), pct),
+            r.wall_s,
+            if r.interrupted { " (interrupted)" } else { "" },
+        );
+    }
+    let distinct = |f: fn(&RunRow) -> String| {
+        let mut v: Vec<String> = rows.iter().map(f).collect();
+        v.sort();
+        v.dedup();
+        v.join("; ")
+    };
+    let _ = writeln!(
+        s,
+        "\nmarsnav {}, on {}; made by `{command}`.",
+        distinct(|r| r.release.clone()),
+        distinct(|r| r.machine.clone().unwrap_or_else(|| "a machine the summary does not name".into())),
+    );
+    s
+}
+
+/// The rows as an aligned table for a terminal.
+pub fn runs_table(rows: &[RunRow]) -> String {
+    let pct = |v: f64| format!("{:.1} %", 100.0 * v);
+    let head = ["run", "algorithm", "terrain", "seeds", "episodes", "highest", "average", "greedy", "SPL", "wall"];
+    let cells: Vec<[String; 10]> = rows
+        .iter()
+        .map(|r| {
+            [
+                r.run.clone(),
+                r.algo.clone(),
+                format!("{} ({})", r.terrain, r.env),
+                r.seeds.len().to_string(),
+                r.episodes.to_string(),
+                pct(r.highest),
+                pct(r.average),
+                pct(r.eval_success),
+                format!("{:.3}", r.eval_spl),
+                format!("{:.0} s", r.wall_s),
+            ]
+        })
+        .collect();
+    let width = |i: usize| cells.iter().map(|c| c[i].chars().count()).chain([head[i].len()]).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..head.len()).map(width).collect();
+    let line = |c: &[String]| {
+        let mut s = String::new();
+        for (i, (v, w)) in c.iter().zip(&widths).enumerate() {
+            // Names left, figures right.
+            let _ = if i < 3 { write!(s, "{v:<w$}  ") } else { write!(s, "{v:>w$}  ") };
+        }
+        s.trim_end().to_string() + "\n"
+    };
+    let mut s = line(&head.map(String::from));
+    for c in &cells {
+        s.push_str(&line(c));
+    }
+    s
+}

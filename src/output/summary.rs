@@ -1,0 +1,250 @@
+//! `summary.json`: a run's figures, and the table people read of it.
+
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+use crate::train::{EvalStats, TrainRun, WindowStats};
+
+/// The training figures of the paper's tables, rates as fractions 0–1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainFigures {
+    /// Success rate of the best window ("highest success rate").
+    pub highest_success_rate: f64,
+    /// Episodes done at the end of the best window.
+    pub best_window_episode: u64,
+    /// All successes over all training episodes ("average success rate").
+    pub average_success_rate: f64,
+    /// Collision rate in the best window.
+    pub collision_rate_at_best: f64,
+    /// Timeout rate in the best window.
+    pub timeout_rate_at_best: f64,
+    /// Mean steps in the best window.
+    pub mean_steps_at_best: f64,
+    /// Success rate of the last window.
+    pub final_window_success_rate: f64,
+    /// Fraction of level 1's subgoals that the moves reached in the best window (absent for the flat
+    /// algorithms, and before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subgoal_rate_at_best: Option<f64>,
+}
+
+impl TrainFigures {
+    /// The figures of a curve; the best window is the first with the highest success rate among the
+    /// complete windows (the partial last window counts only when no window is complete).
+    pub fn of(windows: &[WindowStats], window: u64, successes: u64, episodes: u64) -> Self {
+        let complete: Vec<&WindowStats> = windows.iter().filter(|w| w.episodes == window).collect();
+        let pool: Vec<&WindowStats> = if complete.is_empty() { windows.iter().collect() } else { complete };
+        let best = pool.iter().fold(None::<&WindowStats>, |b, w| match b {
+            Some(b) if b.success_rate >= w.success_rate => Some(b),
+            _ => Some(w),
+        });
+        let (h, e, c, t, s) = best.map_or((0.0, 0, 0.0, 0.0, 0.0), |b| {
+            (b.success_rate, b.episode, b.collision_rate, b.timeout_rate, b.mean_steps)
+        });
+        let subgoals = best.map(|b| b.subgoal_rate).filter(|r| !r.is_nan());
+        Self {
+            highest_success_rate: h,
+            best_window_episode: e,
+            average_success_rate: successes as f64 / episodes.max(1) as f64,
+            collision_rate_at_best: c,
+            timeout_rate_at_best: t,
+            mean_steps_at_best: s,
+            final_window_success_rate: windows.last().map_or(0.0, |w| w.success_rate),
+            subgoal_rate_at_best: subgoals,
+        }
+    }
+}
+
+/// `summary.json` of a training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Version of marsnav that wrote it.
+    pub marsnav_version: String,
+    /// The algorithm.
+    pub algo: String,
+    /// The terrain's name.
+    pub terrain: String,
+    /// The world trained in: `grid` or `physics`.
+    pub env: String,
+    /// The seed.
+    pub seed: u64,
+    /// Episodes run.
+    pub episodes: u64,
+    /// Episodes planned (more than run when interrupted).
+    pub episodes_planned: u64,
+    /// Practice episodes among `episodes`, which the training figures leave out (absent before practice
+    /// existed).
+    #[serde(default)]
+    pub practice_episodes: u64,
+    /// Environment steps run.
+    pub env_steps: u64,
+    /// Gradient steps taken by the low level.
+    pub updates: u64,
+    /// Levels of the learner (1: the low level alone).
+    pub levels: usize,
+    /// Gradient steps taken by each level above the low one, level 1 first.
+    pub high_updates: Vec<u64>,
+    /// Wall-clock seconds of training and evaluation.
+    pub wall_s: f64,
+    /// Environment steps per wall-clock second.
+    pub env_steps_per_s: f64,
+    /// Whether training was stopped early.
+    pub interrupted: bool,
+    /// Training figures.
+    pub train: TrainFigures,
+    /// The final greedy evaluation over every reachable goal.
+    pub eval: EvalStats,
+    /// The best of the periodic and final evaluations, whose policy the run folder keeps in
+    /// `policy-best/` (absent before it was kept).
+    #[serde(default)]
+    pub best_eval: Option<BestEval>,
+    /// The machine it ran on: processor and cores (absent before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub machine: Option<String>,
+}
+
+/// The best greedy evaluation of a run ([`BestPolicy`](crate::train::BestPolicy)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BestEval {
+    /// Training episodes done when it was taken.
+    pub episode: u64,
+    /// Its figures.
+    pub stats: EvalStats,
+}
+
+impl Summary {
+    /// The summary of `run` on terrain `terrain` in world `env`.
+    pub fn of(run: &TrainRun, terrain: &str, env: &str) -> Self {
+        Self {
+            marsnav_version: env!("CARGO_PKG_VERSION").to_string(),
+            algo: run.config.algo.name().to_string(),
+            terrain: terrain.to_string(),
+            env: env.to_string(),
+            seed: run.config.seed,
+            episodes: run.episodes,
+            episodes_planned: run.config.episodes,
+            env_steps: run.env_steps,
+            updates: run.updates,
+            levels: run.spec.levels,
+            high_updates: run.high_updates.clone(),
+            wall_s: run.wall_s,
+            env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-9),
+            interrupted: run.interrupted,
+            practice_episodes: run.practice_episodes,
+            train: TrainFigures::of(
+                &run.windows,
+                run.config.window,
+                run.successes,
+                run.episodes - run.practice_episodes,
+            ),
+            eval: run.final_eval.stats,
+            best_eval: run.best.as_ref().map(|b| BestEval { episode: b.episode, stats: b.stats }),
+            machine: Some(machine()),
+        }
+    }
+}
+
+/// This machine, as summaries record it: the processor's model name and the cores a run can use.
+pub fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines().find_map(|l| {
+                l.strip_prefix("model name").map(|v| v.trim_start_matches([' ', '\t', ':']).trim().to_string())
+            })
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    format!("{model}, {cores} cores")
+}
+
+/// A table of a summary for people.
+pub fn summary_table(s: &Summary) -> String {
+    let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
+    let mut t = String::new();
+    let _ = writeln!(t, "{} on {} ({} world), seed {}", s.algo, s.terrain, s.env, s.seed);
+    let _ = writeln!(
+        t,
+        "  {} episodes{}, {} env steps in {:.1} s ({:.0} steps/s)",
+        s.episodes,
+        if s.interrupted { format!(" of {} (interrupted)", s.episodes_planned) } else { String::new() },
+        s.env_steps,
+        s.wall_s,
+        s.env_steps_per_s
+    );
+    let _ = writeln!(
+        t,
+        "  training   highest success {}  (window ending at episode {})",
+        pct(s.train.highest_success_rate),
+        s.train.best_window_episode
+    );
+    let _ = writeln!(t, "             average success {}", pct(s.train.average_success_rate));
+    let _ = writeln!(
+        t,
+        "             at best window: collision {}  timeout {}{}",
+        pct(s.train.collision_rate_at_best),
+        pct(s.train.timeout_rate_at_best),
+        s.train.subgoal_rate_at_best.map_or(String::new(), |r| format!("  subgoals reached {}", pct(r)))
+    );
+    t.push_str(&eval_table(&s.eval));
+    if let Some(b) = s.best_eval.filter(|b| b.episode != s.episodes) {
+        let _ = writeln!(t, "  best eval, at episode {} (policy-best/): {}", b.episode, eval_figures(&b.stats));
+    }
+    t
+}
+
+/// A table line of greedy-evaluation figures for people.
+pub fn eval_table(e: &EvalStats) -> String {
+    format!("  greedy eval over {} goals: {}\n", e.goals, eval_figures(e))
+}
+
+/// Greedy-evaluation figures on one line: success, collision, timeout, mean steps, SPL.
+pub fn eval_figures(e: &EvalStats) -> String {
+    let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
+    format!(
+        "success {}  collision {}  timeout {}  mean steps {:.1}  SPL {:.3}",
+        pct(e.success_rate),
+        pct(e.collision_rate),
+        pct(e.timeout_rate),
+        e.mean_steps,
+        e.spl
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn w(episode: u64, episodes: u64, success: f64) -> WindowStats {
+        WindowStats {
+            episode,
+            episodes,
+            success_rate: success,
+            collision_rate: 1.0 - success,
+            timeout_rate: 0.0,
+            mean_steps: 5.0,
+            epsilon: 0.1,
+            loss: f64::NAN,
+            env_steps: episode * 5,
+            subgoal_rate: f64::NAN,
+        }
+    }
+
+    #[test]
+    fn best_window_is_the_first_highest_complete_one() {
+        let f =
+            TrainFigures::of(&[w(100, 100, 0.5), w(200, 100, 0.9), w(300, 100, 0.9), w(350, 50, 1.0)], 100, 230, 350);
+        assert_eq!((f.highest_success_rate, f.best_window_episode), (0.9, 200));
+        assert!((f.collision_rate_at_best - 0.1).abs() < 1e-12);
+        assert!((f.average_success_rate - 230.0 / 350.0).abs() < 1e-12);
+        assert_eq!(f.final_window_success_rate, 1.0);
+        let partial = TrainFigures::of(&[w(50, 50, 0.3)], 100, 15, 50);
+        assert_eq!(partial.highest_success_rate, 0.3);
+        // A flat learner has no subgoals; a hierarchy's rate is the best window's.
+        assert_eq!(f.subgoal_rate_at_best, None);
+        let hier = |e, s, g| WindowStats { subgoal_rate: g, ..w(e, 100, s) };
+        let f = TrainFigures::of(&[hier(100, 0.5, 0.4), hier(200, 0.9, 0.8), hier(300, 0.7, 0.9)], 100, 210, 300);
+        assert_eq!(f.subgoal_rate_at_best, Some(0.8));
+    }
+}

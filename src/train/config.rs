@@ -1,0 +1,424 @@
+//! The training configuration: every hyper-parameter in one struct, defaults beside them, read from TOML
+//! and overridden from the command line with `key=value` pairs (`dqn.gamma=0.9`, `her.strategy="final"`).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::practice::PracticeConfig;
+use crate::agent::hierarchy::HierConfig;
+use crate::agent::replay::HerConfig;
+use crate::agent::{DqnConfig, ShapeConfig};
+use crate::error::{Error, io_error};
+use crate::world::env::ObsEncoding;
+use crate::world::physics::PhysicsConfig;
+
+/// The learners marsnav trains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algo {
+    /// DQN on the sparse reward.
+    Dqn,
+    /// DQN on the sparse reward plus potential-based distance shaping ([`ShapeConfig`]).
+    DqnShape,
+    /// DQN with Hindsight Experience Replay ([`HerConfig`]): the low level of GDH-DQN alone.
+    DqnHer,
+    /// The hierarchy without hindsight (Kulkarni et al.): subgoal cells above, moves below.
+    HDqn,
+    /// Goal-driven hierarchical DQN: the hierarchy with hindsight in every level ([`HierConfig`]).
+    GdhDqn,
+}
+
+impl Algo {
+    /// Every algorithm: the hierarchical ones, then the paper's Table 2 order.
+    pub const ALL: [Algo; 5] = [Algo::GdhDqn, Algo::HDqn, Algo::DqnHer, Algo::Dqn, Algo::DqnShape];
+
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::Dqn => "dqn",
+            Algo::DqnShape => "dqn-shape",
+            Algo::DqnHer => "dqn-her",
+            Algo::HDqn => "h-dqn",
+            Algo::GdhDqn => "gdh-dqn",
+        }
+    }
+
+    /// Whether it uses the hierarchy's levels ([`TrainConfig::hier`]); the others are the low level alone.
+    pub fn is_hierarchical(self) -> bool {
+        matches!(self, Algo::HDqn | Algo::GdhDqn)
+    }
+
+    /// Whether the low level relabels goals with HER.
+    pub fn uses_her(self) -> bool {
+        matches!(self, Algo::DqnHer | Algo::GdhDqn)
+    }
+}
+
+impl std::fmt::Display for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algo {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Self::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| Error::Unknown {
+            what: "algorithm",
+            given: s.to_string(),
+            valid: Self::ALL.map(Algo::name).join(", "),
+        })
+    }
+}
+
+/// The world a policy trains or is evaluated in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EnvKind {
+    /// The paper's grid: moves between cells, collisions by lookup.
+    #[default]
+    Grid,
+    /// The rapier2d world: moves are drives of the rover body, collisions are contacts ([`PhysicsConfig`]).
+    Physics,
+}
+
+impl EnvKind {
+    /// Both worlds.
+    pub const ALL: [EnvKind; 2] = [EnvKind::Grid, EnvKind::Physics];
+
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EnvKind::Grid => "grid",
+            EnvKind::Physics => "physics",
+        }
+    }
+}
+
+impl std::fmt::Display for EnvKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for EnvKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Self::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| Error::Unknown {
+            what: "env",
+            given: s.to_string(),
+            valid: Self::ALL.map(EnvKind::name).join(", "),
+        })
+    }
+}
+
+/// What a training run records for the Rerun viewer (`recording.rrd` in the run folder; see
+/// [`crate::output::recording`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecordConfig {
+    /// Write a recording at all.
+    pub enabled: bool,
+    /// Record every this many training episodes' moves (0: none; the metrics are always recorded).
+    pub every: u64,
+    /// Record the moves of every evaluation episode.
+    pub evals: bool,
+    /// Stop recording episodes once this many megabytes (estimated) have been logged; the metrics and
+    /// the text log go on.
+    pub max_mb: u64,
+}
+
+impl Default for RecordConfig {
+    fn default() -> Self {
+        Self { enabled: true, every: 100, evals: true, max_mb: 256 }
+    }
+}
+
+/// A pool of generated fields to train on (see [`crate::world::env::PoolEnv`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PoolConfig {
+    /// A generator spec with a seed range, `gen:PRESET:WxH:A-B`; empty: train on the terrain alone.
+    pub fields: String,
+    /// Training episodes on one field before the next is drawn (default 100).
+    pub episodes_per_field: u64,
+}
+
+/// Everything a training run needs besides the terrain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// The learner.
+    pub algo: Algo,
+    /// The world trained in.
+    pub env: EnvKind,
+    /// Training episodes.
+    pub episodes: u64,
+    /// Seed of every random stream (weights, exploration, goals, replay sampling).
+    pub seed: u64,
+    /// Episodes per window of the training curve (the paper: 100).
+    pub window: u64,
+    /// Episodes between greedy evaluations over every reachable goal (0: only at the end).
+    pub eval_every: u64,
+    /// How observations become network inputs.
+    pub obs: ObsEncoding,
+    /// The DQN learner of the low level (moves): the only level of the flat algorithms.
+    pub dqn: DqnConfig,
+    /// Hindsight relabelling of the low level (used by `dqn-her` and `gdh-dqn`).
+    pub her: HerConfig,
+    /// The hierarchy (used by `h-dqn` and `gdh-dqn`).
+    pub hier: HierConfig,
+    /// The DQN learner of every level above the low one (subgoals).
+    pub high: DqnConfig,
+    /// Reward shaping (used by `dqn-shape`).
+    pub shape: ShapeConfig,
+    /// The physics world (used with `env = "physics"`; its `raster` section also makes the grid of a
+    /// continuous field in either world).
+    pub physics: PhysicsConfig,
+    /// A pool of generated fields, drawn from batch by batch (the terrain is then the pool's first field).
+    pub pool: PoolConfig,
+    /// Practice episodes: a curriculum over the goals, beside the task's uniform ones.
+    pub practice: PracticeConfig,
+    /// The Rerun recording.
+    pub record: RecordConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            algo: Algo::GdhDqn,
+            episodes: 10_000,
+            seed: 0,
+            window: 100,
+            eval_every: 1_000,
+            obs: ObsEncoding::default(),
+            dqn: DqnConfig::default(),
+            her: HerConfig::default(),
+            hier: HierConfig::default(),
+            high: DqnConfig::high_level(),
+            shape: ShapeConfig::default(),
+            physics: PhysicsConfig::default(),
+            env: EnvKind::default(),
+            pool: PoolConfig { fields: String::new(), episodes_per_field: 100 },
+            practice: PracticeConfig::default(),
+            record: RecordConfig::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Parses TOML text; `source` names it in errors. Missing keys keep their defaults; unknown keys are
+    /// errors (a typo must not silently train with a default).
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, Error> {
+        let migrated = migrate(text);
+        let text = migrated.as_deref().unwrap_or(text);
+        // Parsed once as typed to report unknown keys and bad values with their position, then merged
+        // over the defaults as a tree: a section given in part keeps its own defaults for the rest
+        // (`[high]` with only `gamma` keeps the high level's widths, not the low level's).
+        toml::from_str::<Self>(text).map_err(|e| {
+            // A migrated text's positions are not the file's: they are left out.
+            let span = e.span().filter(|_| migrated.is_none());
+            let at = span.map_or(" ".to_string(), |span| {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                format!("{line}:{column}: ")
+            });
+            Error::Config(format!("{source}:{at}{}", e.message().trim_end()))
+        })?;
+        let given: toml::Table = toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {e}")))?;
+        let mut root = toml::Value::try_from(Self::default()).expect("configuration serialises");
+        merge(&mut root, toml::Value::Table(given));
+        let cfg: Self =
+            root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message())))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Reads a TOML file.
+    pub fn from_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The configuration as TOML (what a run writes beside its results).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("configuration serialises")
+    }
+
+    /// Sets one value by its dotted path, e.g. `dqn.adam.lr=3e-4`; the value is read as TOML (a bare
+    /// word that is not valid TOML is taken as a string, so `her.strategy=final` works).
+    pub fn set(&mut self, assignment: &str) -> Result<(), Error> {
+        let cfg: Self = set_key(&*self, assignment)?;
+        cfg.validate()?;
+        *self = cfg;
+        Ok(())
+    }
+
+    /// Checks ranges; the error names the setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.episodes == 0 {
+            return Err(Error::Config("episodes must be at least 1".into()));
+        }
+        if self.window == 0 {
+            return Err(Error::Config("window must be at least 1".into()));
+        }
+        if !(self.shape.scale.is_finite() && self.shape.scale >= 0.0) {
+            return Err(Error::Config(format!("shape.scale must be non-negative, got {}", self.shape.scale)));
+        }
+        self.hier.validate()?;
+        self.practice.validate()?;
+        self.physics.raster.validate(crate::world::terrain::CELL_SIZE_M)?;
+        self.high.validate_as("high")?;
+        self.dqn.validate()
+    }
+}
+
+/// `cfg` with one value set by its dotted path (`KEY=VALUE`, the value read as TOML, a bare word taken
+/// as a string): the `--set` of every command, for any settings struct.
+pub fn set_key<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignment: &str) -> Result<T, Error> {
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
+    let (key, raw) = (key.trim(), raw.trim());
+    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    let mut root = toml::Value::try_from(cfg).expect("configuration serialises");
+    let mut node = &mut root;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let table = node
+            .as_table_mut()
+            .ok_or_else(|| Error::Config(format!("'{key}': {} is not a section", parts[..i].join("."))))?;
+        if i + 1 == parts.len() {
+            if !table.contains_key(*part) {
+                return Err(Error::Config(format!("unknown setting '{key}'")));
+            }
+            table.insert(part.to_string(), value.clone());
+            break;
+        }
+        node = table.get_mut(*part).ok_or_else(|| Error::Config(format!("unknown setting '{key}'")))?;
+    }
+    root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("'{assignment}': {}", e.message())))
+}
+
+/// A configuration written by an earlier release, rewritten with today's keys (`None` if it needs
+/// nothing): `hier.clip_targets`, which clipped the high levels' targets, is now `high.clip_targets`,
+/// beside `dqn.clip_targets` for the moves.
+fn migrate(text: &str) -> Option<String> {
+    let mut root: toml::Table = toml::from_str(text).ok()?;
+    let clip = root.get_mut("hier")?.as_table_mut()?.remove("clip_targets")?;
+    let high = root.entry("high").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    high.as_table_mut()?.entry("clip_targets").or_insert(clip);
+    Some(toml::to_string(&root).expect("a parsed table serialises"))
+}
+
+/// `base` with the TOML `text` written over it (`source` names it in errors): keys it does not give keep
+/// `base`'s values; unknown keys are errors with their position.
+pub fn merge_toml<T: Serialize + serde::de::DeserializeOwned>(base: &T, text: &str, source: &str) -> Result<T, Error> {
+    let given: toml::Table =
+        toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {}", e.message().trim_end())))?;
+    let mut root = toml::Value::try_from(base).expect("configuration serialises");
+    merge(&mut root, toml::Value::Table(given));
+    root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message().trim_end())))
+}
+
+/// Writes `over` into `base`, table by table.
+fn merge(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_round_trips_and_overrides_apply() {
+        let mut cfg = TrainConfig::default();
+        cfg.set("dqn.adam.lr=3e-4").unwrap();
+        cfg.set("her.strategy=final").unwrap();
+        cfg.set("algo=\"dqn-shape\"").unwrap();
+        cfg.set("episodes = 123").unwrap();
+        assert_eq!(cfg.dqn.adam.lr, 3e-4);
+        assert_eq!(cfg.her.strategy, crate::agent::replay::GoalStrategy::Final);
+        assert_eq!((cfg.algo, cfg.episodes), (Algo::DqnShape, 123));
+        assert_eq!(TrainConfig::from_toml(&cfg.to_toml(), "x").unwrap(), cfg);
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let mut cfg = TrainConfig::default();
+        assert!(cfg.set("dqn.gama=0.9").unwrap_err().to_string().contains("unknown setting 'dqn.gama'"));
+        assert!(cfg.set("dqn.gamma=2").unwrap_err().to_string().contains("dqn.gamma"));
+        assert!(cfg.set("dqn.batch_size=lots").is_err());
+        assert!(cfg.set("episodes").unwrap_err().to_string().contains("KEY=VALUE"));
+        let err = TrainConfig::from_toml("[dqn]\nlearning_rate = 0.1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("c.toml") && err.contains("learning_rate"), "{err}");
+        assert!("ppo".parse::<Algo>().unwrap_err().to_string().contains("gdh-dqn, h-dqn, dqn-her, dqn, dqn-shape"));
+        assert!(cfg.set("hier.levels=0").unwrap_err().to_string().contains("hier.levels"));
+        assert!(cfg.set("high.gamma=3").unwrap_err().to_string().contains("high.gamma"));
+        assert!(cfg.set("hier.explore_novelty=-1").unwrap_err().to_string().contains("hier.explore_novelty"));
+    }
+
+    #[test]
+    fn a_partial_section_keeps_its_own_defaults() {
+        let cfg = TrainConfig::from_toml("[high]\ngamma = 0.8\n[hier]\nlevels = 3\n", "c.toml").unwrap();
+        assert_eq!(cfg.high.gamma, 0.8);
+        assert_eq!(cfg.high.hidden, DqnConfig::high_level().hidden, "not the low level's widths");
+        assert_eq!(cfg.hier.levels, crate::agent::hierarchy::Levels::Fixed(3));
+        let auto = TrainConfig::from_toml("[hier]\nlevels = \"auto\"\n", "c.toml").unwrap();
+        assert_eq!(auto.hier.levels, crate::agent::hierarchy::Levels::Auto);
+        assert!(TrainConfig::from_toml("[hier]\nlevels = \"many\"\n", "c.toml").is_err());
+        let mut set = TrainConfig::default();
+        set.set("hier.levels=2").unwrap();
+        set.set("hier.action_space=window").unwrap();
+        assert_eq!(set.hier.levels, crate::agent::hierarchy::Levels::Fixed(2));
+        assert_eq!(set.hier.action_space, crate::agent::hierarchy::ActionSpace::Window);
+    }
+
+    #[test]
+    fn an_earlier_releases_clipping_key_is_read_as_the_high_levels() {
+        let old = TrainConfig::from_toml("[hier]\nclip_targets = false\nlevels = 3\n", "c.toml").unwrap();
+        assert!(!old.high.clip_targets && !old.dqn.clip_targets);
+        assert_eq!(old.hier.levels, crate::agent::hierarchy::Levels::Fixed(3));
+        assert_eq!(old.high.hidden, DqnConfig::high_level().hidden);
+        // Today's key wins over the old one; neither changes the moves' clipping.
+        let both = "[hier]\nclip_targets = false\n[high]\nclip_targets = true\n";
+        assert!(TrainConfig::from_toml(both, "c.toml").unwrap().high.clip_targets);
+        assert!(TrainConfig::default().high.clip_targets && !TrainConfig::default().dqn.clip_targets);
+        let err = TrainConfig::from_toml("[hier]\nclip_targets = 1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("configuration: c.toml: invalid type"), "no position of another text: {err}");
+        assert!(TrainConfig::default().set("hier.clip_targets=false").is_err(), "only files are migrated");
+    }
+
+    #[test]
+    fn the_shipped_paper_recipe_is_the_readmes() {
+        let file = TrainConfig::from_toml(include_str!("../../configs/paper-moves.toml"), "paper-moves.toml").unwrap();
+        let mut set = TrainConfig::default();
+        for s in [
+            "obs=coords",
+            "dqn.safe_exploration=false",
+            "dqn.epsilon_end=0.05",
+            "dqn.lr_final_fraction=1",
+            "dqn.hidden=[256,64]",
+        ] {
+            set.set(s).unwrap();
+        }
+        assert_eq!(file, set);
+    }
+}

@@ -1,0 +1,163 @@
+//! Greedy evaluation (ε = 0): one episode per goal cell, with success, collision and timeout rates,
+//! mean steps and SPL.
+//!
+//! SPL (success weighted by path length) = mean over episodes of S_i · ℓ_i / max(p_i, ℓ_i), with S_i
+//! success (0/1), ℓ_i the shortest path from the start to the goal (4-connected BFS on the grid) and p_i
+//! the moves taken.
+
+use serde::{Deserialize, Serialize};
+
+use crate::agent::Policy;
+use crate::error::Error;
+use crate::world::Cell;
+use crate::world::env::{Action, Env, Observation, Outcome, ResetOptions, Step};
+
+/// One evaluation episode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    /// The goal.
+    pub goal: Cell,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Moves taken.
+    pub steps: u32,
+    /// Moves along a shortest path from the start to the goal.
+    pub shortest: u32,
+}
+
+impl EpisodeResult {
+    /// This episode's term of SPL.
+    pub fn spl(&self) -> f64 {
+        if self.outcome == Outcome::Success {
+            self.shortest as f64 / self.steps.max(self.shortest).max(1) as f64
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The figures of an evaluation, rates as fractions 0–1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EvalStats {
+    /// Episodes that reached the goal.
+    pub success_rate: f64,
+    /// Episodes that ended in a collision.
+    pub collision_rate: f64,
+    /// Episodes that ran out of steps.
+    pub timeout_rate: f64,
+    /// Mean moves per episode, over all episodes.
+    pub mean_steps: f64,
+    /// Success weighted by path length.
+    pub spl: f64,
+    /// Goals evaluated (one episode each).
+    pub goals: usize,
+}
+
+impl EvalStats {
+    /// The figures of `episodes`.
+    pub fn of(episodes: &[EpisodeResult]) -> Self {
+        let n = episodes.len().max(1) as f64;
+        let rate = |o| episodes.iter().filter(|e| e.outcome == o).count() as f64 / n;
+        Self {
+            success_rate: rate(Outcome::Success),
+            collision_rate: rate(Outcome::Collision),
+            timeout_rate: rate(Outcome::Timeout),
+            mean_steps: episodes.iter().map(|e| e.steps as f64).sum::<f64>() / n,
+            spl: episodes.iter().map(EpisodeResult::spl).sum::<f64>() / n,
+            goals: episodes.len(),
+        }
+    }
+
+    /// Whether this evaluation ranks above `other`: a higher success rate, or the same with a higher SPL
+    /// (shorter paths). The rule by which a run keeps its best policy.
+    pub fn beats(&self, other: &EvalStats) -> bool {
+        (self.success_rate, self.spl) > (other.success_rate, other.spl)
+    }
+}
+
+/// An evaluation: its figures and every episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalReport {
+    /// The figures.
+    pub stats: EvalStats,
+    /// One entry per goal, in the order evaluated.
+    pub episodes: Vec<EpisodeResult>,
+}
+
+/// What an episode did, move by move: recordings ([`crate::output::recording`]) are one.
+pub trait EpisodeSink {
+    /// An episode starts at `obs` (its goal included).
+    fn begin(&mut self, obs: &Observation);
+    /// A move: the action, what it did, and the subgoals under way when it was chosen as (level, cell),
+    /// top level first.
+    fn step(&mut self, action: Action, step: &Step, subgoals: &[(usize, Cell)]);
+    /// The episode ended.
+    fn end(&mut self, outcome: Outcome);
+}
+
+/// Runs `policy` greedily once towards each goal of `goals` (every reachable goal when `None`).
+pub fn evaluate(env: &mut dyn Env, policy: &mut dyn Policy, goals: Option<&[Cell]>) -> Result<EvalReport, Error> {
+    evaluate_with(env, policy, goals, None)
+}
+
+/// [`evaluate`], reporting every episode to `sink`.
+pub fn evaluate_with(
+    env: &mut dyn Env,
+    policy: &mut dyn Policy,
+    goals: Option<&[Cell]>,
+    mut sink: Option<&mut dyn EpisodeSink>,
+) -> Result<EvalReport, Error> {
+    let goals = goals.map_or_else(|| env.task().goals.clone(), <[Cell]>::to_vec);
+    let mut episodes = Vec::with_capacity(goals.len());
+    for goal in goals {
+        let shortest = env.task().shortest_path(goal).unwrap_or(0);
+        let mut obs = env.reset(ResetOptions::goal(goal))?;
+        policy.reset();
+        if let Some(s) = sink.as_deref_mut() {
+            s.begin(&obs);
+        }
+        let (outcome, steps) = loop {
+            let action = policy.act(&*env, &obs);
+            let step = env.step(action);
+            if let Some(s) = sink.as_deref_mut() {
+                s.step(action, &step, &policy.subgoals());
+            }
+            obs = step.obs;
+            if let Some(outcome) = step.outcome() {
+                break (outcome, step.info.steps);
+            }
+        };
+        if let Some(s) = sink.as_deref_mut() {
+            s.end(outcome);
+        }
+        episodes.push(EpisodeResult { goal, outcome, steps, shortest });
+    }
+    Ok(EvalReport { stats: EvalStats::of(&episodes), episodes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_evaluation_ranks_by_success_then_by_spl() {
+        let e = |success_rate, spl| EvalStats { success_rate, spl, goals: 10, ..EvalStats::default() };
+        assert!(e(0.9, 0.1).beats(&e(0.8, 0.8)), "success first");
+        assert!(e(0.9, 0.8).beats(&e(0.9, 0.7)), "then SPL");
+        assert!(!e(0.9, 0.8).beats(&e(0.9, 0.8)), "a tie does not beat");
+    }
+
+    #[test]
+    fn spl_weights_success_by_path_length() {
+        let e = |outcome, steps, shortest| EpisodeResult { goal: Cell::new(0, 0), outcome, steps, shortest };
+        let s = EvalStats::of(&[
+            e(Outcome::Success, 4, 4),
+            e(Outcome::Success, 8, 4),
+            e(Outcome::Collision, 2, 4),
+            e(Outcome::Timeout, 20, 4),
+        ]);
+        assert!((s.spl - (1.0 + 0.5) / 4.0).abs() < 1e-12);
+        assert_eq!((s.success_rate, s.collision_rate, s.timeout_rate), (0.5, 0.25, 0.25));
+        assert_eq!(s.mean_steps, 8.5);
+    }
+}

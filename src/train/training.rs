@@ -1,0 +1,169 @@
+//! Training: every algorithm of marsnav on any [`Env`], in one loop read top to bottom.
+//!
+//! The flat algorithms (DQN, DQN-SHAPE, DQN-HER) are the low level alone; H-DQN and GDH-DQN put the
+//! levels of [`crate::agent::hierarchy`] above it. Per episode: reset with a random reachable goal; at
+//! every move, let the [`OptionStack`] end the options that are over and choose new subgoals (ε-greedy
+//! over the valid cells), then move ε-greedily towards the current subgoal (the goal itself for the flat
+//! algorithms) until the goal, a collision or the step limit. Every level counts its own decisions:
+//! after every `train_freq` of them (once `learning_starts` have passed) it draws a batch from its
+//! replay buffer (relabelled by HER at the low level for `dqn-her` and `gdh-dqn`, shaped for
+//! `dqn-shape`; relabelled as [`hindsight`] says at the high levels) and takes a gradient step, and every
+//! `target_update_interval` it updates its target network. A level's episode (the moves under one
+//! subgoal, the subgoals under one subgoal of the level above, or the whole episode) goes into its
+//! buffer when it ends. Every `window` episodes the windowed rates are recorded, every `eval_every`
+//! episodes the greedy policy is evaluated on every reachable goal, and once more at the end.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use super::config::TrainConfig;
+use super::curve::WindowStats;
+use super::eval::{EvalReport, EvalStats};
+use super::observer::TrainObserver;
+use super::state::{BestPolicy, TrainState};
+use super::trainer::Trainer;
+use crate::agent::hierarchy::{HierSpec, greedy_policy};
+use crate::agent::nn::Mlp;
+use crate::agent::{Dqn, Policy};
+use crate::error::Error;
+use crate::world::env::Env;
+
+/// Trains `cfg.algo` in `env` for `cfg.episodes` episodes, or until `stop` is set (checked between
+/// episodes; the run then ends with its final evaluation, marked interrupted).
+pub fn train(
+    env: &mut dyn Env,
+    cfg: &TrainConfig,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<TrainRun, Error> {
+    train_from(env, cfg, None, observer, stop)
+}
+
+/// [`train`], continuing from `state` when given (a run stopped early, or one to extend: `cfg` must be
+/// the state's configuration, but for a larger `episodes`).
+pub fn train_from(
+    env: &mut dyn Env,
+    cfg: &TrainConfig,
+    state: Option<TrainState>,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<TrainRun, Error> {
+    cfg.validate()?;
+    let started = Instant::now();
+    let mut t = Trainer::new(cfg, hierarchy_of(cfg, &*env)?, &*env);
+    let elapsed_before = match state {
+        Some(s) => t.restore(s, env, observer)?,
+        None => 0.0,
+    };
+    let elapsed = || elapsed_before + started.elapsed().as_secs_f64();
+    // The map the options are judged on: the field current when training starts.
+    let grid = env.task().terrain.grid.clone();
+    let mut interrupted = false;
+
+    while t.st.episodes < cfg.episodes {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            observer.on_state(&t.snapshot(&*env, elapsed()))?;
+            break;
+        }
+        let epsilons = t.schedule();
+        let (practice, reset) = t.draw_reset(&*env);
+        let sink = observer.train_sink(t.st.episodes + 1);
+        let (outcome, steps, goal) = t.episode(env, &grid, reset, epsilons, sink)?;
+        if let Some(window) = t.count(practice, outcome, steps, goal, &grid, epsilons.0) {
+            observer.on_window(&window);
+        }
+        observer.on_episode(&t.progress(epsilons.0, elapsed()));
+        let episodes = t.st.episodes;
+        if cfg.eval_every > 0 && episodes.is_multiple_of(cfg.eval_every) && episodes < cfg.episodes {
+            t.evaluate_and_note(env, observer)?;
+            observer.on_state(&t.snapshot(&*env, elapsed()))?;
+        }
+    }
+    if t.st.window.episodes > 0 {
+        let window = t.close_window(cfg.dqn.epsilon(t.st.episodes as f64 / cfg.episodes as f64));
+        observer.on_window(&window);
+    }
+    let (final_eval, nets) = t.evaluate_and_note(env, observer)?;
+    let mut nets = nets.into_iter();
+    Ok(TrainRun {
+        config: cfg.clone(),
+        net: nets.next().expect("the low level"),
+        high: nets.collect(),
+        spec: t.stack.spec().clone(),
+        updates: t.agents[0].updates(),
+        high_updates: t.agents[1..].iter().map(Dqn::updates).collect(),
+        windows: t.st.windows,
+        evals: t.st.evals,
+        final_eval,
+        episodes: t.st.episodes,
+        env_steps: t.st.env_steps,
+        successes: t.st.successes,
+        practice_episodes: t.st.practice_episodes,
+        best: t.st.best,
+        wall_s: elapsed(),
+        interrupted,
+    })
+}
+
+/// The hierarchy `cfg` trains on `env`'s task: its levels for `h-dqn` and `gdh-dqn`, the low level
+/// alone for the others.
+pub fn hierarchy_of(cfg: &TrainConfig, env: &dyn Env) -> Result<HierSpec, Error> {
+    if cfg.algo.is_hierarchical() {
+        HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task())
+    } else {
+        Ok(HierSpec::flat())
+    }
+}
+
+/// What a training run produced.
+#[derive(Clone, Debug)]
+pub struct TrainRun {
+    /// The configuration it ran with.
+    pub config: TrainConfig,
+    /// The final online Q-network of the low level.
+    pub net: Mlp,
+    /// The final online Q-networks of the levels above, level 1 first.
+    pub high: Vec<Mlp>,
+    /// The hierarchy it trained (one level for the flat algorithms).
+    pub spec: HierSpec,
+    /// The training curve, one entry per window.
+    pub windows: Vec<WindowStats>,
+    /// Periodic greedy evaluations: (episodes done, figures); the final one last.
+    pub evals: Vec<(u64, EvalStats)>,
+    /// The final greedy evaluation, episode by episode.
+    pub final_eval: EvalReport,
+    /// Episodes run (fewer than planned when interrupted).
+    pub episodes: u64,
+    /// Environment steps run.
+    pub env_steps: u64,
+    /// Episodes of the task (not practice episodes) that reached the goal.
+    pub successes: u64,
+    /// Practice episodes among `episodes` ([`PracticeConfig`](super::PracticeConfig)).
+    pub practice_episodes: u64,
+    /// Gradient steps taken by the low level.
+    pub updates: u64,
+    /// Gradient steps taken by each level above, level 1 first.
+    pub high_updates: Vec<u64>,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Whether training stopped early on request.
+    pub interrupted: bool,
+    /// The best of its evaluations, with its networks.
+    pub best: Option<BestPolicy>,
+}
+
+impl TrainRun {
+    /// The greedy policy it learned.
+    pub fn policy(&self, cells: usize) -> Box<dyn Policy> {
+        greedy_policy(&self.spec, &self.net, &self.high, cells)
+    }
+
+    /// The greedy policy of its best evaluation (the final one when it has no other).
+    pub fn best_policy(&self, cells: usize) -> Box<dyn Policy> {
+        match &self.best {
+            Some(b) => greedy_policy(&self.spec, &b.nets[0], &b.nets[1..], cells),
+            None => self.policy(cells),
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! Recording a saved policy's greedy episodes for the Rerun viewer: what `marsnav record` does.
+
+use std::path::Path;
+
+use re_sdk::RecordingStream;
+
+use super::eval::{EvalSpec, load_for};
+use super::transfer::draw_goals;
+use crate::error::Error;
+use crate::output::recording::{EpisodeLogger, log_terrain};
+use crate::train::{EvalReport, evaluate_with};
+use crate::world::env::Task;
+
+/// Which goals [`record_policy`] runs.
+#[derive(Clone, Debug)]
+pub struct RecordSpec {
+    /// Where and in which world ([`EvalSpec`]).
+    pub eval: EvalSpec,
+    /// Episodes: goals drawn from the goal set as the transfer check draws them (`None`: every goal).
+    pub episodes: Option<usize>,
+    /// Seed of that draw.
+    pub seed: u64,
+}
+
+/// Records greedy episodes of the saved policy `policy` into `rec` (`marsnav record`); returns their
+/// evaluation.
+pub fn record_policy(policy: &Path, spec: &RecordSpec, rec: &RecordingStream) -> Result<EvalReport, Error> {
+    let (ckpt, mut env) = load_for(policy, &spec.eval)?;
+    let terrain = env.task().terrain.clone();
+    let physics = &spec.eval.physics;
+    log_terrain(rec, &terrain, physics.raster.hazard_height)?;
+    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed);
+    let prefix = if env.kind() == "physics" { "physics" } else { "grid" };
+    let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover)
+        .numbered()
+        .with_values(Task::new(terrain.clone())?, ckpt.meta.obs);
+    logger.set_value_net(&ckpt.net);
+    let mut greedy = ckpt.policy(terrain.grid.len());
+    evaluate_with(&mut *env, greedy.as_mut(), Some(&goals), Some(&mut logger))
+}

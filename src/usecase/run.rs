@@ -1,0 +1,247 @@
+//! A training run on disk, and the evaluation of a saved policy: what `marsnav train` and `marsnav eval`
+//! do, as library calls.
+//!
+//! A run folder holds `config.toml` (the configuration used), `terrain.txt`, `summary.json`, `curve.csv`,
+//! `eval.csv`, `curve.png`, `policy/` (the checkpoint: `model.safetensors`, `policy.json` and the terrain
+//! it was trained on, `terrain.txt`), `policy-best/` (the same for the best greedy evaluation,
+//! [`BestPolicy`]) and `state.bin` (everything needed to continue training).
+//! The checkpoint and the state are rewritten at every periodic evaluation and when training is stopped
+//! early, so an interrupted run leaves its last policy behind and can resume ([`resume_dir`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use crate::agent::hierarchy::HierSpec;
+use crate::agent::nn::Mlp;
+use crate::agent::{BEST_POLICY_DIR, Checkpoint, POLICY_DIR, PolicyMeta};
+use crate::error::{Error, io_error};
+use crate::output::{self, Summary};
+use crate::train::EvalReport;
+use crate::train::{BestPolicy, Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
+use crate::train::{EnvKind, TrainConfig};
+use crate::world::env::{Env, GridEnv, ObsEncoding, PhysicsEnv};
+use crate::world::physics::PhysicsConfig;
+use crate::world::terrain::Terrain;
+
+/// File name of the terrain copy inside a run folder and a policy folder.
+const TERRAIN_FILE: &str = "terrain.txt";
+
+/// File name of the continuous field copy beside it, for a terrain made from a field file.
+const FIELD_FILE: &str = "terrain.json";
+
+/// File name of the training state inside a run folder.
+const STATE_FILE: &str = "state.bin";
+
+/// A training job: where, on what, how.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// The terrain to train on.
+    pub terrain: Terrain,
+    /// The configuration.
+    pub config: TrainConfig,
+    /// The output folder (created; existing results in it are overwritten).
+    pub out: PathBuf,
+}
+
+/// A fresh folder `root/ALGO-TERRAIN-sSEED`, with `-2`, `-3`, … appended when taken.
+pub fn default_out_dir(root: &Path, cfg: &TrainConfig, terrain: &Terrain) -> PathBuf {
+    let base = format!("{}-{}-s{}", cfg.algo, terrain.name, cfg.seed);
+    let mut dir = root.join(&base);
+    let mut n = 2;
+    while dir.exists() {
+        dir = root.join(format!("{base}-{n}"));
+        n += 1;
+    }
+    dir
+}
+
+/// The world `kind` on `terrain`, observations encoded as `obs`, its random streams seeded by `seed`.
+pub fn make_env(
+    kind: EnvKind,
+    terrain: Terrain,
+    physics: &PhysicsConfig,
+    obs: ObsEncoding,
+    seed: u64,
+) -> Result<Box<dyn Env>, Error> {
+    Ok(match kind {
+        EnvKind::Grid => Box::new(GridEnv::new(terrain, seed)?.with_encoding(obs)),
+        EnvKind::Physics => Box::new(PhysicsEnv::new(terrain, physics, seed)?.with_encoding(obs)),
+    })
+}
+
+/// The world `spec` trains in: its terrain's, or a pool of generated fields ([`crate::train::PoolConfig`]).
+fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
+    let c = &spec.config;
+    if c.pool.fields.is_empty() {
+        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, c.seed);
+    }
+    let pool = crate::world::terrain::GenSpec::parse(&c.pool.fields)?.ok_or_else(|| {
+        Error::Config(format!("pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B", c.pool.fields))
+    })?;
+    let envs = pool
+        .pool(&c.physics.raster)?
+        .into_iter()
+        .map(|t| make_env(c.env, t, &c.physics, c.obs, c.seed))
+        .collect::<Result<Vec<_>, Error>>()?;
+    Ok(Box::new(crate::world::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?))
+}
+
+/// Checks that `spec` can run: a valid configuration, a terrain with goals, a world that can be built on
+/// it, a hierarchy that fits it.
+pub fn check_run(spec: &RunSpec) -> Result<(), Error> {
+    spec.config.validate()?;
+    let env = env_of(spec)?;
+    hierarchy_of(&spec.config, &*env).map(|_| ())
+}
+
+/// Writes `terrain` into `dir`: its grid as `terrain.txt` and, when it was made from a continuous field,
+/// the field as `terrain.json`.
+pub fn write_terrain(dir: &Path, terrain: &Terrain) -> Result<(), Error> {
+    output::write_text(&dir.join(TERRAIN_FILE), &terrain.to_ascii())?;
+    if let Some(field) = &terrain.field {
+        output::write_text(&dir.join(FIELD_FILE), &field.to_json())?;
+    }
+    Ok(())
+}
+
+/// Reads what [`write_terrain`] wrote, under the name `name`: the grid exactly as trained on (not
+/// rasterised again), with its field when there is one.
+pub fn read_terrain(dir: &Path, name: String) -> Result<Terrain, Error> {
+    let mut t = Terrain::from_file(&dir.join(TERRAIN_FILE), &Default::default())?;
+    let field_path = dir.join(FIELD_FILE);
+    if field_path.exists() {
+        let text = std::fs::read_to_string(&field_path).map_err(|e| io_error(&field_path, e))?;
+        let field = crate::world::terrain::Field::from_json(&text, &field_path.display().to_string())?;
+        t.cell_size = field.cell_size;
+        t.field = Some(field);
+    }
+    t.name = name;
+    Ok(t)
+}
+
+/// Saves the policy at every evaluation and the best one when it changes, then passes every event on.
+struct Checkpointing<'a> {
+    dir: PathBuf,
+    best_dir: PathBuf,
+    spec: &'a RunSpec,
+    hierarchy: HierSpec,
+    inner: &'a mut dyn TrainObserver,
+}
+
+impl Checkpointing<'_> {
+    fn save(&self, dir: &Path, nets: &[Mlp], episodes: u64) -> Result<(), Error> {
+        let t = &self.spec.terrain;
+        let (net, high) = nets.split_first().expect("the low level");
+        let meta = PolicyMeta {
+            format: crate::agent::CHECKPOINT_FORMAT,
+            algo: self.spec.config.algo.name().to_string(),
+            sizes: net.sizes().to_vec(),
+            obs: self.spec.config.obs,
+            terrain: t.name.clone(),
+            width: t.grid.width(),
+            height: t.grid.height(),
+            start: t.start,
+            episodes,
+            seed: self.spec.config.seed,
+            hierarchy: (!high.is_empty()).then(|| self.hierarchy.clone()),
+            high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
+        };
+        Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(dir)?;
+        write_terrain(dir, t)
+    }
+}
+
+impl TrainObserver for Checkpointing<'_> {
+    fn on_episode(&mut self, progress: &Progress) {
+        self.inner.on_episode(progress);
+    }
+    fn on_window(&mut self, window: &WindowStats) {
+        self.inner.on_window(window);
+    }
+    fn on_eval(&mut self, episode: u64, report: &EvalReport, nets: &[Mlp]) -> Result<(), Error> {
+        self.save(&self.dir, nets, episode)?;
+        self.inner.on_eval(episode, report, nets)
+    }
+    fn on_best(&mut self, best: &BestPolicy) -> Result<(), Error> {
+        self.save(&self.best_dir, &best.nets, best.episode)?;
+        self.inner.on_best(best)
+    }
+    fn on_state(&mut self, state: &TrainState) -> Result<(), Error> {
+        state.save(&self.spec.out.join(STATE_FILE))?;
+        self.inner.on_state(state)
+    }
+    fn train_sink(&mut self, episode: u64) -> Option<&mut dyn crate::train::EpisodeSink> {
+        self.inner.train_sink(episode)
+    }
+    fn eval_sink(&mut self, episode: u64) -> Option<&mut dyn crate::train::EpisodeSink> {
+        self.inner.eval_sink(episode)
+    }
+}
+
+/// Trains as `spec` says and writes the run folder; returns the summary and the run.
+pub fn train_to_dir(
+    spec: &RunSpec,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<(Summary, TrainRun), Error> {
+    run_in_dir(spec, None, observer, stop)
+}
+
+/// Continues the run in folder `dir` from its last saved state (written at every periodic evaluation
+/// and when training is stopped early), up to `episodes` (by default the number it was started with),
+/// and rewrites its results as if it had never stopped.
+pub fn resume_dir(
+    dir: &Path,
+    episodes: Option<u64>,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<(Summary, TrainRun), Error> {
+    let state_path = dir.join(STATE_FILE);
+    if !state_path.exists() {
+        return Err(Error::Checkpoint {
+            path: dir.into(),
+            reason: format!("no {STATE_FILE}: not a run folder, or stopped before its first evaluation"),
+        });
+    }
+    let state = TrainState::load(&state_path)?;
+    let mut config = TrainConfig::from_file(&dir.join("config.toml"))?;
+    if let Some(n) = episodes {
+        config.episodes = n;
+    }
+    let name = PolicyMeta::load(dir)
+        .map(|m| m.terrain)
+        .unwrap_or_else(|_| dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+    let terrain = read_terrain(dir, name)?;
+    let spec = RunSpec { terrain, config, out: dir.to_path_buf() };
+    run_in_dir(&spec, Some(state), observer, stop)
+}
+
+fn run_in_dir(
+    spec: &RunSpec,
+    state: Option<TrainState>,
+    observer: &mut dyn TrainObserver,
+    stop: &AtomicBool,
+) -> Result<(Summary, TrainRun), Error> {
+    spec.config.validate()?;
+    let mut env = env_of(spec)?;
+    let hierarchy = hierarchy_of(&spec.config, &*env)?;
+    let out = &spec.out;
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    output::write_text(&out.join("config.toml"), &spec.config.to_toml())?;
+    write_terrain(out, &spec.terrain)?;
+    let mut checkpointing = Checkpointing {
+        dir: out.join(POLICY_DIR),
+        best_dir: out.join(BEST_POLICY_DIR),
+        spec,
+        hierarchy,
+        inner: observer,
+    };
+    let run = train_from(&mut *env, &spec.config, state, &mut checkpointing, stop)?;
+    let summary = Summary::of(&run, &spec.terrain.name, env.kind());
+    output::write_json(&out.join("summary.json"), &summary)?;
+    output::write_text(&out.join("curve.csv"), &output::curve_csv(&run.windows))?;
+    output::write_text(&out.join("eval.csv"), &output::eval_csv(&run.evals))?;
+    let title = format!("{} on {} (seed {})", run.config.algo, spec.terrain.name, run.config.seed);
+    output::plot_curve(&out.join("curve.png"), &title, &run.windows, &run.evals)?;
+    Ok((summary, run))
+}

@@ -1,0 +1,215 @@
+//! The grid-to-physics transfer check: one policy, evaluated greedily in the grid world and in the
+//! physics world on the same terrain and the same goals, side by side.
+//!
+//! [`transfer`] runs both evaluations and compares them episode by episode: `agreement` is the fraction
+//! of goals whose outcome (success, collision, timeout) is the same in both worlds, and the goals where
+//! one world succeeds and the other does not are listed both ways. [`write_transfer`] writes
+//! `transfer.json` (objects `grid` and `physics` with the fields of `eval` in `summary.json`, and
+//! `agreement`) and `transfer.png`, a map of where the worlds agree and where they do not.
+
+use std::path::{Path, PathBuf};
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::eval::{EvalSpec, load_for};
+use crate::error::{Error, io_error};
+use crate::output::{plot_transfer, write_json};
+use crate::train::{EnvKind, EpisodeResult, EvalStats, evaluate};
+use crate::world::Cell;
+use crate::world::env::Outcome;
+use crate::world::physics::PhysicsConfig;
+use crate::world::terrain::Terrain;
+
+/// Which goals the check runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Goals {
+    /// Every reachable goal once.
+    All,
+    /// `n` goals: the goal set shuffled by `seed`, repeated as often as `n` needs.
+    Sample {
+        /// Episodes.
+        n: usize,
+        /// Seed of the shuffle.
+        seed: u64,
+    },
+}
+
+/// What [`transfer`] needs.
+#[derive(Clone, Debug)]
+pub struct TransferSpec {
+    /// The policy folder.
+    pub policy: PathBuf,
+    /// The terrain (by default the policy's own).
+    pub terrain: Option<Terrain>,
+    /// Which goals.
+    pub goals: Goals,
+    /// The physics world's settings.
+    pub physics: PhysicsConfig,
+}
+
+/// One goal in both worlds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransferEpisode {
+    /// The goal.
+    pub goal: Cell,
+    /// Moves along a shortest path.
+    pub shortest: u32,
+    /// How it ended on the grid, and its moves.
+    pub grid: Outcome,
+    /// Moves taken on the grid.
+    pub grid_steps: u32,
+    /// How it ended in physics.
+    pub physics: Outcome,
+    /// Moves taken in physics.
+    pub physics_steps: u32,
+}
+
+/// The transfer check's results (`transfer.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransferReport {
+    /// The policy folder.
+    pub policy: PathBuf,
+    /// The algorithm that trained it.
+    pub algo: String,
+    /// The terrain.
+    pub terrain: String,
+    /// The grid world's figures.
+    pub grid: EvalStats,
+    /// The physics world's figures.
+    pub physics: EvalStats,
+    /// Fraction of episodes with the same outcome in both worlds.
+    pub agreement: f64,
+    /// Goals where physics fails and the grid succeeds.
+    pub physics_only_failures: Vec<Cell>,
+    /// Goals where the grid fails and physics succeeds.
+    pub grid_only_failures: Vec<Cell>,
+    /// Every episode.
+    pub episodes: Vec<TransferEpisode>,
+}
+
+impl TransferReport {
+    /// Success in physics minus success on the grid, in percentage points.
+    pub fn gap_pp(&self) -> f64 {
+        100.0 * (self.physics.success_rate - self.grid.success_rate)
+    }
+}
+
+/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is).
+pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Vec<Cell> {
+    let Some(n) = n else { return all.to_vec() };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n && !all.is_empty() {
+        let mut round = all.to_vec();
+        round.shuffle(&mut rng);
+        out.extend(round.into_iter().take(n - out.len()));
+    }
+    out
+}
+
+/// Evaluates the policy of `spec` in both worlds on the same goals.
+pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
+    let eval = |env| EvalSpec { terrain: spec.terrain.clone(), env, physics: spec.physics };
+    let (ckpt, mut grid) = load_for(&spec.policy, &eval(EnvKind::Grid))?;
+    let (_, mut physics) = load_for(&spec.policy, &eval(EnvKind::Physics))?;
+    let goals = match spec.goals {
+        Goals::All => grid.task().goals.clone(),
+        Goals::Sample { n, seed } => draw_goals(&grid.task().goals, Some(n), seed),
+    };
+    let cells = grid.task().terrain.grid.len();
+    let g = evaluate(&mut *grid, ckpt.policy(cells).as_mut(), Some(&goals))?;
+    let p = evaluate(&mut *physics, ckpt.policy(cells).as_mut(), Some(&goals))?;
+    let episodes: Vec<TransferEpisode> = g
+        .episodes
+        .iter()
+        .zip(&p.episodes)
+        .map(|(a, b): (&EpisodeResult, &EpisodeResult)| TransferEpisode {
+            goal: a.goal,
+            shortest: a.shortest,
+            grid: a.outcome,
+            grid_steps: a.steps,
+            physics: b.outcome,
+            physics_steps: b.steps,
+        })
+        .collect();
+    let n = episodes.len().max(1) as f64;
+    let only = |fails: fn(&TransferEpisode) -> bool| episodes.iter().filter(|e| fails(e)).map(|e| e.goal).collect();
+    Ok(TransferReport {
+        policy: spec.policy.clone(),
+        algo: ckpt.meta.algo.clone(),
+        terrain: grid.task().terrain.name.clone(),
+        grid: g.stats,
+        physics: p.stats,
+        agreement: episodes.iter().filter(|e| e.grid == e.physics).count() as f64 / n,
+        physics_only_failures: only(|e| e.grid == Outcome::Success && e.physics != Outcome::Success),
+        grid_only_failures: only(|e| e.physics == Outcome::Success && e.grid != Outcome::Success),
+        episodes,
+    })
+}
+
+/// Records the episodes where the worlds disagree into `rec`, in both worlds (`world/grid/…` and
+/// `world/physics/…` on the `eval_episode` timeline; the same number is the same goal).
+#[cfg(feature = "rerun")]
+pub fn record_disagreements(
+    spec: &TransferSpec,
+    report: &TransferReport,
+    rec: &re_sdk::RecordingStream,
+) -> Result<usize, Error> {
+    use crate::output::recording::{EpisodeLogger, log_terrain};
+    let goals: Vec<Cell> = report.episodes.iter().filter(|e| e.grid != e.physics).map(|e| e.goal).collect();
+    let eval = |env| EvalSpec { terrain: spec.terrain.clone(), env, physics: spec.physics };
+    let (ckpt, mut grid) = load_for(&spec.policy, &eval(EnvKind::Grid))?;
+    let (_, mut physics) = load_for(&spec.policy, &eval(EnvKind::Physics))?;
+    let terrain = grid.task().terrain.clone();
+    log_terrain(rec, &terrain, spec.physics.raster.hazard_height)?;
+    if goals.is_empty() {
+        return Ok(0);
+    }
+    let cells = terrain.grid.len();
+    for (env, prefix) in [(&mut grid, "grid"), (&mut physics, "physics")] {
+        let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, spec.physics.rover).numbered();
+        crate::train::evaluate_with(&mut **env, ckpt.policy(cells).as_mut(), Some(&goals), Some(&mut logger))?;
+    }
+    Ok(goals.len())
+}
+
+/// Writes `transfer.json` and `transfer.png` (on `terrain`) into `out`.
+pub fn write_transfer(out: &Path, report: &TransferReport, terrain: &Terrain) -> Result<(), Error> {
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    write_json(&out.join("transfer.json"), report)?;
+    let title = format!("{} on {}: grid vs physics", report.algo, report.terrain);
+    let outcomes: Vec<_> = report.episodes.iter().map(|e| (e.goal, e.grid, e.physics)).collect();
+    plot_transfer(&out.join("transfer.png"), &title, terrain, &outcomes)
+}
+
+/// The transfer check side by side, for people.
+pub fn transfer_table(r: &TransferReport) -> String {
+    let pct = |v: f64| format!("{:6.1} %", 100.0 * v);
+    let mut t = format!("{} policy on {}: {} episodes per world\n", r.algo, r.terrain, r.grid.goals);
+    t.push_str(&format!(
+        "  {:<10}{:>10}{:>10}{:>10}{:>12}{:>8}\n",
+        "world", "success", "collision", "timeout", "mean steps", "SPL"
+    ));
+    for (name, e) in [("grid", &r.grid), ("physics", &r.physics)] {
+        t.push_str(&format!(
+            "  {:<10}{:>10}{:>10}{:>10}{:>12.1}{:>8.3}\n",
+            name,
+            pct(e.success_rate),
+            pct(e.collision_rate),
+            pct(e.timeout_rate),
+            e.mean_steps,
+            e.spl
+        ));
+    }
+    t.push_str(&format!(
+        "  agreement {:.1} %, transfer gap {:+.1} pp; physics fails where the grid succeeds on {} goal(s), the reverse on {}\n",
+        100.0 * r.agreement,
+        r.gap_pp(),
+        r.physics_only_failures.len(),
+        r.grid_only_failures.len()
+    ));
+    t
+}

@@ -1,0 +1,107 @@
+//! The paper's grid task as an [`Env`]: four moves between 3 m cells, −1 and the end on an obstacle or
+//! the border, +1 and the end on the goal, a time limit of length + width.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::contract::{Action, Collision, Env, GoalReward, ResetOptions, Step, StepInfo};
+use super::task::{ObsEncoding, Observation, Task};
+use crate::error::Error;
+use crate::world::terrain::Terrain;
+use crate::world::{Cell, Move};
+
+/// The grid world of the paper.
+#[derive(Clone, Debug)]
+pub struct GridEnv {
+    task: Task,
+    encoding: ObsEncoding,
+    rng: ChaCha8Rng,
+    agent: Cell,
+    goal: Cell,
+    steps: u32,
+}
+
+impl GridEnv {
+    /// A grid env on `terrain`, its goal draws seeded by `seed`, observations one-hot encoded.
+    pub fn new(terrain: Terrain, seed: u64) -> Result<Self, Error> {
+        let task = Task::new(terrain)?;
+        let start = task.terrain.start;
+        let goal = task.goals[0];
+        let encoding = ObsEncoding::default();
+        Ok(Self { task, encoding, rng: ChaCha8Rng::seed_from_u64(seed), agent: start, goal, steps: 0 })
+    }
+
+    /// The same env with observations encoded as `encoding`.
+    pub fn with_encoding(mut self, encoding: ObsEncoding) -> Self {
+        self.encoding = encoding;
+        self
+    }
+
+    /// The current observation.
+    pub fn observation(&self) -> Observation {
+        Observation { agent: self.agent, goal: self.goal }
+    }
+}
+
+/// The shared sparse reward.
+impl GoalReward for GridEnv {}
+
+impl Env for GridEnv {
+    fn kind(&self) -> &'static str {
+        "grid"
+    }
+
+    fn task(&self) -> &Task {
+        &self.task
+    }
+
+    fn obs_dim(&self) -> usize {
+        self.task.obs_dim(self.encoding)
+    }
+
+    fn encode(&self, obs: &Observation, out: &mut [f32]) {
+        self.task.encode(self.encoding, obs, out);
+    }
+
+    fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {
+        if let Some(seed) = options.seed {
+            self.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+        self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
+        self.agent = self.task.choose_start(options.start, self.goal)?;
+        self.steps = 0;
+        Ok(self.observation())
+    }
+
+    fn random_state(&self) -> Vec<u8> {
+        postcard::to_allocvec(&self.rng).expect("a generator serialises")
+    }
+
+    fn set_random_state(&mut self, state: &[u8]) -> Result<(), Error> {
+        self.rng =
+            postcard::from_bytes(state).map_err(|e| Error::Config(format!("bad random state of the grid env: {e}")))?;
+        Ok(())
+    }
+
+    fn step(&mut self, action: Action) -> Step {
+        self.steps += 1;
+        let grid = &self.task.terrain.grid;
+        let collision = match Move::from_index(action).and_then(|m| grid.neighbour(self.agent, m)) {
+            None => Some(Collision::Border),
+            Some(next) if grid.is_blocked(next) => Some(Collision::Obstacle(next)),
+            Some(next) => {
+                self.agent = next;
+                None
+            }
+        };
+        let info = StepInfo { collision, steps: self.steps, physics: None };
+        let terminated = self.compute_terminated(self.agent, self.goal, &info);
+        Step {
+            obs: self.observation(),
+            reward: self.compute_reward(self.agent, self.goal, &info),
+            terminated,
+            truncated: !terminated && self.steps >= self.task.step_limit,
+            info,
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! A pool of fields as one [`Env`]: training draws a new field (of the same size, with the same start) for
+//! every batch of episodes, so that a policy meets many fields rather than one.
+//!
+//! Each field is its own world (grid or physics); the pool forwards every call to the current one. A
+//! reset without a fixed goal counts an episode and, every `episodes_per_field` of them, moves to a field
+//! drawn at random from the pool's seeded stream; a reset with a fixed goal (an evaluation) stays on the
+//! current field. What the learner sees does not say which field it is on: with the position-only
+//! observation it learns one policy for the pool's average field (see the README).
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::contract::{Action, Env, GoalReward, ResetOptions, Step, StepInfo};
+use super::task::{Observation, Task};
+use crate::error::Error;
+use crate::world::Cell;
+
+/// Several fields behind one env.
+pub struct PoolEnv {
+    envs: Vec<Box<dyn Env>>,
+    current: usize,
+    episodes_per_field: u64,
+    episodes: u64,
+    rng: ChaCha8Rng,
+}
+
+#[derive(Serialize, Deserialize)]
+struct PoolState {
+    rng: ChaCha8Rng,
+    current: usize,
+    episodes: u64,
+    envs: Vec<Vec<u8>>,
+}
+
+impl PoolEnv {
+    /// A pool of `envs` (at least one, all of one size and start), a new field every
+    /// `episodes_per_field` training episodes, drawn by `seed`.
+    pub fn new(envs: Vec<Box<dyn Env>>, episodes_per_field: u64, seed: u64) -> Result<Self, Error> {
+        let first = envs.first().ok_or_else(|| Error::Config("a pool needs at least one field".into()))?;
+        let (t, dim) = (&first.task().terrain, first.obs_dim());
+        for e in &envs[1..] {
+            let u = &e.task().terrain;
+            if (u.grid.width(), u.grid.height(), u.start) != (t.grid.width(), t.grid.height(), t.start)
+                || e.obs_dim() != dim
+            {
+                return Err(Error::Terrain {
+                    name: u.name.clone(),
+                    reason: format!("a pool's fields must share size and start with {}", t.name),
+                });
+            }
+        }
+        if episodes_per_field == 0 {
+            return Err(Error::Config("pool.episodes_per_field must be at least 1".into()));
+        }
+        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9001);
+        Ok(Self { envs, current: 0, episodes_per_field, episodes: 0, rng })
+    }
+
+    /// The field in use.
+    pub fn current(&self) -> usize {
+        self.current
+    }
+
+    /// Fields in the pool.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Whether the pool is empty (never: [`PoolEnv::new`] refuses that).
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+}
+
+impl GoalReward for PoolEnv {
+    fn compute_reward(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> f32 {
+        self.envs[self.current].compute_reward(achieved, desired, info)
+    }
+
+    fn compute_terminated(&self, achieved: Cell, desired: Cell, info: &StepInfo) -> bool {
+        self.envs[self.current].compute_terminated(achieved, desired, info)
+    }
+}
+
+impl Env for PoolEnv {
+    fn kind(&self) -> &'static str {
+        self.envs[self.current].kind()
+    }
+
+    fn task(&self) -> &Task {
+        self.envs[self.current].task()
+    }
+
+    fn n_actions(&self) -> usize {
+        self.envs[self.current].n_actions()
+    }
+
+    fn obs_dim(&self) -> usize {
+        self.envs[self.current].obs_dim()
+    }
+
+    fn encode(&self, obs: &Observation, out: &mut [f32]) {
+        self.envs[self.current].encode(obs, out);
+    }
+
+    fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {
+        if options.goal.is_none() {
+            if self.episodes > 0 && self.episodes.is_multiple_of(self.episodes_per_field) {
+                self.current = self.rng.random_range(0..self.envs.len());
+            }
+            self.episodes += 1;
+        }
+        self.envs[self.current].reset(options)
+    }
+
+    fn step(&mut self, action: Action) -> Step {
+        self.envs[self.current].step(action)
+    }
+
+    fn random_state(&self) -> Vec<u8> {
+        let state = PoolState {
+            rng: self.rng.clone(),
+            current: self.current,
+            episodes: self.episodes,
+            envs: self.envs.iter().map(|e| e.random_state()).collect(),
+        };
+        postcard::to_allocvec(&state).expect("a pool's state serialises")
+    }
+
+    fn set_random_state(&mut self, state: &[u8]) -> Result<(), Error> {
+        let s: PoolState =
+            postcard::from_bytes(state).map_err(|e| Error::Config(format!("bad random state of the pool: {e}")))?;
+        if s.envs.len() != self.envs.len() || s.current >= self.envs.len() {
+            return Err(Error::Config("the saved pool holds another number of fields".into()));
+        }
+        for (e, st) in self.envs.iter_mut().zip(&s.envs) {
+            e.set_random_state(st)?;
+        }
+        (self.rng, self.current, self.episodes) = (s.rng, s.current, s.episodes);
+        Ok(())
+    }
+}

@@ -1,0 +1,144 @@
+//! The navigation task on a terrain, and how an observation becomes a network input.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::world::terrain::Terrain;
+use crate::world::{Cell, DistanceField};
+
+/// What the agent observes: its own cell (the achieved goal) and the goal cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Observation {
+    /// The agent's cell; also the achieved goal.
+    pub agent: Cell,
+    /// The desired goal.
+    pub goal: Cell,
+}
+
+/// How an observation (agent cell, goal cell) becomes the network's input. Both carry exactly the two
+/// cells; they differ in how easily a network learns from them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObsEncoding {
+    /// The paper's: agent x, y and goal x, y, each scaled to [−1, 1] (4 inputs).
+    Coords,
+    /// Agent column, agent row, goal column and goal row, each one-hot (2·(width + height) inputs):
+    /// the network no longer has to carve cell boundaries out of a continuous coordinate, and learns the
+    /// obstacles' effect on values several times faster (see the README's figures).
+    #[default]
+    OneHot,
+}
+
+impl ObsEncoding {
+    /// The name used in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObsEncoding::Coords => "coords",
+            ObsEncoding::OneHot => "one-hot",
+        }
+    }
+}
+
+/// The navigation task on a terrain: the start, the reachable goal set, the step limit and the
+/// shortest-path lengths from the start (for SPL).
+#[derive(Clone, Debug)]
+pub struct Task {
+    /// The terrain.
+    pub terrain: Terrain,
+    /// Free cells reachable from the start, the start excluded: the goal set.
+    pub goals: Vec<Cell>,
+    /// Free cells that cannot be reached from the start; left out of the goal set.
+    pub unreachable: Vec<Cell>,
+    /// Steps per episode: length + width of the map.
+    pub step_limit: u32,
+    from_start: DistanceField,
+}
+
+impl Task {
+    /// The task on `terrain`; fails when no free cell besides the start can be reached.
+    pub fn new(terrain: Terrain) -> Result<Self, Error> {
+        let from_start = terrain.grid.distances_from(terrain.start);
+        let goals: Vec<Cell> = from_start.reachable().filter(|&c| c != terrain.start).collect();
+        let g = &terrain.grid;
+        let unreachable =
+            (0..g.len()).map(|i| g.cell(i)).filter(|&c| !g.is_blocked(c) && from_start.get(c).is_none()).collect();
+        if goals.is_empty() {
+            return Err(Error::Terrain {
+                name: terrain.name.clone(),
+                reason: "no free cell can be reached from the start: the goal set is empty".into(),
+            });
+        }
+        let step_limit = terrain.step_limit();
+        Ok(Self { terrain, goals, unreachable, step_limit, from_start })
+    }
+
+    /// The goal of an episode: `fixed` when given (it must be in the goal set), else one drawn uniformly
+    /// from the goal set with `rng`.
+    pub fn choose_goal(&self, fixed: Option<Cell>, rng: &mut impl rand::Rng) -> Result<Cell, Error> {
+        use rand::RngExt;
+        match fixed {
+            Some(g) if self.shortest_path(g).is_some() && g != self.terrain.start => Ok(g),
+            Some(g) => Err(Error::Terrain {
+                name: self.terrain.name.clone(),
+                reason: format!("goal {g} is not a free cell reachable from the start"),
+            }),
+            None => Ok(self.goals[rng.random_range(0..self.goals.len())]),
+        }
+    }
+
+    /// Where an episode towards `goal` starts: the task's start, or `fixed` when it is a free cell
+    /// reachable from there other than `goal`.
+    pub fn choose_start(&self, fixed: Option<Cell>, goal: Cell) -> Result<Cell, Error> {
+        match fixed {
+            None => Ok(self.terrain.start),
+            // The start is its own shortest path, of length 0.
+            Some(s) if s != goal && self.shortest_path(s).is_some() => Ok(s),
+            Some(s) => Err(Error::Terrain {
+                name: self.terrain.name.clone(),
+                reason: format!(
+                    "start {s} is not a free cell reachable from the task's start, other than the goal {goal}"
+                ),
+            }),
+        }
+    }
+
+    /// Moves along a shortest path from the start to `goal`; `None` when unreachable.
+    pub fn shortest_path(&self, goal: Cell) -> Option<u32> {
+        self.from_start.get(goal)
+    }
+
+    /// Length of the network input of `encoding` on this task's map.
+    pub fn obs_dim(&self, encoding: ObsEncoding) -> usize {
+        let g = &self.terrain.grid;
+        match encoding {
+            ObsEncoding::Coords => 4,
+            ObsEncoding::OneHot => 2 * (g.width() as usize + g.height() as usize),
+        }
+    }
+
+    /// Writes the network input of `obs` under `encoding` into `out` (`obs_dim(encoding)` values).
+    pub fn encode(&self, encoding: ObsEncoding, obs: &Observation, out: &mut [f32]) {
+        match encoding {
+            ObsEncoding::Coords => self.encode_coords(obs, out),
+            ObsEncoding::OneHot => {
+                let w = self.terrain.grid.width() as usize;
+                let h = self.terrain.grid.height() as usize;
+                out.fill(0.0);
+                out[obs.agent.x as usize] = 1.0;
+                out[w + obs.agent.y as usize] = 1.0;
+                out[w + h + obs.goal.x as usize] = 1.0;
+                out[2 * w + h + obs.goal.y as usize] = 1.0;
+            }
+        }
+    }
+
+    /// The paper's observation vector: agent and goal cell, each coordinate scaled to [−1, 1].
+    fn encode_coords(&self, obs: &Observation, out: &mut [f32]) {
+        let sx = 2.0 / (self.terrain.grid.width().max(2) - 1) as f32;
+        let sy = 2.0 / (self.terrain.grid.height().max(2) - 1) as f32;
+        out[0] = obs.agent.x as f32 * sx - 1.0;
+        out[1] = obs.agent.y as f32 * sy - 1.0;
+        out[2] = obs.goal.x as f32 * sx - 1.0;
+        out[3] = obs.goal.y as f32 * sy - 1.0;
+    }
+}

@@ -1,0 +1,27 @@
+//! Terrains: the field a rover drives on, as read from terrain files, generated, or bundled with marsnav.
+//!
+//! A [`Terrain`] is what every world runs on: an occupancy grid of 3 m cells with a start cell, and the
+//! continuous field under it. It comes from the ASCII grid format ([`parse_ascii`], every `#` cell
+//! becoming a rock), from a continuous [`Field`] file (rocks, craters and sand in metres), or from the
+//! Mars-like field [generator](generate) (a [`GenSpec`] names one on the command line); a field becomes
+//! a grid by [`rasterise`]. A [`survey`] reads a terrain's figures back.
+
+mod ascii;
+mod field;
+mod generate;
+mod map;
+mod raster;
+mod survey;
+
+pub use ascii::{parse_ascii, write_ascii};
+pub use field::{
+    ASCII_ROCK_SEED, Crater, CraterObstacle, FIELD_FORMAT, FIELD_VERSION, Field, Obstacle, ObstacleSource,
+    PRETTY_MAX_ITEMS, Point, Rock, SandMap, SandPatch, StartPose, cell_centre,
+};
+pub use generate::{
+    CraterModel, GeneratorConfig, PRESETS, Placement, Preset, RockModel, RockSizes, SandModel, abundance_from_fraction,
+    cumulative_area_fraction, generate, golombek_rapp_q, number_density,
+};
+pub use map::{BUNDLED, CELL_SIZE_M, DEFAULT_TERRAIN, GenSpec, Terrain, parse_cells};
+pub use raster::{RasterConfig, rasterise};
+pub use survey::{Survey, area_fraction_at_least, polygon_area, rock_diameter, survey};

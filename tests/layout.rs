@@ -1,0 +1,368 @@
+//! The source tree keeps its shape: modules import only the layers below them, no file imports another
+//! that imports it back (directly or through others), every folder's `mod.rs` is a short face, and no
+//! file outgrows a reader.
+//!
+//! The check reads `src/` as text: every `use` of `crate::…`, `super::…` or `marsnav::…` and every
+//! inline `crate::…` path, resolved to the file that defines the item (through a face's `pub use`).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The layers from the bottom up: a file may import its own layer and those before it.
+const LAYERS: [&str; 7] = ["error", "world", "agent", "train", "output", "usecase", "cli"];
+
+/// The longest a source file may grow, in lines.
+const MAX_LINES: usize = 600;
+
+/// One source file: its module path (`world::terrain::map`), whether it is a folder's face, its text.
+struct Source {
+    module: Vec<String>,
+    face: bool,
+    text: String,
+}
+
+fn sources() -> BTreeMap<PathBuf, Source> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut out = BTreeMap::new();
+    let mut stack = vec![root.clone()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                let rel = path.strip_prefix(&root).unwrap().with_extension("");
+                let mut module: Vec<String> = rel.iter().map(|s| s.to_string_lossy().into_owned()).collect();
+                let face = module.last().is_some_and(|m| m == "mod");
+                if face || module == ["lib"] || module == ["main"] {
+                    module.pop();
+                }
+                let text = std::fs::read_to_string(&path).unwrap();
+                out.insert(rel, Source { module, face, text });
+            }
+        }
+    }
+    out
+}
+
+/// The text without comments, and without the contents of string and character literals (so that
+/// paths in docs and messages do not count).
+fn code(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '/' if chars.peek() == Some(&'/') => {
+                for c in chars.by_ref() {
+                    if c == '\n' {
+                        out.push('\n');
+                        break;
+                    }
+                }
+            }
+            '"' => {
+                while let Some(c) = chars.next() {
+                    match c {
+                        '\\' => {
+                            chars.next();
+                        }
+                        '"' => break,
+                        '\n' => out.push('\n'),
+                        _ => {}
+                    }
+                }
+            }
+            // A character literal ('x', '\n', '{'), not a lifetime ('a).
+            '\'' => {
+                let mut ahead = chars.clone();
+                match (ahead.next(), ahead.next()) {
+                    (Some('\\'), _) => {
+                        chars.next();
+                        chars.next();
+                        while chars.next().is_some_and(|c| c != '\'') {}
+                    }
+                    (Some(_), Some('\'')) => {
+                        chars.next();
+                        chars.next();
+                    }
+                    _ => out.push(c),
+                }
+            }
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// `a::{b, c::{d, e}}` into `a::b`, `a::c::d`, `a::c::e` (each a list of segments).
+fn expand(tree: &str) -> Vec<Vec<String>> {
+    let tree = tree.trim();
+    if let Some(open) = tree.find('{') {
+        let prefix: Vec<String> =
+            tree[..open].split("::").map(str::trim).filter(|s| !s.is_empty()).map(String::from).collect();
+        let inner = &tree[open + 1..tree.rfind('}').unwrap()];
+        let (mut parts, mut depth, mut start) = (Vec::new(), 0, 0);
+        for (i, c) in inner.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    parts.push(&inner[start..i]);
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        parts.push(&inner[start..]);
+        parts
+            .into_iter()
+            .filter(|p| !p.trim().is_empty())
+            .flat_map(expand)
+            .map(|rest| prefix.iter().cloned().chain(rest).collect())
+            .collect()
+    } else {
+        let path = tree.split(" as ").next().unwrap();
+        vec![path.split("::").map(|s| s.trim().to_string()).collect()]
+    }
+}
+
+/// Every `use` tree of a file with the inline modules (`mod tests { … }`) it sits in.
+fn use_trees(text: &str) -> Vec<(Vec<String>, String)> {
+    let (bytes, mut out) = (text.as_bytes(), Vec::new());
+    let (mut depth, mut inline): (i32, Vec<(String, i32)>) = (0, Vec::new());
+    let boundary = |i: usize| i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
+    let mut i = 0;
+    while i < bytes.len() {
+        let rest = &text[i..];
+        if boundary(i) && rest.starts_with("use ") {
+            let end = rest.find(';').unwrap_or(rest.len());
+            out.push((inline.iter().map(|(n, _)| n.clone()).collect(), rest[4..end].to_string()));
+            i += end + 1;
+            continue;
+        }
+        if boundary(i) && rest.starts_with("mod ") {
+            let name: String = rest[4..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            if rest[4 + name.len()..].trim_start().starts_with('{') {
+                inline.push((name, depth));
+            }
+        }
+        match bytes[i] {
+            b'{' => depth += 1,
+            b'}' => {
+                depth -= 1;
+                if inline.last().is_some_and(|(_, d)| *d == depth) {
+                    inline.pop();
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The paths a file names: every `use` tree and every inline `crate::` path, as absolute module paths.
+fn named_paths(src: &Source) -> Vec<Vec<String>> {
+    let text = code(&src.text);
+    let mut paths: Vec<(Vec<String>, Vec<String>)> = Vec::new();
+    for (inline, tree) in use_trees(&text) {
+        paths.extend(expand(&tree).into_iter().map(|p| (inline.clone(), p)));
+    }
+    let bytes = text.as_bytes();
+    for (i, _) in text.match_indices("crate::") {
+        if i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_' || bytes[i - 1] == b':') {
+            continue;
+        }
+        let path: String =
+            text[i..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == ':').collect();
+        paths.push((Vec::new(), path.split("::").filter(|s| !s.is_empty()).map(String::from).collect()));
+    }
+    // Relative paths climb from the module the `use` sits in (a face is its folder's module).
+    let mut absolute = Vec::new();
+    for (inline, p) in paths {
+        let mut base: Vec<String> = match p.first().map(String::as_str) {
+            Some("crate") | Some("marsnav") => Vec::new(),
+            Some("super") | Some("self") => src.module.iter().chain(&inline).cloned().collect(),
+            _ => continue,
+        };
+        let mut segs = p.into_iter().peekable();
+        if matches!(segs.peek().map(String::as_str), Some("crate") | Some("marsnav")) {
+            segs.next();
+        }
+        while let Some(s) = segs.peek() {
+            match s.as_str() {
+                "super" => {
+                    base.pop();
+                }
+                "self" => {}
+                _ => break,
+            }
+            segs.next();
+        }
+        base.extend(segs.filter(|s| s != "self" && s != "*"));
+        absolute.push(base);
+    }
+    absolute
+}
+
+/// The items a face re-exports, each with the path it re-exports.
+fn face_exports(src: &Source) -> BTreeMap<String, Vec<String>> {
+    let text = code(&src.text);
+    let mut out = BTreeMap::new();
+    let mut rest = text.as_str();
+    while let Some(i) = rest.find("pub use ") {
+        let after = &rest[i + 8..];
+        let end = after.find(';').unwrap();
+        for p in expand(&after[..end]) {
+            let mut full = src.module.clone();
+            full.extend(p.iter().filter(|s| *s != "self").cloned());
+            out.insert(p.last().unwrap().clone(), full);
+        }
+        rest = &after[end..];
+    }
+    out
+}
+
+/// The file that defines what `path` names: the deepest module it enters, followed through re-exports.
+fn resolve(
+    path: &[String],
+    by_module: &BTreeMap<Vec<String>, PathBuf>,
+    all: &BTreeMap<PathBuf, Source>,
+) -> Option<PathBuf> {
+    let mut module: Vec<String> = Vec::new();
+    for (i, seg) in path.iter().enumerate() {
+        let mut next = module.clone();
+        next.push(seg.clone());
+        if by_module.contains_key(&next) {
+            module = next;
+            continue;
+        }
+        let file = by_module.get(&module)?;
+        let src = &all[file];
+        if src.face
+            && let Some(target) = face_exports(src).get(seg)
+            && target != path
+        {
+            let mut deeper = target.clone();
+            deeper.extend(path[i + 1..].iter().cloned());
+            return resolve(&deeper, by_module, all).or_else(|| Some(file.clone()));
+        }
+        return Some(file.clone());
+    }
+    by_module.get(&module).cloned()
+}
+
+fn layer(src: &Source) -> usize {
+    let top = src.module.first().map_or("lib", String::as_str);
+    LAYERS.iter().position(|l| *l == top).unwrap_or_else(|| panic!("module {top} is in no layer of LAYERS"))
+}
+
+#[test]
+fn imports_follow_the_layers_and_form_no_circle() {
+    let all = sources();
+    let by_module: BTreeMap<Vec<String>, PathBuf> = all
+        .iter()
+        .filter(|(path, _)| !path.ends_with("main"))
+        .map(|(path, s)| (s.module.clone(), path.clone()))
+        .collect();
+    let mut edges: BTreeMap<PathBuf, BTreeSet<PathBuf>> = BTreeMap::new();
+    let mut wrong_way = Vec::new();
+    for (path, src) in &all {
+        if src.module.is_empty() {
+            continue; // lib.rs and main.rs declare the layers
+        }
+        for named in named_paths(src) {
+            let Some(target) = resolve(&named, &by_module, &all) else { continue };
+            if &target == path || all[&target].module.is_empty() {
+                continue;
+            }
+            if layer(&all[&target]) > layer(src) {
+                wrong_way.push(format!("{} imports {} ({})", path.display(), target.display(), named.join("::")));
+            }
+            edges.entry(path.clone()).or_default().insert(target);
+        }
+    }
+    assert!(wrong_way.is_empty(), "imports of a higher layer:\n{}", wrong_way.join("\n"));
+
+    // A circle is a path back to where it started: depth-first search with the path on a stack.
+    fn visit(
+        node: &PathBuf,
+        edges: &BTreeMap<PathBuf, BTreeSet<PathBuf>>,
+        state: &mut BTreeMap<PathBuf, u8>,
+        stack: &mut Vec<PathBuf>,
+    ) -> Option<Vec<PathBuf>> {
+        match state.get(node) {
+            Some(2) => return None,
+            Some(1) => {
+                let from = stack.iter().position(|n| n == node).unwrap();
+                return Some(stack[from..].iter().cloned().chain([node.clone()]).collect());
+            }
+            _ => {}
+        }
+        state.insert(node.clone(), 1);
+        stack.push(node.clone());
+        for next in edges.get(node).into_iter().flatten() {
+            if let Some(circle) = visit(next, edges, state, stack) {
+                return Some(circle);
+            }
+        }
+        stack.pop();
+        state.insert(node.clone(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for node in edges.keys() {
+        let circle = visit(node, &edges, &mut state, &mut Vec::new());
+        let shown = circle.map(|c| c.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" → "));
+        assert_eq!(shown, None, "an import circle");
+    }
+}
+
+#[test]
+fn every_folder_face_only_declares_and_re_exports() {
+    for (path, src) in sources().iter().filter(|(_, s)| s.face) {
+        for line in code(&src.text).lines().map(str::trim).filter(|l| !l.is_empty()) {
+            let allowed = line.starts_with("mod ")
+                || line.starts_with("pub mod ")
+                || line.starts_with("pub use ")
+                || line.starts_with("#[cfg(")
+                || line == "#[macro_use]"
+                // The rest of a `pub use` list that wraps.
+                || line.chars().all(|c| c.is_alphanumeric() || "_:{}, ;".contains(c));
+            assert!(allowed, "{}: a face holds declarations and re-exports only, found `{line}`", path.display());
+        }
+    }
+}
+
+#[test]
+fn no_source_file_outgrows_a_reader() {
+    for (path, src) in sources() {
+        let lines = src.text.lines().count();
+        assert!(lines <= MAX_LINES, "src/{}.rs has {lines} lines, more than {MAX_LINES}: split it", path.display());
+    }
+}
+
+#[test]
+fn the_check_sees_a_circle_and_a_wrong_way_import() {
+    // The resolver on a made-up tree: `a` re-exports `a::x::X`; `a::y` imports it through the face.
+    let mk = |module: &[&str], face: bool, text: &str| Source {
+        module: module.iter().map(|s| s.to_string()).collect(),
+        face,
+        text: text.to_string(),
+    };
+    let all: BTreeMap<PathBuf, Source> = [
+        ("a/mod", mk(&["a"], true, "mod x;\nmod y;\npub use x::X;\npub use y::Y;\n")),
+        ("a/x", mk(&["a", "x"], false, "use crate::a::Y;\npub struct X;\n")),
+        ("a/y", mk(&["a", "y"], false, "use super::x::X; // a comment naming crate::b\npub struct Y;\n")),
+    ]
+    .into_iter()
+    .map(|(p, s)| (PathBuf::from(p), s))
+    .collect();
+    let by_module: BTreeMap<Vec<String>, PathBuf> = all.iter().map(|(p, s)| (s.module.clone(), p.clone())).collect();
+    let targets = |file: &str| -> Vec<PathBuf> {
+        named_paths(&all[Path::new(file)]).iter().filter_map(|p| resolve(p, &by_module, &all)).collect()
+    };
+    assert_eq!(targets("a/x"), vec![PathBuf::from("a/y")], "through the face to the defining file");
+    assert_eq!(targets("a/y"), vec![PathBuf::from("a/x")], "comments name nothing");
+    assert_eq!(layer(&mk(&["usecase", "run"], false, "")), 5);
+}
