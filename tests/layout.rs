@@ -202,6 +202,8 @@ fn named_paths(src: &Source) -> Vec<Vec<String>> {
         base.extend(segs.filter(|s| s != "self" && s != "*"));
         absolute.push(base);
     }
+    absolute.sort();
+    absolute.dedup();
     absolute
 }
 
@@ -257,9 +259,8 @@ fn layer(src: &Source) -> usize {
     LAYERS.iter().position(|l| *l == top).unwrap_or_else(|| panic!("module {top} is in no layer of LAYERS"))
 }
 
-#[test]
-fn imports_follow_the_layers_and_form_no_circle() {
-    let all = sources();
+/// Every file's imports as edges to the files they resolve to, and the imports of a higher layer.
+fn import_graph(all: &BTreeMap<PathBuf, Source>) -> (BTreeMap<PathBuf, BTreeSet<PathBuf>>, Vec<String>) {
     let by_module: BTreeMap<Vec<String>, PathBuf> = all
         .iter()
         .filter(|(path, _)| !path.ends_with("main"))
@@ -267,12 +268,12 @@ fn imports_follow_the_layers_and_form_no_circle() {
         .collect();
     let mut edges: BTreeMap<PathBuf, BTreeSet<PathBuf>> = BTreeMap::new();
     let mut wrong_way = Vec::new();
-    for (path, src) in &all {
+    for (path, src) in all {
         if src.module.is_empty() {
             continue; // lib.rs and main.rs declare the layers
         }
         for named in named_paths(src) {
-            let Some(target) = resolve(&named, &by_module, &all) else { continue };
+            let Some(target) = resolve(&named, &by_module, all) else { continue };
             if &target == path || all[&target].module.is_empty() {
                 continue;
             }
@@ -282,40 +283,44 @@ fn imports_follow_the_layers_and_form_no_circle() {
             edges.entry(path.clone()).or_default().insert(target);
         }
     }
-    assert!(wrong_way.is_empty(), "imports of a higher layer:\n{}", wrong_way.join("\n"));
+    (edges, wrong_way)
+}
 
-    // A circle is a path back to where it started: depth-first search with the path on a stack.
+/// A circle of imports, if there is one: a depth-first search that meets a file on its own path.
+fn find_circle(edges: &BTreeMap<PathBuf, BTreeSet<PathBuf>>) -> Option<Vec<PathBuf>> {
     fn visit(
         node: &PathBuf,
         edges: &BTreeMap<PathBuf, BTreeSet<PathBuf>>,
-        state: &mut BTreeMap<PathBuf, u8>,
-        stack: &mut Vec<PathBuf>,
+        done: &mut BTreeSet<PathBuf>,
+        path: &mut Vec<PathBuf>,
     ) -> Option<Vec<PathBuf>> {
-        match state.get(node) {
-            Some(2) => return None,
-            Some(1) => {
-                let from = stack.iter().position(|n| n == node).unwrap();
-                return Some(stack[from..].iter().cloned().chain([node.clone()]).collect());
-            }
-            _ => {}
+        if let Some(from) = path.iter().position(|n| n == node) {
+            return Some(path[from..].iter().cloned().chain([node.clone()]).collect());
         }
-        state.insert(node.clone(), 1);
-        stack.push(node.clone());
+        if done.contains(node) {
+            return None;
+        }
+        path.push(node.clone());
         for next in edges.get(node).into_iter().flatten() {
-            if let Some(circle) = visit(next, edges, state, stack) {
+            if let Some(circle) = visit(next, edges, done, path) {
                 return Some(circle);
             }
         }
-        stack.pop();
-        state.insert(node.clone(), 2);
+        path.pop();
+        done.insert(node.clone());
         None
     }
-    let mut state = BTreeMap::new();
-    for node in edges.keys() {
-        let circle = visit(node, &edges, &mut state, &mut Vec::new());
-        let shown = circle.map(|c| c.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" → "));
-        assert_eq!(shown, None, "an import circle");
-    }
+    let mut done = BTreeSet::new();
+    edges.keys().find_map(|node| visit(node, edges, &mut done, &mut Vec::new()))
+}
+
+#[test]
+fn imports_follow_the_layers_and_form_no_circle() {
+    let (edges, wrong_way) = import_graph(&sources());
+    assert!(wrong_way.is_empty(), "imports of a higher layer:\n{}", wrong_way.join("\n"));
+    let circle = find_circle(&edges).map(|c| c.iter().map(|p| p.display().to_string()).collect::<Vec<_>>());
+    assert_eq!(circle, None, "an import circle");
+    assert!(edges.len() > 40, "only {} files import anything: is the scan still reading them?", edges.len());
 }
 
 #[test]
@@ -344,25 +349,34 @@ fn no_source_file_outgrows_a_reader() {
 
 #[test]
 fn the_check_sees_a_circle_and_a_wrong_way_import() {
-    // The resolver on a made-up tree: `a` re-exports `a::x::X`; `a::y` imports it through the face.
+    // A made-up tree: the face `world` re-exports `world::x::X`; `world::x` imports `world::y` through
+    // the face, `world::y` imports `world::x` directly, and `world::y` reaches up into `usecase`.
     let mk = |module: &[&str], face: bool, text: &str| Source {
         module: module.iter().map(|s| s.to_string()).collect(),
         face,
         text: text.to_string(),
     };
     let all: BTreeMap<PathBuf, Source> = [
-        ("a/mod", mk(&["a"], true, "mod x;\nmod y;\npub use x::X;\npub use y::Y;\n")),
-        ("a/x", mk(&["a", "x"], false, "use crate::a::Y;\npub struct X;\n")),
-        ("a/y", mk(&["a", "y"], false, "use super::x::X; // a comment naming crate::b\npub struct Y;\n")),
+        ("world/mod", mk(&["world"], true, "mod x;\nmod y;\npub use x::X;\npub use y::Y;\n")),
+        ("world/x", mk(&["world", "x"], false, "use crate::world::Y;\npub struct X;\n")),
+        ("world/y", mk(&["world", "y"], false, "use super::x::X; // crate::usecase::Z in a comment\n")),
+        ("usecase/mod", mk(&["usecase"], true, "mod z;\npub use z::Z;\n")),
+        ("usecase/z", mk(&["usecase", "z"], false, "pub fn z() { let _ = \"crate::world::X\"; }\n")),
     ]
     .into_iter()
     .map(|(p, s)| (PathBuf::from(p), s))
     .collect();
-    let by_module: BTreeMap<Vec<String>, PathBuf> = all.iter().map(|(p, s)| (s.module.clone(), p.clone())).collect();
-    let targets = |file: &str| -> Vec<PathBuf> {
-        named_paths(&all[Path::new(file)]).iter().filter_map(|p| resolve(p, &by_module, &all)).collect()
-    };
-    assert_eq!(targets("a/x"), vec![PathBuf::from("a/y")], "through the face to the defining file");
-    assert_eq!(targets("a/y"), vec![PathBuf::from("a/x")], "comments name nothing");
-    assert_eq!(layer(&mk(&["usecase", "run"], false, "")), 5);
+    let (edges, wrong_way) = import_graph(&all);
+    let to = |file: &str| edges.get(Path::new(file)).cloned().unwrap_or_default();
+    assert_eq!(to("world/x"), BTreeSet::from([PathBuf::from("world/y")]), "through the face to the defining file");
+    assert_eq!(to("usecase/z"), BTreeSet::new(), "strings name nothing");
+    assert!(wrong_way.is_empty(), "comments name nothing: {wrong_way:?}");
+    let circle = find_circle(&edges).expect("x → y → x is a circle");
+    assert_eq!(circle.len(), 3, "{circle:?}");
+
+    let mut upward = all;
+    upward.insert(PathBuf::from("world/y"), mk(&["world", "y"], false, "use crate::usecase::Z;\n"));
+    let (_, wrong_way) = import_graph(&upward);
+    assert_eq!(wrong_way.len(), 1, "{wrong_way:?}");
+    assert!(wrong_way[0].starts_with("world/y imports usecase/z"), "{wrong_way:?}");
 }

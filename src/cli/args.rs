@@ -8,7 +8,7 @@ use marsnav::train::TrainConfig;
 use marsnav::usecase;
 use marsnav::world::terrain::RasterConfig;
 
-use super::app::{base_config, load_terrain};
+use super::settings::{base_config, load_terrain};
 
 /// Train and check map-less navigation policies for a Mars rover.
 #[derive(Parser)]

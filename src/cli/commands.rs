@@ -8,9 +8,9 @@ use marsnav::train::{TrainObserver, merge_toml, set_key};
 use marsnav::usecase::{self, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
 use marsnav::world::terrain::{GeneratorConfig, RasterConfig, Terrain, generate, parse_cells, survey};
 
-use super::app::{base_config, default_jobs, load_terrain};
 use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
 use super::progress::{ProgressDisplay, interrupt_flag};
+use super::settings::{base_config, default_jobs, load_terrain};
 
 pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
     let spec = ReproduceSpec {

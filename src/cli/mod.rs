@@ -7,6 +7,7 @@ mod app;
 mod args;
 mod commands;
 mod progress;
+mod settings;
 mod train;
 
 pub use app::main;

@@ -8,9 +8,9 @@ use marsnav::train::{Algo, TrainConfig, TrainObserver};
 use marsnav::usecase::{self, RunSpec};
 use marsnav::world::terrain::{DEFAULT_TERRAIN, GenSpec};
 
-use super::app::{base_config, default_jobs, load_terrain};
 use super::args::{TrainArgs, ViewerArgs};
 use super::progress::{ProgressDisplay, interrupt_flag};
+use super::settings::{base_config, default_jobs, load_terrain};
 
 pub(super) fn train(a: TrainArgs) -> Result<()> {
     if let Some(dir) = &a.resume {

@@ -7,7 +7,6 @@ use serde::{Deserialize, Serialize};
 use super::config::TrainConfig;
 use super::curve::{WindowAcc, WindowStats};
 use super::eval::EvalStats;
-use super::observer::TrainObserver;
 use crate::agent::DqnState;
 use crate::agent::hierarchy::{OptionTransition, PathStep};
 use crate::agent::nn::Mlp;
@@ -80,20 +79,14 @@ pub struct BestPolicy {
 
 impl RunLog {
     /// Records the evaluation of `nets` after the episodes done, and keeps them as the best when they
-    /// beat every evaluation before.
-    pub(super) fn note_eval(
-        &mut self,
-        stats: EvalStats,
-        nets: Vec<Mlp>,
-        observer: &mut dyn TrainObserver,
-    ) -> Result<(), Error> {
+    /// beat every evaluation before; returns the new best then.
+    pub(super) fn note_eval(&mut self, stats: EvalStats, nets: Vec<Mlp>) -> Option<&BestPolicy> {
         self.evals.push((self.episodes, stats));
         if self.best.as_ref().is_none_or(|b| stats.beats(&b.stats)) {
-            let best = BestPolicy { episode: self.episodes, stats, nets };
-            observer.on_best(&best)?;
-            self.best = Some(best);
+            self.best = Some(BestPolicy { episode: self.episodes, stats, nets });
+            return self.best.as_ref();
         }
-        Ok(())
+        None
     }
 }
 

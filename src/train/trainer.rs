@@ -364,7 +364,9 @@ impl<'c> Trainer<'c> {
         let episode = self.st.episodes;
         let (report, nets) = self.evaluate(env, observer.eval_sink(episode))?;
         observer.on_eval(episode, &report, &nets)?;
-        self.st.note_eval(report.stats, nets.clone(), observer)?;
+        if let Some(best) = self.st.note_eval(report.stats, nets.clone()) {
+            observer.on_best(best)?;
+        }
         Ok((report, nets))
     }
 

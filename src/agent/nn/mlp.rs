@@ -369,7 +369,6 @@ fn gemm(
 
 #[cfg(test)]
 mod tests {
-    use super::super::ops::{argmax, clip_grad_norm, huber};
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -486,21 +485,6 @@ mod tests {
     }
 
     #[test]
-    fn huber_is_quadratic_inside_and_linear_outside() {
-        let mut g = [0.0; 2];
-        let loss = huber(&[0.5, -3.0], 1.0, &mut g);
-        assert!((loss - (0.125 + 2.5) / 2.0).abs() < 1e-6);
-        assert!((g[0] - 0.25).abs() < 1e-6 && (g[1] + 0.5).abs() < 1e-6);
-    }
-
-    #[test]
-    fn clipping_bounds_the_norm() {
-        let mut g = Grads(vec![3.0, 4.0]);
-        assert_eq!(clip_grad_norm(&mut g, 1.0), 5.0);
-        assert!((g.0[0] - 0.6).abs() < 1e-6 && (g.0[1] - 0.8).abs() < 1e-6);
-    }
-
-    #[test]
     fn soft_and_hard_updates() {
         let a = net(&[2, 3, 1], 1);
         let mut b = net(&[2, 3, 1], 2);
@@ -511,10 +495,5 @@ mod tests {
         }
         b.copy_from(&a);
         assert_eq!(a, b);
-    }
-
-    #[test]
-    fn argmax_takes_the_first_of_ties() {
-        assert_eq!(argmax(&[1.0, 3.0, 3.0, -1.0]), 1);
     }
 }

@@ -60,3 +60,28 @@ pub fn clip_grad_norm(grads: &mut Grads, max_norm: f32) -> f32 {
     }
     norm
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huber_is_quadratic_inside_and_linear_outside() {
+        let mut g = [0.0; 2];
+        let loss = huber(&[0.5, -3.0], 1.0, &mut g);
+        assert!((loss - (0.125 + 2.5) / 2.0).abs() < 1e-6);
+        assert!((g[0] - 0.25).abs() < 1e-6 && (g[1] + 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn clipping_bounds_the_norm() {
+        let mut g = Grads(vec![3.0, 4.0]);
+        assert_eq!(clip_grad_norm(&mut g, 1.0), 5.0);
+        assert!((g.0[0] - 0.6).abs() < 1e-6 && (g.0[1] - 0.8).abs() < 1e-6);
+    }
+
+    #[test]
+    fn argmax_takes_the_first_of_ties() {
+        assert_eq!(argmax(&[1.0, 3.0, 3.0, -1.0]), 1);
+    }
+}

@@ -101,3 +101,10 @@ pub fn write_ascii(t: &Terrain) -> String {
     }
     out
 }
+
+impl Terrain {
+    /// The terrain in the ASCII grid format (north row first), as [`parse_ascii`] reads it.
+    pub fn to_ascii(&self) -> String {
+        write_ascii(self)
+    }
+}

@@ -1,13 +1,10 @@
-//! A terrain and how a user names one: a file, a generator spec `gen:…`, or a bundled map.
+//! A terrain: the grid of 3 m cells a rover drives on, its start, and the continuous field under it.
 
 use std::borrow::Cow;
-use std::path::Path;
 
-use super::ascii::{parse_ascii, write_ascii};
-use super::field::{self, Field};
-use super::generate;
+use super::field::{ASCII_ROCK_SEED, Field};
 use super::raster::{RasterConfig, rasterise};
-use crate::error::{Error, io_error};
+use crate::error::Error;
 use crate::world::{Cell, Grid};
 
 /// Edge of one grid cell in metres: one cell holds one rover.
@@ -28,16 +25,6 @@ pub struct Terrain {
     /// on demand ([`Terrain::field`]).
     pub field: Option<Field>,
 }
-
-/// The terrains shipped with marsnav: the three reference maps of the paper's experiments.
-pub const BUNDLED: [(&str, &str); 3] = [
-    ("paper-10x10", include_str!("../../../terrains/paper-10x10.txt")),
-    ("paper-20x20", include_str!("../../../terrains/paper-20x20.txt")),
-    ("paper-20x30", include_str!("../../../terrains/paper-20x30.txt")),
-];
-
-/// The terrain `marsnav train` uses when none is given.
-pub const DEFAULT_TERRAIN: &str = "paper-10x10";
 
 impl Terrain {
     /// A terrain from a grid and a start cell; the start must be a free cell on the grid.
@@ -76,179 +63,18 @@ impl Terrain {
     }
 
     /// The continuous field: the one the terrain was made from, or for an ASCII map one rock per blocked
-    /// cell ([`Field::from_grid`], seeded with [`field::ASCII_ROCK_SEED`]).
+    /// cell ([`Field::from_grid`], seeded with [`ASCII_ROCK_SEED`]).
     pub fn field(&self) -> Cow<'_, Field> {
         match &self.field {
             Some(f) => Cow::Borrowed(f),
-            None => Cow::Owned(Field::from_grid(
-                self.name.clone(),
-                &self.grid,
-                self.start,
-                self.cell_size,
-                field::ASCII_ROCK_SEED,
-            )),
-        }
-    }
-
-    /// A bundled terrain by name (see [`BUNDLED`]).
-    pub fn bundled(name: &str) -> Result<Self, Error> {
-        let (n, text) = BUNDLED.iter().find(|(n, _)| *n == name).ok_or_else(|| Error::Unknown {
-            what: "bundled terrain",
-            given: name.to_string(),
-            valid: bundled_names(),
-        })?;
-        parse_ascii(text, n)
-    }
-
-    /// Reads a terrain file: a continuous field (`.json`, rasterised under `raster`) or an ASCII grid.
-    pub fn from_file(path: &Path, raster: &RasterConfig) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
-        let source = path.display().to_string();
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
-        let mut t = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
-            let mut field = Field::from_json(&text, &source)?;
-            if field.name.is_empty() {
-                field.name = stem.clone().unwrap_or_default();
+            None => {
+                Cow::Owned(Field::from_grid(self.name.clone(), &self.grid, self.start, self.cell_size, ASCII_ROCK_SEED))
             }
-            Self::from_field(field, raster).map_err(|e| match e {
-                Error::Terrain { reason, .. } => Error::Terrain { name: source.clone(), reason },
-                e => e,
-            })?
-        } else {
-            parse_ascii(&text, &source)?
-        };
-        t.name = stem.unwrap_or(t.name);
-        Ok(t)
-    }
-
-    /// A terrain from what a user typed: the path of a terrain file (a field file rasterised under
-    /// `raster`), a generator spec `gen:PRESET[:WxH][:SEED]` ([`GenSpec`]), or the name of a bundled
-    /// terrain.
-    pub fn resolve(spec: &str, raster: &RasterConfig) -> Result<Self, Error> {
-        if let Some(g) = GenSpec::parse(spec)? {
-            if let Some(last) = g.last_seed {
-                return Err(Error::Terrain {
-                    name: spec.to_string(),
-                    reason: format!(
-                        "seeds {}-{last} make a pool, which only training draws from; name one seed",
-                        g.seed
-                    ),
-                });
-            }
-            return g.terrain(raster);
         }
-        let path = Path::new(spec);
-        if path.exists() {
-            return Self::from_file(path, raster);
-        }
-        if BUNDLED.iter().any(|(n, _)| *n == spec) {
-            return Self::bundled(spec);
-        }
-        Err(Error::Terrain {
-            name: spec.to_string(),
-            reason: format!(
-                "no such file, not a generator spec (gen:PRESET[:WxH][:SEED]), and not a bundled terrain ({})",
-                bundled_names()
-            ),
-        })
-    }
-
-    /// The terrain in the ASCII grid format (north row first), as [`parse_ascii`](super::parse_ascii) reads it.
-    pub fn to_ascii(&self) -> String {
-        write_ascii(self)
     }
 
     /// The step limit of an episode: length + width of the map, as in the paper.
     pub fn step_limit(&self) -> u32 {
         self.grid.width() as u32 + self.grid.height() as u32
     }
-}
-
-/// A generated field named on the command line: `gen:PRESET[:WxH][:SEED]`, e.g. `gen:gusev:30x30:7`
-/// (defaults: 30×30 cells, seed 0, start cell (0, 0)); `SEED` may be a range `A-B`, a pool of fields
-/// (seeds A to B) that training draws from ([`crate::train::PoolConfig`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct GenSpec {
-    /// The site preset.
-    pub preset: String,
-    /// Columns and rows.
-    pub cells: [u16; 2],
-    /// The generator's seed (the first of a pool).
-    pub seed: u64,
-    /// The last seed of a pool (`None`: one field).
-    pub last_seed: Option<u64>,
-}
-
-impl GenSpec {
-    /// Parses `spec`; `None` when it does not start with `gen:`.
-    pub fn parse(spec: &str) -> Result<Option<Self>, Error> {
-        let Some(rest) = spec.strip_prefix("gen:") else { return Ok(None) };
-        let bad = |why: String| Error::Terrain { name: spec.to_string(), reason: why };
-        let mut parts = rest.split(':');
-        let preset = parts.next().unwrap_or_default().to_string();
-        generate::GeneratorConfig::preset(&preset)?;
-        let mut g = Self { preset, cells: [30, 30], seed: 0, last_seed: None };
-        if let Some(size) = parts.next() {
-            g.cells = parse_cells(size).map_err(bad)?;
-        }
-        if let Some(seed) = parts.next() {
-            let number = |t: &str| t.parse::<u64>().map_err(|_| bad(format!("seed '{t}' is not a whole number")));
-            match seed.split_once('-') {
-                Some((a, b)) => {
-                    let (a, b) = (number(a)?, number(b)?);
-                    if b < a || b - a >= 10_000 {
-                        return Err(bad(format!(
-                            "seed range {a}-{b}: expected A-B with A ≤ B and at most 10,000 seeds"
-                        )));
-                    }
-                    (g.seed, g.last_seed) = (a, Some(b));
-                }
-                None => g.seed = number(seed)?,
-            }
-        }
-        if let Some(extra) = parts.next() {
-            return Err(bad(format!("unexpected '{extra}': expected gen:PRESET[:WxH][:SEED]")));
-        }
-        Ok(Some(g))
-    }
-
-    /// The (first) field's name: `PRESET-WxH-sSEED`.
-    pub fn name(&self) -> String {
-        self.name_of(self.seed)
-    }
-
-    fn name_of(&self, seed: u64) -> String {
-        format!("{}-{}x{}-s{}", self.preset, self.cells[0], self.cells[1], seed)
-    }
-
-    /// Generates the (first) field and rasterises it under `raster`.
-    pub fn terrain(&self, raster: &RasterConfig) -> Result<Terrain, Error> {
-        self.terrain_of(self.seed, raster)
-    }
-
-    /// Every field of the pool (one for a single seed), rasterised under `raster`.
-    pub fn pool(&self, raster: &RasterConfig) -> Result<Vec<Terrain>, Error> {
-        (self.seed..=self.last_seed.unwrap_or(self.seed)).map(|s| self.terrain_of(s, raster)).collect()
-    }
-
-    fn terrain_of(&self, seed: u64, raster: &RasterConfig) -> Result<Terrain, Error> {
-        let mut cfg = generate::GeneratorConfig::preset(&self.preset)?;
-        cfg.cells = self.cells;
-        let field = generate::generate(&cfg, seed, raster, &self.name_of(seed))?;
-        Terrain::from_field(field, raster)
-    }
-}
-
-/// `WxH` cells, each side from 1 to 65,535.
-pub fn parse_cells(text: &str) -> Result<[u16; 2], String> {
-    let (w, h) = text.split_once(['x', '×']).ok_or_else(|| format!("'{text}': expected WIDTHxHEIGHT, e.g. 30x30"))?;
-    let side = |v: &str| match v.trim().parse::<u16>() {
-        Ok(n) if n > 0 => Ok(n),
-        _ => Err(format!("'{text}': each side must be a whole number from 1 to {}", u16::MAX)),
-    };
-    Ok([side(w)?, side(h)?])
-}
-
-fn bundled_names() -> String {
-    BUNDLED.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
 }

@@ -11,6 +11,8 @@ mod field;
 mod generate;
 mod map;
 mod raster;
+mod rocks;
+mod source;
 mod survey;
 
 pub use ascii::{parse_ascii, write_ascii};
@@ -18,10 +20,9 @@ pub use field::{
     ASCII_ROCK_SEED, Crater, CraterObstacle, FIELD_FORMAT, FIELD_VERSION, Field, Obstacle, ObstacleSource,
     PRETTY_MAX_ITEMS, Point, Rock, SandMap, SandPatch, StartPose, cell_centre,
 };
-pub use generate::{
-    CraterModel, GeneratorConfig, PRESETS, Placement, Preset, RockModel, RockSizes, SandModel, abundance_from_fraction,
-    cumulative_area_fraction, generate, golombek_rapp_q, number_density,
-};
-pub use map::{BUNDLED, CELL_SIZE_M, DEFAULT_TERRAIN, GenSpec, Terrain, parse_cells};
+pub use generate::{CraterModel, GeneratorConfig, PRESETS, Placement, Preset, RockModel, SandModel, generate};
+pub use map::{CELL_SIZE_M, Terrain};
 pub use raster::{RasterConfig, rasterise};
+pub use rocks::{RockSizes, abundance_from_fraction, cumulative_area_fraction, golombek_rapp_q, number_density};
+pub use source::{BUNDLED, DEFAULT_TERRAIN, GenSpec, parse_cells};
 pub use survey::{Survey, area_fraction_at_least, polygon_area, rock_diameter, survey};

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::field::{Field, Rock};
-use super::generate::abundance_from_fraction;
 use super::map::Terrain;
+use super::rocks::abundance_from_fraction;
 
 /// A rock's diameter: that of the disc of the same area.
 pub fn rock_diameter(rock: &Rock) -> f64 {

@@ -1,0 +1,40 @@
+//! What several commands read alike: the settings of `--config` and `--set`, a terrain, the jobs at once.
+
+use std::path::Path;
+
+use anyhow::Result;
+use marsnav::train::TrainConfig;
+use marsnav::world::env::Task;
+use marsnav::world::terrain::{RasterConfig, Terrain};
+
+/// The configuration of `--config` (or the defaults) with the `--set` overrides applied.
+pub(super) fn base_config(file: Option<&Path>, set: &[String]) -> Result<TrainConfig> {
+    let mut cfg = match file {
+        Some(path) => TrainConfig::from_file(path)?,
+        None => TrainConfig::default(),
+    };
+    for s in set {
+        cfg.set(s)?;
+    }
+    Ok(cfg)
+}
+
+pub(super) fn default_jobs(jobs: Option<u64>) -> usize {
+    jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize)
+}
+
+pub(super) fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain> {
+    let terrain = Terrain::resolve(spec, raster)?;
+    let task = Task::new(terrain.clone())?;
+    if !task.unreachable.is_empty() {
+        let shown: Vec<String> = task.unreachable.iter().take(8).map(ToString::to_string).collect();
+        eprintln!(
+            "note: terrain {}: {} free cell(s) cannot be reached from the start and are not goals: {}{}",
+            terrain.name,
+            task.unreachable.len(),
+            shown.join(" "),
+            if task.unreachable.len() > 8 { " …" } else { "" }
+        );
+    }
+    Ok(terrain)
+}
