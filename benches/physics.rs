@@ -49,7 +49,7 @@ fn physics_env_step(c: &mut Criterion) {
         obs = if s.done() { env.reset(ResetOptions::default()).unwrap() } else { s.obs };
         s
     };
-    // How long a move takes, for the README's rapier cost per action.
+    // How long a move takes, for the rapier cost per action in docs/benchmarks.md.
     let (mut moves, mut periods) = (0u32, 0f64);
     for _ in 0..2_000 {
         let before = env.sim().time();

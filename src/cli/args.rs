@@ -200,7 +200,7 @@ pub(super) struct GenerateArgs {
     /// The field file to write
     #[arg(long)]
     pub(super) out: PathBuf,
-    /// TOML file of generator settings, over the preset's (see the README for every key)
+    /// TOML file of generator settings, over the preset's (docs/generated-fields.md lists every key)
     #[arg(long)]
     pub(super) config: Option<PathBuf>,
     /// Override one generator setting, e.g. --set rocks.placement=clustered (repeatable)
@@ -264,7 +264,7 @@ pub(super) struct ReproduceArgs {
     /// Seeds per algorithm and map (0, 1, …)
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
     pub(super) seeds: u64,
-    /// Episodes per seed on every map [default: per map, see the README]
+    /// Episodes per seed on every map [default: per map, see docs/results.md]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub(super) episodes: Option<u64>,
     /// Training runs at once [default: the number of cores]

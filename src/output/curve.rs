@@ -45,24 +45,28 @@ pub fn eval_csv(evals: &[(u64, EvalStats)]) -> String {
     s
 }
 
+/// A window of `episodes` episodes ending at `episode` with success rate `success`, the rest collisions
+/// (for the tests of the files that read curves).
+#[cfg(test)]
+pub(super) fn test_window(episode: u64, episodes: u64, success: f64) -> WindowStats {
+    WindowStats {
+        episode,
+        episodes,
+        success_rate: success,
+        collision_rate: 1.0 - success,
+        timeout_rate: 0.0,
+        mean_steps: 5.0,
+        epsilon: 0.1,
+        loss: f64::NAN,
+        env_steps: episode * 5,
+        subgoal_rate: f64::NAN,
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::test_window as w;
     use super::*;
-
-    fn w(episode: u64, episodes: u64, success: f64) -> WindowStats {
-        WindowStats {
-            episode,
-            episodes,
-            success_rate: success,
-            collision_rate: 1.0 - success,
-            timeout_rate: 0.0,
-            mean_steps: 5.0,
-            epsilon: 0.1,
-            loss: f64::NAN,
-            env_steps: episode * 5,
-            subgoal_rate: f64::NAN,
-        }
-    }
 
     #[test]
     fn csv_has_a_header_and_a_row_per_window() {

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::seeds::SeedsSummary;
-use super::summary::Summary;
+use super::summary::{Summary, TrainFigures};
+use crate::train::EvalStats;
 
 /// One run folder's figures, a single seed or the mean over several.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,20 +24,12 @@ pub struct RunRow {
     pub seeds: Vec<u64>,
     /// Episodes planned per seed.
     pub episodes: u64,
-    /// Highest training success (best window), mean over seeds.
-    pub highest: f64,
-    /// Average training success, mean over seeds.
-    pub average: f64,
-    /// Collision and timeout rates at the best window, mean over seeds.
-    pub collision_at_best: f64,
-    /// See `collision_at_best`.
-    pub timeout_at_best: f64,
-    /// Final greedy evaluation: success and SPL, mean over seeds.
-    pub eval_success: f64,
-    /// See `eval_success`.
-    pub eval_spl: f64,
-    /// The best evaluation's success (the policy in `policy-best/`), mean over seeds.
-    pub best_eval_success: Option<f64>,
+    /// Training figures, mean over seeds.
+    pub train: TrainFigures,
+    /// The final greedy evaluation, mean over seeds.
+    pub eval: EvalStats,
+    /// The best evaluation (the policy in `policy-best/`), mean over seeds.
+    pub best_eval: Option<EvalStats>,
     /// Wall-clock seconds of the whole run (all seeds).
     pub wall_s: f64,
     /// Whether any seed stopped early.
@@ -57,13 +50,9 @@ impl RunRow {
             env: s.env.clone(),
             seeds: vec![s.seed],
             episodes: s.episodes_planned,
-            highest: s.train.highest_success_rate,
-            average: s.train.average_success_rate,
-            collision_at_best: s.train.collision_rate_at_best,
-            timeout_at_best: s.train.timeout_rate_at_best,
-            eval_success: s.eval.success_rate,
-            eval_spl: s.eval.spl,
-            best_eval_success: s.best_eval.map(|b| b.stats.success_rate),
+            train: s.train,
+            eval: s.eval,
+            best_eval: s.best_eval.map(|b| b.stats),
             wall_s: s.wall_s,
             interrupted: s.interrupted,
             release: s.marsnav_version.clone(),
@@ -71,7 +60,7 @@ impl RunRow {
         }
     }
 
-    /// The row of a multi-seed run's summary.
+    /// The row of a multi-seed run's summary: the means over its seeds.
     pub fn of_seeds(run: &str, s: &SeedsSummary) -> Self {
         Self {
             run: run.to_string(),
@@ -80,13 +69,9 @@ impl RunRow {
             env: s.env.clone(),
             seeds: s.seeds.clone(),
             episodes: s.episodes_planned,
-            highest: s.train.highest_success_rate,
-            average: s.train.average_success_rate,
-            collision_at_best: s.train.collision_rate_at_best,
-            timeout_at_best: s.train.timeout_rate_at_best,
-            eval_success: s.eval.success_rate,
-            eval_spl: s.eval.spl,
-            best_eval_success: s.best_eval.map(|b| b.success_rate),
+            train: s.train,
+            eval: s.eval,
+            best_eval: s.best_eval,
             wall_s: s.wall_s,
             interrupted: s.interrupted,
             release: s.marsnav_version.clone(),
@@ -113,13 +98,13 @@ pub fn runs_markdown(rows: &[RunRow], command: &str) -> String {
             r.env,
             r.seeds.len(),
             r.episodes,
-            pct(r.highest),
-            pct(r.average),
-            pct(r.collision_at_best),
-            pct(r.timeout_at_best),
-            pct(r.eval_success),
-            r.eval_spl,
-            r.best_eval_success.map_or("—".to_string(), pct),
+            pct(r.train.highest_success_rate),
+            pct(r.train.average_success_rate),
+            pct(r.train.collision_rate_at_best),
+            pct(r.train.timeout_rate_at_best),
+            pct(r.eval.success_rate),
+            r.eval.spl,
+            r.best_eval.map_or("—".to_string(), |b| pct(b.success_rate)),
             r.wall_s,
             if r.interrupted { " (interrupted)" } else { "" },
         );
@@ -152,10 +137,10 @@ pub fn runs_table(rows: &[RunRow]) -> String {
                 format!("{} ({})", r.terrain, r.env),
                 r.seeds.len().to_string(),
                 r.episodes.to_string(),
-                pct(r.highest),
-                pct(r.average),
-                pct(r.eval_success),
-                format!("{:.3}", r.eval_spl),
+                pct(r.train.highest_success_rate),
+                pct(r.train.average_success_rate),
+                pct(r.eval.success_rate),
+                format!("{:.3}", r.eval.spl),
                 format!("{:.0} s", r.wall_s),
             ]
         })

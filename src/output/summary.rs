@@ -214,22 +214,8 @@ pub fn eval_figures(e: &EvalStats) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::super::curve::test_window as w;
     use super::*;
-
-    fn w(episode: u64, episodes: u64, success: f64) -> WindowStats {
-        WindowStats {
-            episode,
-            episodes,
-            success_rate: success,
-            collision_rate: 1.0 - success,
-            timeout_rate: 0.0,
-            mean_steps: 5.0,
-            epsilon: 0.1,
-            loss: f64::NAN,
-            env_steps: episode * 5,
-            subgoal_rate: f64::NAN,
-        }
-    }
 
     #[test]
     fn best_window_is_the_first_highest_complete_one() {

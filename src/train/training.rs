@@ -1,17 +1,4 @@
-//! Training: every algorithm of marsnav on any [`Env`], in one loop read top to bottom.
-//!
-//! The flat algorithms (DQN, DQN-SHAPE, DQN-HER) are the low level alone; H-DQN and GDH-DQN put the
-//! levels of [`crate::agent::hierarchy`] above it. Per episode: reset with a random reachable goal; at
-//! every move, let the [`OptionStack`] end the options that are over and choose new subgoals (ε-greedy
-//! over the valid cells), then move ε-greedily towards the current subgoal (the goal itself for the flat
-//! algorithms) until the goal, a collision or the step limit. Every level counts its own decisions:
-//! after every `train_freq` of them (once `learning_starts` have passed) it draws a batch from its
-//! replay buffer (relabelled by HER at the low level for `dqn-her` and `gdh-dqn`, shaped for
-//! `dqn-shape`; relabelled as [`hindsight`] says at the high levels) and takes a gradient step, and every
-//! `target_update_interval` it updates its target network. A level's episode (the moves under one
-//! subgoal, the subgoals under one subgoal of the level above, or the whole episode) goes into its
-//! buffer when it ends. Every `window` episodes the windowed rates are recorded, every `eval_every`
-//! episodes the greedy policy is evaluated on every reachable goal, and once more at the end.
+//! The training loop, top to bottom: restore or start, run episodes, evaluate now and then, finish.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;

@@ -86,7 +86,7 @@ pub enum Discount {
     PerDecision,
     /// `high.gamma` per move of the option (semi-Markov): values measure moves, which is what the
     /// episode's step limit counts, but far goals' values shrink towards γ^moves and learning slows
-    /// (measured in the README; set `high.gamma` near 0.98 with it).
+    /// (measured in docs/results.md; set `high.gamma` near 0.98 with it).
     PerMove,
 }
 

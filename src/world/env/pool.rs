@@ -5,7 +5,7 @@
 //! reset without a fixed goal counts an episode and, every `episodes_per_field` of them, moves to a field
 //! drawn at random from the pool's seeded stream; a reset with a fixed goal (an evaluation) stays on the
 //! current field. What the learner sees does not say which field it is on: with the position-only
-//! observation it learns one policy for the pool's average field (see the README).
+//! observation it learns one policy for the pool's average field (see docs/generated-fields.md).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -24,7 +24,7 @@ pub enum ObsEncoding {
     Coords,
     /// Agent column, agent row, goal column and goal row, each one-hot (2·(width + height) inputs):
     /// the network no longer has to carve cell boundaries out of a continuous coordinate, and learns the
-    /// obstacles' effect on values several times faster (see the README's figures).
+    /// obstacles' effect on values several times faster (see docs/results.md).
     #[default]
     OneHot,
 }
