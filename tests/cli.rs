@@ -228,6 +228,30 @@ fn several_seeds_aggregate_into_one_summary() {
     let single: serde_json::Value = serde_json::from_slice(&single.stdout).unwrap();
     assert_eq!(single["eval"], per_seed[1]["eval"]);
     assert_one_line_error(&marsnav(&["train", "--seeds", "0"], d.path()), &["--seeds"]);
+
+    // `report` tabulates both folders from their summaries: the multi-seed one as its means.
+    let o = marsnav(&["report", "multi", "single", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rows[0]["seeds"], serde_json::json!([4, 5]));
+    assert_eq!(rows[0]["eval"], s["eval"]);
+    assert_eq!(rows[0]["train"], s["train"]);
+    assert_eq!(rows[1]["eval"], single["eval"]);
+    let machine = single["machine"].as_str().expect("a summary names its machine");
+    assert_eq!(rows[1]["machine"].as_str(), Some(machine));
+    let o = marsnav(&["report", "multi", "single", "--markdown"], d.path());
+    let md = String::from_utf8(o.stdout).unwrap();
+    assert!(md.starts_with("| run | algorithm |"), "{md}");
+    assert_eq!(md.lines().filter(|l| l.starts_with("| multi ") || l.starts_with("| single ")).count(), 2, "{md}");
+    let pct = |v: &serde_json::Value| format!("{:.1} %", 100.0 * v.as_f64().unwrap());
+    assert!(md.contains(&pct(&single["eval"]["success_rate"])), "{md}");
+    assert!(md.contains(machine) && md.contains("made by `marsnav report multi single --markdown`"), "{md}");
+    let table = String::from_utf8(marsnav(&["report", "single"], d.path()).stdout).unwrap();
+    assert!(table.lines().next().unwrap().starts_with("run ") && table.contains("gdh-dqn"), "{table}");
+    assert_one_line_error(&marsnav(&["report", "nowhere"], d.path()), &["nowhere/summary.json"]);
+    std::fs::write(d.path().join("single/summary.json"), "{\"algo\": 3}").unwrap();
+    assert_one_line_error(&marsnav(&["report", "single"], d.path()), &["single/summary.json", "not a run summary"]);
+    assert_one_line_error(&marsnav(&["report"], d.path()), &["required arguments"]);
 }
 
 /// A small continuous field: 5×5 cells with two rocks and a sand patch.

@@ -20,7 +20,7 @@ pub struct TrainState {
     pub config: TrainConfig,
     /// The learners, level 0 first.
     pub agents: Vec<DqnState>,
-    /// The env's random streams ([`Env::random_state`]).
+    /// The env's random streams ([`Env::random_state`](crate::world::env::Env::random_state)).
     pub env_random: Vec<u8>,
     /// Wall-clock seconds so far.
     pub elapsed_s: f64,
@@ -56,7 +56,7 @@ pub struct RunLog {
     pub visits: Vec<u32>,
     /// Per cell: the running success estimate of the episodes with that goal (practice episodes).
     pub goal_success: Vec<f32>,
-    /// Episodes that were practice episodes ([`PracticeConfig`]); the others follow the task.
+    /// Episodes that were practice episodes ([`PracticeConfig`](super::PracticeConfig)); the others follow the task.
     pub practice_episodes: u64,
     /// The best evaluation so far, with its networks.
     pub best: Option<BestPolicy>,

@@ -66,7 +66,7 @@ impl std::str::FromStr for Levels {
     }
 }
 
-/// Which cells a high level can name as subgoals (see [`SubgoalSpace`]).
+/// Which cells a high level can name as subgoals (see [`SubgoalSpace`](super::SubgoalSpace)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ActionSpace {

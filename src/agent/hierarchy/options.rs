@@ -48,7 +48,7 @@ pub struct EndedOption {
 pub trait Chooser {
     /// The action of level `level` for `obs` (agent, that level's goal) among the `valid` ones;
     /// `fresh` marks the valid ones that name a cell not reached yet in the episode (all valid ones
-    /// without [`HierConfig::explore_new`]), for exploration to draw from.
+    /// without [`HierConfig::explore_new`](super::HierConfig::explore_new)), for exploration to draw from.
     fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize;
     /// The low level's greedy Q-value for `obs` (agent, goal).
     fn low_value(&mut self, obs: &Observation) -> f32;

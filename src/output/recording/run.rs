@@ -37,7 +37,7 @@ pub struct RecordSetup {
 }
 
 impl<O: TrainObserver> RunRecorder<O> {
-    /// Records a run on `terrain` into `rec` (opened with [`open`]) as `cfg` says, passing every event
+    /// Records a run on `terrain` into `rec` (opened with [`open`](super::open)) as `cfg` says, passing every event
     /// on to `inner`.
     pub fn new(
         rec: RecordingStream,
