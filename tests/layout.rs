@@ -15,6 +15,7 @@ const LAYERS: [&str; 7] = ["error", "world", "agent", "train", "output", "usecas
 const MAX_LINES: usize = 600;
 
 /// One source file: its module path (`world::terrain::map`), whether it is a folder's face, its text.
+#[derive(Clone)]
 struct Source {
     module: Vec<String>,
     face: bool,
@@ -126,29 +127,33 @@ fn expand(tree: &str) -> Vec<Vec<String>> {
     }
 }
 
-/// Every `use` tree of a file with the inline modules (`mod tests { … }`) it sits in.
-fn use_trees(text: &str) -> Vec<(Vec<String>, String)> {
-    let (bytes, mut out) = (text.as_bytes(), Vec::new());
+/// Every `use` tree of a file with the inline modules (`mod tests { … }`) it sits in, and the text
+/// without the `use` statements.
+fn use_trees(text: &str) -> (Vec<(Vec<String>, String)>, String) {
+    let (mut trees, mut without) = (Vec::new(), String::with_capacity(text.len()));
     let (mut depth, mut inline): (i32, Vec<(String, i32)>) = (0, Vec::new());
-    let boundary = |i: usize| i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
-    let mut i = 0;
-    while i < bytes.len() {
+    let mut prev = ' ';
+    let mut chars = text.char_indices();
+    while let Some((i, c)) = chars.next() {
         let rest = &text[i..];
-        if boundary(i) && rest.starts_with("use ") {
+        let boundary = !(prev.is_alphanumeric() || prev == '_');
+        if boundary && rest.starts_with("use ") {
             let end = rest.find(';').unwrap_or(rest.len());
-            out.push((inline.iter().map(|(n, _)| n.clone()).collect(), rest[4..end].to_string()));
-            i += end + 1;
+            trees.push((inline.iter().map(|(n, _)| n.clone()).collect(), rest[4..end].to_string()));
+            // Skip to the character after the `;`.
+            while chars.next().is_some_and(|(j, _)| j < i + end) {}
+            prev = ';';
             continue;
         }
-        if boundary(i) && rest.starts_with("mod ") {
+        if boundary && rest.starts_with("mod ") {
             let name: String = rest[4..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
             if rest[4 + name.len()..].trim_start().starts_with('{') {
                 inline.push((name, depth));
             }
         }
-        match bytes[i] {
-            b'{' => depth += 1,
-            b'}' => {
+        match c {
+            '{' => depth += 1,
+            '}' => {
                 depth -= 1;
                 if inline.last().is_some_and(|(_, d)| *d == depth) {
                     inline.pop();
@@ -156,16 +161,20 @@ fn use_trees(text: &str) -> Vec<(Vec<String>, String)> {
             }
             _ => {}
         }
-        i += 1;
+        without.push(c);
+        prev = c;
     }
-    out
+    (trees, without)
 }
 
 /// The paths a file names: every `use` tree and every inline `crate::` path, as absolute module paths.
-fn named_paths(src: &Source) -> Vec<Vec<String>> {
-    let text = code(&src.text);
+/// A path that starts with neither `crate`, `super` nor `self` is relative to the module it sits in
+/// (`pub use child::Item` in a face) when its first segment is one of `modules`, and names another
+/// crate's item otherwise.
+fn named_paths(src: &Source, modules: &BTreeSet<Vec<String>>) -> Vec<Vec<String>> {
+    let (trees, text) = use_trees(&code(&src.text));
     let mut paths: Vec<(Vec<String>, Vec<String>)> = Vec::new();
-    for (inline, tree) in use_trees(&text) {
+    for (inline, tree) in trees {
         paths.extend(expand(&tree).into_iter().map(|p| (inline.clone(), p)));
     }
     let bytes = text.as_bytes();
@@ -183,7 +192,15 @@ fn named_paths(src: &Source) -> Vec<Vec<String>> {
         let mut base: Vec<String> = match p.first().map(String::as_str) {
             Some("crate") | Some("marsnav") => Vec::new(),
             Some("super") | Some("self") => src.module.iter().chain(&inline).cloned().collect(),
-            _ => continue,
+            Some(first) => {
+                let here: Vec<String> = src.module.iter().chain(&inline).cloned().collect();
+                let child: Vec<String> = here.iter().cloned().chain([first.to_string()]).collect();
+                if !modules.contains(&child) {
+                    continue;
+                }
+                here
+            }
+            None => continue,
         };
         let mut segs = p.into_iter().peekable();
         if matches!(segs.peek().map(String::as_str), Some("crate") | Some("marsnav")) {
@@ -266,13 +283,14 @@ fn import_graph(all: &BTreeMap<PathBuf, Source>) -> (BTreeMap<PathBuf, BTreeSet<
         .filter(|(path, _)| !path.ends_with("main"))
         .map(|(path, s)| (s.module.clone(), path.clone()))
         .collect();
+    let modules: BTreeSet<Vec<String>> = by_module.keys().cloned().collect();
     let mut edges: BTreeMap<PathBuf, BTreeSet<PathBuf>> = BTreeMap::new();
     let mut wrong_way = Vec::new();
     for (path, src) in all {
         if src.module.is_empty() {
             continue; // lib.rs and main.rs declare the layers
         }
-        for named in named_paths(src) {
+        for named in named_paths(src, &modules) {
             let Some(target) = resolve(&named, &by_module, all) else { continue };
             if &target == path || all[&target].module.is_empty() {
                 continue;
@@ -373,6 +391,14 @@ fn the_check_sees_a_circle_and_a_wrong_way_import() {
     assert!(wrong_way.is_empty(), "comments name nothing: {wrong_way:?}");
     let circle = find_circle(&edges).expect("x → y → x is a circle");
     assert_eq!(circle.len(), 3, "{circle:?}");
+
+    // A file that names its own folder's face depends on everything the face re-exports, itself too.
+    let mut through_face = all.clone();
+    through_face.insert(PathBuf::from("world/x"), mk(&["world", "x"], false, "use crate::world::{self};\n"));
+    through_face.insert(PathBuf::from("world/y"), mk(&["world", "y"], false, "pub struct Y;\n"));
+    let circle = find_circle(&import_graph(&through_face).0).expect("x → the face → x is a circle");
+    assert_eq!(circle.len(), 3, "{circle:?}");
+    assert!(circle.contains(&PathBuf::from("world/x")) && circle.contains(&PathBuf::from("world/mod")), "{circle:?}");
 
     let mut upward = all;
     upward.insert(PathBuf::from("world/y"), mk(&["world", "y"], false, "use crate::usecase::Z;\n"));

@@ -79,11 +79,11 @@ pub struct BestPolicy {
 
 impl RunLog {
     /// Records the evaluation of `nets` after the episodes done, and keeps them as the best when they
-    /// beat every evaluation before; returns the new best then.
-    pub(super) fn note_eval(&mut self, stats: EvalStats, nets: Vec<Mlp>) -> Option<&BestPolicy> {
+    /// beat every evaluation before (copying them only then); returns the new best then.
+    pub(super) fn note_eval(&mut self, stats: EvalStats, nets: &[Mlp]) -> Option<&BestPolicy> {
         self.evals.push((self.episodes, stats));
         if self.best.as_ref().is_none_or(|b| stats.beats(&b.stats)) {
-            self.best = Some(BestPolicy { episode: self.episodes, stats, nets });
+            self.best = Some(BestPolicy { episode: self.episodes, stats, nets: nets.to_vec() });
             return self.best.as_ref();
         }
         None

@@ -364,7 +364,7 @@ impl<'c> Trainer<'c> {
         let episode = self.st.episodes;
         let (report, nets) = self.evaluate(env, observer.eval_sink(episode))?;
         observer.on_eval(episode, &report, &nets)?;
-        if let Some(best) = self.st.note_eval(report.stats, nets.clone()) {
+        if let Some(best) = self.st.note_eval(report.stats, &nets) {
             observer.on_best(best)?;
         }
         Ok((report, nets))

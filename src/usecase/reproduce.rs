@@ -17,10 +17,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::run::{RunSpec, check_run};
+use super::seeds::{ObserverFactory, aggregate_seeds, seed_specs, train_jobs};
 use crate::error::{Error, io_error};
 use crate::output::{self, SeedsSummary, Series};
 use crate::train::{Algo, TrainConfig};
-use crate::usecase::{self, ObserverFactory, RunSpec};
 use crate::world::terrain::Terrain;
 
 /// The paper's figures for one (map, algorithm): fractions 0–1, `None` where the paper gives none.
@@ -194,13 +195,13 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
             let episodes = spec.episodes.unwrap_or_else(|| spec.table.default_episodes(map));
             let config = TrainConfig { algo, episodes, ..spec.config.clone() };
             let group = RunSpec { terrain: terrain.clone(), config, out: root.join(format!("{algo}-{map}")) };
-            usecase::check_run(&group)?;
-            let seeds = usecase::seed_specs(&group, &spec.seeds);
+            check_run(&group)?;
+            let seeds = seed_specs(&group, &spec.seeds);
             groups.push((group, jobs.len()..jobs.len() + seeds.len()));
             jobs.extend(seeds);
         }
     }
-    let mut results: Vec<_> = usecase::train_jobs(&jobs, spec.jobs, observer, stop).into_iter().map(Some).collect();
+    let mut results: Vec<_> = train_jobs(&jobs, spec.jobs, observer, stop).into_iter().map(Some).collect();
     let wall_s = started.elapsed().as_secs_f64();
     let mut rows = Vec::new();
     let mut curves = Vec::new();
@@ -209,7 +210,7 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
         if mine.iter().all(Option::is_none) {
             continue; // stopped before this row began
         }
-        let agg = usecase::aggregate_seeds(&group, mine, wall_s)?;
+        let agg = aggregate_seeds(&group, mine, wall_s)?;
         let map = group.terrain.name.clone();
         rows.push(Row {
             paper: spec.table.paper(&map, group.config.algo),
@@ -233,7 +234,7 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
     };
     std::fs::create_dir_all(&spec.out).map_err(|e| io_error(&spec.out, e))?;
     output::write_json(&spec.out.join(format!("table-{n}.json")), &table)?;
-    output::write_text(&spec.out.join(format!("table-{n}.md")), &markdown(&table))?;
+    output::write_text(&spec.out.join(format!("table-{n}.md")), &table.markdown())?;
     for &map in spec.table.maps() {
         let series: Vec<Series> = (table.rows.iter().zip(&curves))
             .filter(|(r, _)| r.map == map)
@@ -255,48 +256,45 @@ fn plot_path(out: &Path, table: u8, map: &str) -> PathBuf {
 impl Reproduction {
     /// The table as Markdown: our figures (mean over seeds) beside the paper's.
     pub fn markdown(&self) -> String {
-        markdown(self)
-    }
-}
-
-fn markdown(t: &Reproduction) -> String {
-    let pct = |v: f64| format!("{:.1} %", 100.0 * v);
-    let paper = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v));
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Table {}: mean over {} seed(s) ({}), {:.0} s on {} with marsnav {}{}.\n",
-        t.table,
-        t.seeds.len(),
-        t.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
-        t.wall_s,
-        if t.machine.is_empty() { "a machine the table does not name" } else { &t.machine },
-        if t.release.is_empty() { "of an earlier release" } else { &t.release },
-        if t.interrupted { ", interrupted" } else { "" }
-    );
-    let _ = writeln!(
-        s,
-        "| map | algorithm | episodes | highest | paper highest | average | paper average | collision at best | timeout at best | eval success | eval SPL |"
-    );
-    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for r in &t.rows {
-        let (tr, ev) = (&r.ours.train, &r.ours.eval);
+        let t = self;
+        let pct = |v: f64| format!("{:.1} %", 100.0 * v);
+        let paper = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v));
+        let mut s = String::new();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} |",
-            r.map.trim_start_matches("paper-"),
-            r.algo,
-            r.episodes,
-            pct(tr.highest_success_rate),
-            paper(r.paper.highest),
-            pct(tr.average_success_rate),
-            paper(r.paper.average),
-            pct(tr.collision_rate_at_best),
-            pct(tr.timeout_rate_at_best),
-            pct(ev.success_rate),
-            ev.spl
+            "Table {}: mean over {} seed(s) ({}), {:.0} s on {} with marsnav {}{}.\n",
+            t.table,
+            t.seeds.len(),
+            t.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
+            t.wall_s,
+            if t.machine.is_empty() { "a machine the table does not name" } else { &t.machine },
+            if t.release.is_empty() { "of an earlier release" } else { &t.release },
+            if t.interrupted { ", interrupted" } else { "" }
         );
+        let _ = writeln!(
+            s,
+            "| map | algorithm | episodes | highest | paper highest | average | paper average | collision at best | timeout at best | eval success | eval SPL |"
+        );
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        for r in &t.rows {
+            let (tr, ev) = (&r.ours.train, &r.ours.eval);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} |",
+                r.map.trim_start_matches("paper-"),
+                r.algo,
+                r.episodes,
+                pct(tr.highest_success_rate),
+                paper(r.paper.highest),
+                pct(tr.average_success_rate),
+                paper(r.paper.average),
+                pct(tr.collision_rate_at_best),
+                pct(tr.timeout_rate_at_best),
+                pct(ev.success_rate),
+                ev.spl
+            );
+        }
+        let _ = writeln!(s, "\n{}", t.paper_note);
+        s
     }
-    let _ = writeln!(s, "\n{}", t.paper_note);
-    s
 }
