@@ -13,6 +13,7 @@ use super::policy::Policy;
 use crate::error::{Error, io_error};
 use crate::world::Cell;
 use crate::world::env::{ObsEncoding, Task};
+use crate::world::sensing::SensingConfig;
 
 /// Version of the checkpoint layout written by this build.
 pub const CHECKPOINT_FORMAT: u32 = 1;
@@ -56,6 +57,9 @@ pub struct PolicyMeta {
     /// Layer widths of the higher levels' Q-networks, level 1 first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub high_sizes: Vec<Vec<usize>>,
+    /// The sensor and window a local policy saw through (`obs = "local"`); it runs with the same.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<SensingConfig>,
 }
 
 impl PolicyMeta {
@@ -143,7 +147,8 @@ impl Checkpoint {
         let g = &task.terrain.grid;
         let m = &self.meta;
         let bad = |reason: String| Err(Error::Checkpoint { path: path.into(), reason });
-        if (m.width, m.height) != (g.width(), g.height()) {
+        let bound = m.obs.is_map_bound();
+        if bound && (m.width, m.height) != (g.width(), g.height()) {
             return bad(format!(
                 "trained on the {}×{} terrain '{}', but terrain '{}' is {}×{}: its inputs are scaled to the map size",
                 m.width,
@@ -163,7 +168,8 @@ impl Checkpoint {
         }
         for (level, (sizes, space)) in m.high_sizes.iter().zip(m.hierarchy.iter().flat_map(|h| &h.spaces)).enumerate() {
             let level = level + 1;
-            if space.map_size() != (g.width(), g.height()) || sizes.last() != Some(&space.n_actions()) {
+            let on_this_map = !bound || space.map_size() == (g.width(), g.height());
+            if !on_this_map || sizes.last() != Some(&space.n_actions()) {
                 return bad(format!(
                     "level {level} picks among {} subgoal actions over a {}×{} map; terrain '{}' is {}×{}",
                     sizes.last().expect("sizes"),

@@ -9,13 +9,15 @@
 //!
 //! The learners' parts, from the bottom up: the Q-network ([`nn`]), experience replay with hindsight
 //! relabelling of the moves ([`replay`]), the DQN learner ([`Dqn`], [`DqnConfig`]), distance shaping
-//! ([`ShapeConfig`]), the levels above it ([`hierarchy`]), and a policy's folder on disk ([`Checkpoint`]).
+//! ([`ShapeConfig`]), the levels above it ([`hierarchy`]), a policy's folder on disk ([`Checkpoint`]), and
+//! the classical [`planner`]s that act through the same [`Policy`] trait.
 
 mod checkpoint;
 mod config;
 mod dqn;
 pub mod hierarchy;
 pub mod nn;
+pub mod planner;
 mod policy;
 pub mod replay;
 mod shaping;

@@ -14,6 +14,11 @@ pub trait Policy {
     fn subgoals(&self) -> Vec<(usize, crate::world::Cell)> {
         Vec::new()
     }
+    /// A planner's current plan from the agent's cell to the goal, after the last action; empty for a
+    /// learned policy.
+    fn plan(&self) -> Vec<crate::world::Cell> {
+        Vec::new()
+    }
 }
 
 /// The greedy policy of a Q-network: argmax over its outputs.

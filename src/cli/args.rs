@@ -166,11 +166,29 @@ pub(super) struct RecordArgs {
 
 #[derive(clap::Args)]
 pub(super) struct EvalArgs {
-    #[command(flatten)]
-    pub(super) target: PolicyArgs,
+    /// Policy folder, or a run folder holding policy/
+    #[arg(long, required_unless_present = "planner", conflicts_with = "planner")]
+    pub(super) policy: Option<PathBuf>,
+    /// Evaluate a classical planner instead: astar (the true map) or dstar-lite (the belief map, the
+    /// [sensing] settings' sensor)
+    #[arg(long)]
+    pub(super) planner: Option<String>,
+    /// Terrain file, bundled name or generator spec; a seed range gen:PRESET:WxH:A-B is one field per
+    /// seed (repeatable) [default: the terrain the policy was trained on]
+    #[arg(long)]
+    pub(super) terrain: Vec<String>,
+    /// World to run in: grid or physics
+    #[arg(long, default_value = "grid")]
+    pub(super) env: String,
+    /// Goals per field, drawn by --seed without repeats [default: every reachable goal once]
+    #[arg(long)]
+    pub(super) goals: Option<usize>,
+    /// Seed of the goal draws of --goals (field i draws with SEED + i)
+    #[arg(long, default_value_t = 0)]
+    pub(super) seed: u64,
     #[command(flatten)]
     pub(super) settings: SettingsArgs,
-    /// Print the results as JSON on stdout
+    /// Print the results as JSON on stdout: {policy, algo, env, pooled, fields}
     #[arg(long)]
     pub(super) json: bool,
 }

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use marsnav::output::{eval_table, plot_field, runs_markdown, runs_table};
+use marsnav::output::{eval_figures, eval_table, plot_field, runs_markdown, runs_table};
 use marsnav::train::{TrainObserver, merge_toml, set_key};
-use marsnav::usecase::{self, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
+use marsnav::usecase::{self, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
 use marsnav::world::terrain::{GeneratorConfig, RasterConfig, Terrain, generate, parse_cells, survey};
 
 use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
@@ -43,14 +43,30 @@ pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
 }
 
 pub(super) fn eval(a: EvalArgs) -> Result<()> {
-    let spec = a.target.eval_spec(&a.settings.config()?)?;
-    let (summary, _) = usecase::eval_policy(&a.target.policy, &spec)?;
+    let cfg = a.settings.config()?;
+    let agent = match (&a.policy, &a.planner) {
+        (_, Some(p)) => usecase::Agent::Planner(p.parse()?, cfg.sensing),
+        (Some(dir), None) => usecase::Agent::Policy(dir.clone()),
+        (None, None) => anyhow::bail!("name a --policy or a --planner"),
+    };
+    let fields = if a.terrain.is_empty() { Vec::new() } else { usecase::field_set(&a.terrain, &cfg.physics.raster)? };
+    let spec = FieldSetSpec { fields, env: a.env.parse()?, physics: cfg.physics, goals: a.goals, seed: a.seed };
+    let (summary, _) = usecase::eval_fields(&agent, &spec)?;
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        outln!("{} policy {} on {} ({} world)", summary.algo, summary.policy.display(), summary.terrain, summary.env);
-        out!("{}", eval_table(&summary.eval));
+        return Ok(());
     }
+    outln!("{} {} ({} world)", summary.algo, summary.policy, summary.env);
+    if summary.fields.len() == 1 {
+        outln!("  on {}", summary.fields[0].terrain);
+        out!("{}", eval_table(&summary.pooled));
+        return Ok(());
+    }
+    let width = summary.fields.iter().map(|f| f.terrain.len()).max().unwrap_or(0);
+    for f in &summary.fields {
+        outln!("  {:<width$}  {:>5} goals  {}", f.terrain, f.stats.goals, eval_figures(&f.stats));
+    }
+    outln!("  {:<width$}  {:>5} goals  {}", "pooled", summary.pooled.goals, eval_figures(&summary.pooled));
     Ok(())
 }
 

@@ -12,6 +12,7 @@ use crate::agent::{DqnConfig, ShapeConfig};
 use crate::error::{Error, io_error};
 use crate::world::env::ObsEncoding;
 use crate::world::physics::PhysicsConfig;
+use crate::world::sensing::SensingConfig;
 
 /// The learners marsnav trains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -163,6 +164,9 @@ pub struct TrainConfig {
     pub eval_every: u64,
     /// How observations become network inputs.
     pub obs: ObsEncoding,
+    /// The rover's sensor and the local window (read by `obs = "local"`; the belief map is kept in
+    /// every world either way).
+    pub sensing: SensingConfig,
     /// The DQN learner of the low level (moves): the only level of the flat algorithms.
     pub dqn: DqnConfig,
     /// Hindsight relabelling of the low level (used by `dqn-her` and `gdh-dqn`).
@@ -193,6 +197,7 @@ impl Default for TrainConfig {
             window: 100,
             eval_every: 1_000,
             obs: ObsEncoding::default(),
+            sensing: SensingConfig::default(),
             dqn: DqnConfig::default(),
             her: HerConfig::default(),
             hier: HierConfig::default(),
@@ -269,6 +274,7 @@ impl TrainConfig {
         }
         self.hier.validate()?;
         self.practice.validate()?;
+        self.sensing.validate()?;
         self.physics.raster.validate(crate::world::terrain::CELL_SIZE_M)?;
         self.high.validate_as("high")?;
         self.dqn.validate()

@@ -11,7 +11,7 @@ use super::observer::{Progress, TrainObserver};
 use super::state::{RunLog, TrainState};
 use crate::agent::hierarchy::{
     Chooser, Discount, EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep,
-    SubgoalSpace, greedy_policy, sample_options, sample_virtual_options,
+    SubgoalSpace, blocked_for, greedy_policy, sample_options, sample_virtual_options,
 };
 use crate::agent::nn::Mlp;
 use crate::agent::replay::{HerConfig, ReplayBuffer, Sample, Transition, sample_her};
@@ -89,6 +89,8 @@ pub(super) struct Trainer<'c> {
     weight: Vec<f64>,
     /// Level 1's subgoals in the episode so far.
     subgoals: SubgoalCount,
+    /// The map of the field the episode runs on.
+    grid: Grid,
 }
 
 /// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
@@ -168,6 +170,7 @@ impl<'c> Trainer<'c> {
             spaces,
             weight: Vec::new(),
             subgoals: SubgoalCount::default(),
+            grid: env.task().terrain.grid.clone(),
         }
     }
 
@@ -239,17 +242,19 @@ impl<'c> Trainer<'c> {
 
     /// One training episode from `reset` to the goal, a collision or the step limit: at every move the
     /// option stack ends the options that are over and chooses new subgoals (ε-greedy), the low level
-    /// moves ε-greedily towards its target, and every level learns. `grid` is the map the options are
-    /// judged on. Returns how the episode ended, its moves and its goal.
+    /// moves ε-greedily towards its target, and every level learns. The options are judged on the map of
+    /// the field the episode runs on (a pool's current one). Returns how the episode ended, its moves and
+    /// its goal.
     pub(super) fn episode(
         &mut self,
         env: &mut dyn Env,
-        grid: &Grid,
         reset: ResetOptions,
         (epsilon, epsilon_high): (f64, f64),
         mut sink: Option<&mut dyn EpisodeSink>,
     ) -> Result<(Outcome, u32, Cell), Error> {
         let mut obs = env.reset(reset)?;
+        let field = env.task().terrain.grid.clone();
+        let grid = &field;
         self.stack.begin();
         self.subgoals = SubgoalCount::default();
         if let Some(s) = sink.as_deref_mut() {
@@ -269,10 +274,10 @@ impl<'c> Trainer<'c> {
                 spaces: &self.spaces,
                 weight: &mut self.weight,
             };
-            let target = self.stack.target(grid, obs.agent, obs.goal, &mut explore, &mut self.ended);
+            let target = self.stack.target(grid, &obs, &mut explore, &mut self.ended);
             self.options_ended(&*env);
 
-            let low_obs = Observation { agent: obs.agent, goal: target };
+            let low_obs = obs.with_goal(target);
             env.encode(&low_obs, &mut self.x);
             let action = self.agents[0].act(&self.x, epsilon, &mut self.st.rng);
             let step = env.step(action);
@@ -281,11 +286,12 @@ impl<'c> Trainer<'c> {
                 s.step(action, &step, &subgoals);
             }
             self.stack.moved(step.reward);
-            self.record_path(obs.agent, obs.goal, &step);
+            self.record_path(&obs, &step);
             self.moves.push(Transition {
                 obs: low_obs,
                 action: action as u32,
                 next: step.obs.agent,
+                next_view: step.obs.view,
                 info: StepInfo { physics: None, ..step.info },
             });
             self.st.env_steps += 1;
@@ -294,7 +300,7 @@ impl<'c> Trainer<'c> {
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
                 self.ended.clear();
-                self.stack.finish(grid, obs.agent, step.info.collision.is_some(), step.terminated, &mut self.ended);
+                self.stack.finish(grid, &obs, step.info.collision.is_some(), step.terminated, &mut self.ended);
                 self.options_ended(&*env);
                 self.flush_all();
                 break (outcome, step.info.steps);
@@ -303,6 +309,7 @@ impl<'c> Trainer<'c> {
         if let Some(s) = sink {
             s.end(outcome);
         }
+        self.grid = field;
         Ok((outcome, steps, obs.goal))
     }
 
@@ -314,10 +321,9 @@ impl<'c> Trainer<'c> {
         outcome: Outcome,
         steps: u32,
         goal: Cell,
-        grid: &Grid,
         epsilon: f64,
     ) -> Option<WindowStats> {
-        let (cfg, st) = (self.cfg, &mut self.st);
+        let (cfg, st, grid) = (self.cfg, &mut self.st, &self.grid);
         st.episodes += 1;
         if !(practice && cfg.practice.random_start) {
             cfg.practice.update(&mut st.goal_success, grid, goal, outcome == Outcome::Success);
@@ -417,11 +423,12 @@ impl<'c> Trainer<'c> {
         self.path.clear();
     }
 
-    /// Records a move of the episode's path.
-    fn record_path(&mut self, agent: Cell, goal: Cell, step: &Step) {
+    /// Records a move of the episode's path from `obs`.
+    fn record_path(&mut self, obs: &Observation, step: &Step) {
         if self.virtual_options {
             let collision = step.info.collision.is_some();
-            self.path.push(PathStep { agent, next: step.obs.agent, goal, collision });
+            let (agent, view, goal) = (obs.agent, obs.view, obs.goal);
+            self.path.push(PathStep { agent, view, next: step.obs.agent, next_view: step.obs.view, goal, collision });
         }
     }
 
@@ -473,9 +480,10 @@ impl<'c> Trainer<'c> {
                 }
                 self.batch.clear();
                 let per_move = self.cfg.hier.discount == Discount::PerMove;
+                let spec = self.stack.spec();
                 for s in &self.samples {
                     self.batch.push(env, s, s.reward);
-                    space.valid(grid, s.next.agent, reach, &mut self.valid);
+                    space.valid(&blocked_for(spec, grid, &s.next), s.next.agent, reach, &mut self.valid);
                     self.batch.next_valid.extend_from_slice(&self.valid);
                     if per_move {
                         self.batch.discounts.push(h.gamma.powi(s.moves as i32));

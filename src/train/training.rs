@@ -43,8 +43,6 @@ pub fn train_from(
         None => 0.0,
     };
     let elapsed = || elapsed_before + started.elapsed().as_secs_f64();
-    // The map the options are judged on: the field current when training starts.
-    let grid = env.task().terrain.grid.clone();
     let mut interrupted = false;
 
     while t.st.episodes < cfg.episodes {
@@ -56,8 +54,8 @@ pub fn train_from(
         let epsilons = t.schedule();
         let (practice, reset) = t.draw_reset(&*env);
         let sink = observer.train_sink(t.st.episodes + 1);
-        let (outcome, steps, goal) = t.episode(env, &grid, reset, epsilons, sink)?;
-        if let Some(window) = t.count(practice, outcome, steps, goal, &grid, epsilons.0) {
+        let (outcome, steps, goal) = t.episode(env, reset, epsilons, sink)?;
+        if let Some(window) = t.count(practice, outcome, steps, goal, epsilons.0) {
             observer.on_window(&window);
         }
         observer.on_episode(&t.progress(epsilons.0, elapsed()));
@@ -97,7 +95,10 @@ pub fn train_from(
 /// alone for the others.
 pub fn hierarchy_of(cfg: &TrainConfig, env: &dyn Env) -> Result<HierSpec, Error> {
     if cfg.algo.is_hierarchical() {
-        HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task())
+        let mut spec = HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task())?;
+        // A local policy knows only what it sensed: its subgoals are judged on its window.
+        spec.on_view = cfg.obs == crate::world::env::ObsEncoding::Local;
+        Ok(spec)
     } else {
         Ok(HierSpec::flat())
     }

@@ -5,14 +5,16 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::run::{make_env, read_terrain};
-use crate::agent::checkpoint_dir;
-use crate::agent::{Checkpoint, PolicyMeta};
+use super::transfer::draw_goals;
+use crate::agent::planner::Planner;
+use crate::agent::{Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
-use crate::train::{EvalReport, EvalStats, evaluate};
-use crate::world::env::Env;
+use crate::train::{EpisodeResult, EvalReport, EvalStats, evaluate};
+use crate::world::env::{Env, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
-use crate::world::terrain::Terrain;
+use crate::world::sensing::SensingConfig;
+use crate::world::terrain::{GenSpec, RasterConfig, Terrain};
 
 /// What `marsnav eval` reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -57,7 +59,8 @@ pub(crate) fn load_for(policy: &Path, spec: &EvalSpec) -> Result<(Checkpoint, Bo
         Some(t) => t.clone(),
         None => terrain_of(policy, ckpt.meta.terrain.clone())?,
     };
-    let env = make_env(spec.env, terrain, &spec.physics, ckpt.meta.obs, ckpt.meta.seed)?;
+    let sensing = ckpt.meta.sensing.unwrap_or_default();
+    let env = make_env(spec.env, terrain, &spec.physics, ckpt.meta.obs, &sensing, ckpt.meta.seed)?;
     ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), policy)?;
     Ok((ckpt, env))
 }
@@ -76,4 +79,122 @@ pub fn eval_policy(policy: &Path, spec: &EvalSpec) -> Result<(EvalSummary, EvalR
         eval: report.stats,
     };
     Ok((summary, report))
+}
+
+/// What is evaluated over a field set: a saved policy, or a classical planner.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Agent {
+    /// A policy folder (or a run folder holding `policy/`).
+    Policy(PathBuf),
+    /// A planner, sensing as `sensing` says (D* Lite plans on what it sensed; A* sees the whole map).
+    Planner(Planner, SensingConfig),
+}
+
+/// Where and how [`eval_fields`] evaluates.
+#[derive(Clone, Debug, Default)]
+pub struct FieldSetSpec {
+    /// The fields (empty: the terrain a policy was trained on).
+    pub fields: Vec<Terrain>,
+    /// The world.
+    pub env: EnvKind,
+    /// The physics world's settings (with `env` physics).
+    pub physics: PhysicsConfig,
+    /// Goals per field, drawn by `seed` without repeats (`None`: every reachable goal once).
+    pub goals: Option<usize>,
+    /// Seed of the goal draws (field `i` draws with `seed + i`).
+    pub seed: u64,
+}
+
+/// One field's figures.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FieldEval {
+    /// The field's name.
+    pub terrain: String,
+    /// Its figures.
+    #[serde(flatten)]
+    pub stats: EvalStats,
+}
+
+/// What `marsnav eval` reports over a field set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FieldSetSummary {
+    /// The policy folder, or the planner's name.
+    pub policy: String,
+    /// The algorithm that trained the policy, or the planner's name.
+    pub algo: String,
+    /// The world evaluated in.
+    pub env: String,
+    /// The figures over every episode of every field.
+    pub pooled: EvalStats,
+    /// Each field's figures, in order.
+    pub fields: Vec<FieldEval>,
+}
+
+/// The fields `specs` name, each a terrain file, a bundled name or a generator spec (a seed range
+/// `gen:PRESET:WxH:A-B` gives one field per seed), rasterised under `raster`; refused when they come to
+/// nothing.
+pub fn field_set(specs: &[String], raster: &RasterConfig) -> Result<Vec<Terrain>, Error> {
+    let mut fields = Vec::new();
+    for spec in specs {
+        match GenSpec::parse(spec)? {
+            Some(g) => fields.extend(g.pool(raster)?),
+            None => fields.push(Terrain::resolve(spec, raster)?),
+        }
+    }
+    if fields.is_empty() {
+        return Err(Error::Config("the field set is empty: name at least one terrain".into()));
+    }
+    Ok(fields)
+}
+
+/// Evaluates `agent` greedily on every field of `spec`, field by field (the same goals for any agent
+/// given the same seed), and pools the episodes.
+pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummary, Vec<EvalReport>), Error> {
+    if spec.goals == Some(0) {
+        return Err(Error::Config("--goals must be at least 1".into()));
+    }
+    let (ckpt, name, algo) = match agent {
+        Agent::Policy(dir) => {
+            let ckpt = Checkpoint::load(dir)?;
+            let algo = ckpt.meta.algo.clone();
+            (Some(ckpt), checkpoint_dir(dir).display().to_string(), algo)
+        }
+        Agent::Planner(p, _) => (None, p.name().to_string(), p.name().to_string()),
+    };
+    let fields = match (&ckpt, spec.fields.is_empty()) {
+        (Some(c), true) => match agent {
+            Agent::Policy(dir) => vec![terrain_of(dir, c.meta.terrain.clone())?],
+            Agent::Planner(..) => unreachable!("a planner comes with its checkpoint unset"),
+        },
+        (None, true) => return Err(Error::Config("a planner needs --terrain".into())),
+        (_, false) => spec.fields.clone(),
+    };
+    let (mut reports, mut rows, mut all) = (Vec::new(), Vec::new(), Vec::<EpisodeResult>::new());
+    let mut kind = String::new();
+    for (i, terrain) in fields.into_iter().enumerate() {
+        let (mut env, mut policy): (Box<dyn Env>, Box<dyn Policy>) = match (agent, &ckpt) {
+            (Agent::Policy(dir), Some(c)) => {
+                let sensing = c.meta.sensing.unwrap_or_default();
+                let env = make_env(spec.env, terrain, &spec.physics, c.meta.obs, &sensing, c.meta.seed)?;
+                c.check_fits(env.task(), env.obs_dim(), env.n_actions(), dir)?;
+                let policy = c.policy(env.task().terrain.grid.len());
+                (env, policy)
+            }
+            (Agent::Planner(p, sensing), _) => {
+                (make_env(spec.env, terrain, &spec.physics, ObsEncoding::default(), sensing, 0)?, p.policy())
+            }
+            _ => unreachable!("a policy comes with its checkpoint"),
+        };
+        kind = env.kind().to_string();
+        let goals = spec.goals.map(|n| {
+            let all = &env.task().goals;
+            draw_goals(all, Some(n.min(all.len())), spec.seed.wrapping_add(i as u64))
+        });
+        let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
+        rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats });
+        all.extend_from_slice(&report.episodes);
+        reports.push(report);
+    }
+    let summary = FieldSetSummary { policy: name, algo, env: kind, pooled: EvalStats::of(&all), fields: rows };
+    Ok((summary, reports))
 }

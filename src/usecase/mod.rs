@@ -13,7 +13,10 @@ mod run;
 mod seeds;
 mod transfer;
 
-pub use eval::{EvalSpec, EvalSummary, eval_policy, policy_terrain};
+pub use eval::{
+    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, eval_fields, eval_policy, field_set,
+    policy_terrain,
+};
 #[cfg(feature = "rerun")]
 pub use record::{RecordSpec, record_policy};
 pub use report::read_run;

@@ -21,6 +21,7 @@ use crate::train::{BestPolicy, Progress, TrainObserver, TrainRun, TrainState, Wi
 use crate::train::{EnvKind, TrainConfig};
 use crate::world::env::{Env, GridEnv, ObsEncoding, PhysicsEnv};
 use crate::world::physics::PhysicsConfig;
+use crate::world::sensing::SensingConfig;
 use crate::world::terrain::Terrain;
 
 /// File name of the terrain copy inside a run folder and a policy folder.
@@ -55,17 +56,21 @@ pub fn default_out_dir(root: &Path, cfg: &TrainConfig, terrain: &Terrain) -> Pat
     dir
 }
 
-/// The world `kind` on `terrain`, observations encoded as `obs`, its random streams seeded by `seed`.
+/// The world `kind` on `terrain`, observations encoded as `obs`, the rover sensing as `sensing`, its
+/// random streams seeded by `seed`.
 pub fn make_env(
     kind: EnvKind,
     terrain: Terrain,
     physics: &PhysicsConfig,
     obs: ObsEncoding,
+    sensing: &SensingConfig,
     seed: u64,
 ) -> Result<Box<dyn Env>, Error> {
     Ok(match kind {
-        EnvKind::Grid => Box::new(GridEnv::new(terrain, seed)?.with_encoding(obs)),
-        EnvKind::Physics => Box::new(PhysicsEnv::new(terrain, physics, seed)?.with_encoding(obs)),
+        EnvKind::Grid => Box::new(GridEnv::new(terrain, seed)?.with_encoding(obs).with_sensing(*sensing)?),
+        EnvKind::Physics => {
+            Box::new(PhysicsEnv::new(terrain, physics, seed)?.with_encoding(obs).with_sensing(*sensing)?)
+        }
     })
 }
 
@@ -73,7 +78,7 @@ pub fn make_env(
 fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
     let c = &spec.config;
     if c.pool.fields.is_empty() {
-        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, c.seed);
+        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &c.sensing, c.seed);
     }
     let pool = crate::world::terrain::GenSpec::parse(&c.pool.fields)?.ok_or_else(|| {
         Error::Config(format!("pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B", c.pool.fields))
@@ -81,7 +86,7 @@ fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
     let envs = pool
         .pool(&c.physics.raster)?
         .into_iter()
-        .map(|t| make_env(c.env, t, &c.physics, c.obs, c.seed))
+        .map(|t| make_env(c.env, t, &c.physics, c.obs, &c.sensing, c.seed))
         .collect::<Result<Vec<_>, Error>>()?;
     Ok(Box::new(crate::world::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?))
 }
@@ -145,6 +150,7 @@ impl Checkpointing<'_> {
             seed: self.spec.config.seed,
             hierarchy: (!high.is_empty()).then(|| self.hierarchy.clone()),
             high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
+            sensing: (self.spec.config.obs == ObsEncoding::Local).then_some(self.spec.config.sensing),
         };
         Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(dir)?;
         write_terrain(dir, t)

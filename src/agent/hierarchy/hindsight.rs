@@ -36,6 +36,7 @@ use super::subgoal::SubgoalSpace;
 use crate::agent::replay::{HerConfig, ReplayBuffer, Sample, goal_index};
 use crate::world::Cell;
 use crate::world::env::Observation;
+use crate::world::sensing::View;
 
 /// One subgoal attempt, as a high level stores it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -48,6 +49,8 @@ pub struct OptionTransition {
     pub action: u32,
     /// The cell the level below reached.
     pub reached: Cell,
+    /// The window seen there (empty unless the observation is local).
+    pub reached_view: View,
     /// The action naming `reached` from `obs.agent`, if the space can name it.
     pub reached_action: Option<u32>,
     /// Extrinsic reward summed over the option.
@@ -69,10 +72,11 @@ impl OptionTransition {
     pub fn of(ended: &EndedOption, space: &SubgoalSpace) -> Self {
         let f = &ended.frame;
         Self {
-            obs: Observation { agent: f.start, goal: f.goal },
+            obs: Observation { agent: f.start, goal: f.goal, view: f.view },
             subgoal: f.subgoal,
             action: f.action,
             reached: ended.reached,
+            reached_view: ended.reached_view,
             reached_action: space.index(f.start, ended.reached),
             reward: f.reward,
             collision: ended.collision,
@@ -169,8 +173,12 @@ impl HighLearning {
 pub struct PathStep {
     /// The agent's cell before the move.
     pub agent: Cell,
+    /// The window seen there.
+    pub view: View,
     /// Its cell after the move.
     pub next: Cell,
+    /// The window seen after the move.
+    pub next_view: View,
     /// The episode's goal.
     pub goal: Cell,
     /// The move ended in a collision.
@@ -217,9 +225,9 @@ pub fn sample_virtual_options(
         let reached_goal = reached == goal;
         let progress = if revisit { -reward.penalty } else { reward.bonus };
         out.push(Sample {
-            obs: Observation { agent: start.agent, goal },
+            obs: Observation { agent: start.agent, goal, view: start.view },
             action,
-            next: Observation { agent: reached, goal },
+            next: Observation { agent: reached, goal, view: last.next_view },
             reward: reached_goal as u8 as f32 + progress,
             terminated: reached_goal,
             relabelled: goal != start.goal,
@@ -253,9 +261,9 @@ pub fn sample_options(
         }
         let Some((action, reward, terminated)) = learning.relabel(&t, goal) else { continue };
         out.push(Sample {
-            obs: Observation { agent: t.obs.agent, goal },
+            obs: t.obs.with_goal(goal),
             action,
-            next: Observation { agent: t.reached, goal },
+            next: Observation { agent: t.reached, goal, view: t.reached_view },
             reward,
             terminated,
             relabelled,
@@ -288,14 +296,19 @@ mod tests {
         assert!(lo.is_finite() && hi.is_finite());
     }
 
+    fn step(agent: Cell, next: Cell, goal: Cell, collision: bool) -> PathStep {
+        PathStep { agent, view: View::default(), next, next_view: View::default(), goal, collision }
+    }
+
     /// An option from (0, 0) towards the level's goal (9, 9): subgoal (4, 0) chosen, (2, 0) reached.
     fn missed() -> OptionTransition {
         let (start, reached) = (Cell::new(0, 0), Cell::new(2, 0));
         OptionTransition {
-            obs: Observation { agent: start, goal: Cell::new(9, 9) },
+            obs: Observation::at(start, Cell::new(9, 9)),
             subgoal: Cell::new(4, 0),
             action: SPACE.index(start, Cell::new(4, 0)).unwrap(),
             reached,
+            reached_view: View::default(),
             reached_action: SPACE.index(start, reached),
             reward: 0.0,
             collision: false,
@@ -346,11 +359,9 @@ mod tests {
     fn virtual_options_are_stretches_of_the_path_within_reach() {
         // East along row 0 from (0, 0) to (5, 0), then back west one cell, then a collision.
         let goal = Cell::new(9, 9);
-        let mut path: Vec<PathStep> = (0..5)
-            .map(|x| PathStep { agent: Cell::new(x, 0), next: Cell::new(x + 1, 0), goal, collision: false })
-            .collect();
-        path.push(PathStep { agent: Cell::new(5, 0), next: Cell::new(4, 0), goal, collision: false });
-        path.push(PathStep { agent: Cell::new(4, 0), next: Cell::new(4, 0), goal, collision: true });
+        let mut path: Vec<PathStep> = (0..5).map(|x| step(Cell::new(x, 0), Cell::new(x + 1, 0), goal, false)).collect();
+        path.push(step(Cell::new(5, 0), Cell::new(4, 0), goal, false));
+        path.push(step(Cell::new(4, 0), Cell::new(4, 0), goal, true));
         let mut paths = ReplayBuffer::new(100);
         paths.push_episode(&path);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
@@ -380,7 +391,7 @@ mod tests {
         // An episode of two options: (0, 0) → (2, 0), then (2, 0) → (2, 3); then one that collided.
         let first = missed();
         let second = OptionTransition {
-            obs: Observation { agent: Cell::new(2, 0), goal: Cell::new(9, 9) },
+            obs: Observation::at(Cell::new(2, 0), Cell::new(9, 9)),
             reached: Cell::new(2, 3),
             reached_action: SPACE.index(Cell::new(2, 0), Cell::new(2, 3)),
             ..missed()

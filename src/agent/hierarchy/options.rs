@@ -2,6 +2,7 @@
 
 use super::spec::HierSpec;
 use crate::world::env::Observation;
+use crate::world::sensing::{Knowledge, View};
 use crate::world::{Cell, Grid};
 
 /// One option under way: a subgoal that level `level` gave level `level − 1`.
@@ -11,6 +12,8 @@ pub struct Frame {
     pub level: usize,
     /// The agent's cell when the subgoal was chosen.
     pub start: Cell,
+    /// The window the agent saw there (empty unless the observation is local).
+    pub view: View,
     /// The choosing level's own goal at that moment.
     pub goal: Cell,
     /// The subgoal.
@@ -36,6 +39,8 @@ pub struct EndedOption {
     pub frame: Frame,
     /// The agent's cell when it ended.
     pub reached: Cell,
+    /// The window the agent saw there.
+    pub reached_view: View,
     /// Whether the cell had been reached before the option began (earlier in the episode, or its start).
     pub revisit: bool,
     /// Whether the episode ended in a collision during it.
@@ -108,18 +113,18 @@ impl OptionStack {
         }
     }
 
-    /// The goal of level 0 for an agent at `agent` heading for `goal`: ends the options that are over
+    /// The goal of level 0 for the agent of `obs` heading for `obs.goal`: ends the options that are over
     /// (subgoal reached, the level below out of decisions, or level 0 back on a cell it already stood on
     /// under the innermost option: a loop, certain under a greedy low level), appending them to `ended`
     /// innermost first, then chooses new subgoals from the top down as needed.
     pub fn target(
         &mut self,
         grid: &Grid,
-        agent: Cell,
-        goal: Cell,
+        obs: &Observation,
         chooser: &mut dyn Chooser,
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
+        let (agent, goal) = (obs.agent, obs.goal);
         let cell = grid.index(agent);
         self.first_visit[cell] = self.first_visit[cell].min(self.moves);
         let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
@@ -131,7 +136,7 @@ impl OptionStack {
         while let Some(k) =
             self.frames.iter().enumerate().position(|(i, f)| f.subgoal == agent || f.used >= h || looped(i, f))
         {
-            self.end_from(k, grid, agent, false, false, ended);
+            self.end_from(k, grid, obs, false, false, ended);
             if let Some(parent) = k.checked_sub(1) {
                 self.frames[parent].used += 1;
             }
@@ -142,9 +147,8 @@ impl OptionStack {
             let space = *self.spec.space(level);
             let handed = self.spec.adaptive
                 && (agent.manhattan(level_goal) as u64) <= self.spec.reach(level - 1)
-                && (level > 1
-                    || chooser.low_value(&Observation { agent, goal: level_goal }) >= self.spec.hand_down_value);
-            space.valid(grid, agent, self.spec.reach(level - 1), &mut self.valid);
+                && (level > 1 || chooser.low_value(&obs.with_goal(level_goal)) >= self.spec.hand_down_value);
+            space.valid(&blocked_for(&self.spec, grid, obs), agent, self.spec.reach(level - 1), &mut self.valid);
             // A subgoal already tried from this very cell is not tried again from it in the episode (a
             // greedy choice would otherwise repeat it until the time runs out).
             for &(_, subgoal) in self.tried[level - 1].iter().filter(|(from, _)| *from == agent) {
@@ -164,14 +168,14 @@ impl OptionStack {
                             *f = self.first_visit[grid.index(c)] == u32::MAX;
                         }
                     }
-                    let obs = Observation { agent, goal: level_goal };
-                    let a = chooser.choose(level, &obs, &self.valid, &self.fresh);
+                    let a = chooser.choose(level, &obs.with_goal(level_goal), &self.valid, &self.fresh);
                     (space.cell(agent, a).expect("a valid action names a cell"), a as u32)
                 }
             };
             self.frames.push(Frame {
                 level,
                 start: agent,
+                view: obs.view,
                 goal: level_goal,
                 subgoal,
                 action,
@@ -197,17 +201,17 @@ impl OptionStack {
         }
     }
 
-    /// Ends every option: the episode is over with the agent at `agent`.
+    /// Ends every option: the episode is over with the agent where `obs` says.
     pub fn finish(
         &mut self,
         grid: &Grid,
-        agent: Cell,
+        obs: &Observation,
         collision: bool,
         terminated: bool,
         ended: &mut Vec<EndedOption>,
     ) {
         if !self.frames.is_empty() {
-            self.end_from(0, grid, agent, collision, terminated, ended);
+            self.end_from(0, grid, obs, collision, terminated, ended);
         }
     }
 
@@ -215,11 +219,12 @@ impl OptionStack {
         &mut self,
         k: usize,
         grid: &Grid,
-        agent: Cell,
+        obs: &Observation,
         collision: bool,
         terminated: bool,
         ended: &mut Vec<EndedOption>,
     ) {
+        let agent = obs.agent;
         let first = self.first_visit[grid.index(agent)];
         while self.frames.len() > k {
             let frame = self.frames.pop().expect("frames above k");
@@ -227,7 +232,20 @@ impl OptionStack {
                 self.tried[frame.level - 1].push((frame.start, frame.subgoal));
             }
             let revisit = first <= frame.started_at;
-            ended.push(EndedOption { frame, reached: agent, revisit, collision, terminated });
+            ended.push(EndedOption { frame, reached: agent, reached_view: obs.view, revisit, collision, terminated });
+        }
+    }
+}
+
+/// Which cells count as obstacles for a level's subgoals from `obs`: under
+/// [`HierSpec::on_view`] what the agent's window showed (nothing beyond it is named), else the map.
+pub fn blocked_for<'a>(spec: &HierSpec, grid: &'a Grid, obs: &Observation) -> impl Fn(Cell) -> bool + 'a {
+    let (on_view, view, agent) = (spec.on_view, obs.view, obs.agent);
+    move |c: Cell| {
+        if on_view {
+            view.at(c.x as i32 - agent.x as i32, c.y as i32 - agent.y as i32) == Knowledge::Blocked
+        } else {
+            grid.is_blocked(c)
         }
     }
 }
@@ -293,14 +311,14 @@ mod tests {
         stack.begin();
         // Level 2 picks 2 east, level 1 picks 2 east of the agent (within level 0's reach of 2 moves):
         // level 0 heads there.
-        let t = stack.target(grid, start, goal, &mut East(2), &mut ended);
+        let t = stack.target(grid, &Observation::at(start, goal), &mut East(2), &mut ended);
         assert_eq!(t, Cell::new(start.x + 2, start.y));
         assert_eq!(stack.frames().len(), 2);
         // Two moves that make no progress exhaust level 0's budget: level 1's option ends, the agent
         // revisits its start, level 1 counts one decision and picks again.
         stack.moved(0.0);
         stack.moved(0.0);
-        let t = stack.target(grid, start, goal, &mut East(1), &mut ended);
+        let t = stack.target(grid, &Observation::at(start, goal), &mut East(1), &mut ended);
         assert_eq!(ended.len(), 1);
         let e = ended[0];
         assert_eq!((e.frame.level, e.frame.start, e.reached, e.revisit, e.frame.moves), (1, start, start, true, 2));
@@ -311,14 +329,14 @@ mod tests {
         ended.clear();
         stack.moved(1.0);
         let at = Cell::new(start.x + 1, start.y);
-        stack.target(grid, at, goal, &mut East(3), &mut ended);
+        stack.target(grid, &Observation::at(at, goal), &mut East(3), &mut ended);
         assert_eq!(ended.iter().map(|e| e.frame.level).collect::<Vec<_>>(), vec![1, 2]);
         assert!(ended.iter().all(|e| e.reached == at && !e.revisit));
         assert_eq!(ended[1].frame.reward, 1.0);
         assert_eq!(ended[1].frame.moves, 3);
         assert_eq!(stack.frames().len(), 2, "new options were chosen");
         ended.clear();
-        stack.finish(grid, at, true, true, &mut ended);
+        stack.finish(grid, &Observation::at(at, Cell::new(0, 0)), true, true, &mut ended);
         assert_eq!(ended.len(), 2);
         assert!(ended.iter().all(|e| e.collision && e.terminated));
     }
@@ -334,17 +352,20 @@ mod tests {
             let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
             let mut ended = Vec::new();
             stack.begin();
-            assert_eq!(stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended), next);
+            assert_eq!(
+                stack.target(grid, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended),
+                next
+            );
             stack.moved(0.0);
             // At `next` the high level sends the agent back to the start: allowed, it is a new decision;
             // exploration is offered every valid cell but the two reached ones.
             let mut back = Prefer(start, Vec::new());
-            assert_eq!(stack.target(grid, next, goal, &mut back, &mut ended), start);
+            assert_eq!(stack.target(grid, &Observation::at(next, goal), &mut back, &mut ended), start);
             assert_eq!(ended.len(), 1, "the first subgoal was reached");
             assert!(!back.1.is_empty() && !back.1.contains(&start) && !back.1.contains(&next));
             stack.moved(0.0);
             // Back at the start, `next` again would repeat the first decision: a loop.
-            let again = stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended);
+            let again = stack.target(grid, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended);
             assert_eq!(again == next, !mask_repeats, "mask_repeats {mask_repeats}: chose {again}");
         }
         // Without explore_new, exploration is offered every valid cell.
@@ -353,10 +374,10 @@ mod tests {
         let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
         let mut ended = Vec::new();
         stack.begin();
-        stack.target(grid, start, goal, &mut Prefer(next, Vec::new()), &mut ended);
+        stack.target(grid, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended);
         stack.moved(0.0);
         let mut back = Prefer(start, Vec::new());
-        stack.target(grid, next, goal, &mut back, &mut ended);
+        stack.target(grid, &Observation::at(next, goal), &mut back, &mut ended);
         assert!(back.1.contains(&start));
     }
 
@@ -374,11 +395,14 @@ mod tests {
         let mut ended = Vec::new();
         // (1, 7) lies 3 moves from the start (0, 9), within level 0's reach of 5: handed down.
         let near = Cell::new(1, 7);
-        assert_eq!(stack.target(grid, task.terrain.start, near, &mut East(1), &mut ended), near);
+        assert_eq!(stack.target(grid, &Observation::at(task.terrain.start, near), &mut East(1), &mut ended), near);
         assert!(stack.frames()[0].handed_down);
         // (9, 0) lies 18 moves away: level 1 chooses.
         stack.begin();
-        assert_eq!(stack.target(grid, task.terrain.start, Cell::new(9, 0), &mut East(1), &mut ended), Cell::new(1, 9));
+        assert_eq!(
+            stack.target(grid, &Observation::at(task.terrain.start, Cell::new(9), 0), &mut East(1), &mut ended),
+            Cell::new(1, 9)
+        );
         assert!(!stack.frames()[0].handed_down);
     }
 

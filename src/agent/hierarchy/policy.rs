@@ -76,9 +76,18 @@ impl Policy for HierPolicy {
         self.started = true;
         self.ended.clear();
         let grid = &env.task().terrain.grid;
+        let size = (grid.width(), grid.height());
+        if self.stack.spec().on_view && self.stack.spec().spaces.first().is_some_and(|s| s.map_size() != size) {
+            // A policy of window subgoals on a map of another size than it trained on: the same actions,
+            // named on this map.
+            let mut spec = self.stack.spec().clone();
+            spec.spaces.iter_mut().for_each(|s| *s = s.on_map(size.0, size.1));
+            self.stack = OptionStack::new(spec, grid.len());
+            self.stack.begin();
+        }
         let mut greedy = Greedy { nets: &self.nets, bufs: &mut self.bufs, input: &mut self.input, env };
-        let target = self.stack.target(grid, obs.agent, obs.goal, &mut greedy, &mut self.ended);
-        env.encode(&Observation { agent: obs.agent, goal: target }, &mut self.input);
+        let target = self.stack.target(grid, obs, &mut greedy, &mut self.ended);
+        env.encode(&obs.with_goal(target), &mut self.input);
         argmax(self.nets[0].forward_one(&self.input, &mut self.bufs[0]))
     }
 }

@@ -29,6 +29,10 @@ pub struct HierSpec {
     /// training only).
     #[serde(default)]
     pub explore_new: bool,
+    /// Whether subgoals are judged on what the agent's window showed rather than on the map (a local
+    /// observation: the policy knows only what it sensed, and subgoals lie inside its window).
+    #[serde(default)]
+    pub on_view: bool,
 }
 
 impl HierSpec {
@@ -42,6 +46,7 @@ impl HierSpec {
             hand_down_value: 0.0,
             mask_repeats: false,
             explore_new: false,
+            on_view: false,
         }
     }
 
@@ -97,6 +102,7 @@ impl HierSpec {
             hand_down_value,
             mask_repeats: cfg.mask_repeats,
             explore_new: cfg.explore_new,
+            on_view: false,
         })
     }
 

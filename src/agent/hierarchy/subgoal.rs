@@ -56,6 +56,15 @@ impl SubgoalSpace {
         }
     }
 
+    /// The same space on a `width × height` map: a window keeps its radius (and so its actions); a
+    /// map space becomes that map's.
+    pub fn on_map(self, width: u16, height: u16) -> Self {
+        match self {
+            SubgoalSpace::Map { .. } => SubgoalSpace::Map { width, height },
+            SubgoalSpace::Window { radius, .. } => SubgoalSpace::Window { radius, width, height },
+        }
+    }
+
     /// The cell that action `a` names for an agent at `agent`; `None` when it lies outside the map.
     pub fn cell(&self, agent: Cell, a: usize) -> Option<Cell> {
         let (w, h) = self.map_size();
@@ -108,9 +117,9 @@ impl SubgoalSpace {
     }
 
     /// Writes into `out` (resized to [`n_actions`](Self::n_actions)) which actions may be executed for
-    /// an agent at `agent`: on the map, not a known obstacle, not the agent's cell, at most `reach` moves
-    /// away (Manhattan distance).
-    pub fn valid(&self, grid: &Grid, agent: Cell, reach: u64, out: &mut Vec<bool>) {
+    /// an agent at `agent`: on the map, not a known obstacle (`blocked`: the map, or what the agent's
+    /// window showed), not the agent's cell, at most `reach` moves away (Manhattan distance).
+    pub fn valid(&self, blocked: &dyn Fn(Cell) -> bool, agent: Cell, reach: u64, out: &mut Vec<bool>) {
         out.clear();
         out.resize(self.n_actions(), false);
         // Only the cells within reach can be valid: visit those, not every action (this runs for every
@@ -123,7 +132,7 @@ impl SubgoalSpace {
             for x in (ax - span).max(0)..=(ax + span).min(w as i64 - 1) {
                 let c = Cell::new(x as u16, y as u16);
                 if c != agent
-                    && !grid.is_blocked(c)
+                    && !blocked(c)
                     && let Some(a) = self.index(agent, c)
                 {
                     out[a as usize] = true;
@@ -176,11 +185,11 @@ mod tests {
         let mut valid = Vec::new();
         let named =
             |valid: &[bool]| -> Vec<Cell> { (0..9).filter(|&a| valid[a]).map(|a| s.cell(agent, a).unwrap()).collect() };
-        s.valid(&grid(), agent, 2, &mut valid);
+        s.valid(&|c| grid().is_blocked(c), agent, 2, &mut valid);
         // Off-map cells, the obstacle (1, 1) and the agent's own cell are masked.
         assert_eq!(named(&valid), vec![Cell::new(0, 0), Cell::new(1, 0), Cell::new(0, 2), Cell::new(1, 2)]);
         // A reach of one move leaves the direct neighbours.
-        s.valid(&grid(), agent, 1, &mut valid);
+        s.valid(&|c| grid().is_blocked(c), agent, 1, &mut valid);
         assert_eq!(named(&valid), vec![Cell::new(0, 0), Cell::new(0, 2)]);
     }
 
@@ -189,7 +198,7 @@ mod tests {
         let s = SubgoalSpace::Window { radius: 1, width: 4, height: 3 };
         let (g, agent) = (grid(), Cell::new(0, 1));
         let mut pool = Vec::new();
-        s.valid(&g, agent, 2, &mut pool);
+        s.valid(&|c| g.is_blocked(c), agent, 2, &mut pool);
         pool[s.index(agent, Cell::new(1, 2)).unwrap() as usize] = false;
         let mut visits = vec![99; 12];
         visits[g.index(Cell::new(0, 2))] = 0;

@@ -2,16 +2,20 @@
 
 use crate::world::Cell;
 use crate::world::env::{Observation, StepInfo};
+use crate::world::sensing::View;
 
 /// One stored step.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Transition {
-    /// Agent and goal before the move.
+    /// Agent, goal and window before the move.
     pub obs: Observation,
     /// The action taken.
     pub action: u32,
     /// The agent's cell after the move (the achieved goal).
     pub next: Cell,
+    /// The window seen after the move, as the rover saw it then (empty unless the observation is local):
+    /// relabelling a goal must not recompute it from the true map.
+    pub next_view: View,
     /// What the world reported; relabelled rewards are recomputed from it.
     pub info: StepInfo,
 }
@@ -97,7 +101,8 @@ mod tests {
 
     fn t(x: u16) -> Transition {
         let c = Cell::new(x, 0);
-        Transition { obs: Observation { agent: c, goal: c }, action: 0, next: c, info: StepInfo::default() }
+        let obs = Observation::at(c, c);
+        Transition { obs, action: 0, next: c, next_view: View::default(), info: StepInfo::default() }
     }
 
     #[test]

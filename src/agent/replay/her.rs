@@ -121,9 +121,9 @@ pub fn sample_her(
             relabelled = true;
         }
         out.push(Sample {
-            obs: Observation { agent: t.obs.agent, goal },
+            obs: t.obs.with_goal(goal),
             action: t.action,
-            next: Observation { agent: t.next, goal },
+            next: Observation { agent: t.next, goal, view: t.next_view },
             reward: reward.compute_reward(t.next, goal, &t.info),
             terminated: reward.compute_terminated(t.next, goal, &t.info),
             relabelled,
@@ -154,9 +154,10 @@ mod tests {
     fn walk(len: u16) -> Vec<Transition> {
         (0..len)
             .map(|x| Transition {
-                obs: Observation { agent: Cell::new(x, 0), goal: Cell::new(9, 9) },
+                obs: Observation::at(Cell::new(x, 0), Cell::new(9, 9)),
                 action: 3,
                 next: Cell::new(x + 1, 0),
+                next_view: Default::default(),
                 info: StepInfo { collision: None, steps: x as u32 + 1, physics: None },
             })
             .collect()

@@ -44,8 +44,13 @@ impl ValueMap {
     /// returns the estimated bytes.
     fn log(&self, rec: &RecordingStream, goal: Cell) -> u64 {
         let Some(net) = &self.net else { return 0 };
+        // A local policy's values depend on what it sensed from each cell, which no map of the truth
+        // can say: its recording shows the belief and the window instead.
+        if self.encoding == ObsEncoding::Local {
+            return 0;
+        }
         let g = &self.task.terrain.grid;
-        let mut x = vec![0.0; self.task.obs_dim(self.encoding)];
+        let mut x = vec![0.0; self.task.obs_dim(self.encoding, 0)];
         let mut buf = net.single_buffer();
         let (mut points, mut values) = (Vec::new(), Vec::new());
         let s = self.task.terrain.cell_size;
@@ -54,7 +59,7 @@ impl ValueMap {
             if g.is_blocked(c) {
                 continue;
             }
-            self.task.encode(self.encoding, &Observation { agent: c, goal }, &mut x);
+            self.task.encode(self.encoding, &Observation::at(c, goal), &mut x);
             let q = net.forward_one(&x, &mut buf);
             points.push([(c.x as f32 + 0.5) * s, (c.y as f32 + 0.5) * s]);
             values.push(q.iter().copied().fold(f32::NEG_INFINITY, f32::max));

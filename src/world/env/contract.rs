@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::task::{Observation, Task};
 use crate::error::Error;
 use crate::world::Cell;
+use crate::world::sensing::{Belief, SensingConfig};
 
 /// An action index: 0 up, 1 down, 2 left, 3 right (see [`crate::world::Move`]).
 pub type Action = usize;
@@ -151,6 +152,14 @@ pub trait Env: GoalReward {
     fn obs_dim(&self) -> usize;
     /// Writes the network input for `obs` into `out` (`obs_dim` values).
     fn encode(&self, obs: &Observation, out: &mut [f32]);
+    /// What the rover has sensed in the episode so far; `None` for a world without a sensor.
+    fn belief(&self) -> Option<&Belief> {
+        None
+    }
+    /// The sensor's settings; `None` for a world without a sensor.
+    fn sensing(&self) -> Option<&SensingConfig> {
+        None
+    }
     /// Starts an episode.
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error>;
     /// Takes one move. Call [`Env::reset`] after a step that ended the episode.

@@ -7,6 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use super::contract::{Action, Collision, Env, GoalReward, ResetOptions, Step, StepInfo};
 use super::task::{ObsEncoding, Observation, Task};
 use crate::error::Error;
+use crate::world::sensing::{Belief, SensingConfig, View, sense_grid};
 use crate::world::terrain::Terrain;
 use crate::world::{Cell, Move};
 
@@ -15,6 +16,8 @@ use crate::world::{Cell, Move};
 pub struct GridEnv {
     task: Task,
     encoding: ObsEncoding,
+    sensing: SensingConfig,
+    belief: Belief,
     rng: ChaCha8Rng,
     agent: Cell,
     goal: Cell,
@@ -28,7 +31,10 @@ impl GridEnv {
         let start = task.terrain.start;
         let goal = task.goals[0];
         let encoding = ObsEncoding::default();
-        Ok(Self { task, encoding, rng: ChaCha8Rng::seed_from_u64(seed), agent: start, goal, steps: 0 })
+        let belief = Belief::new(task.terrain.grid.width(), task.terrain.grid.height());
+        let rng = ChaCha8Rng::seed_from_u64(seed);
+        let sensing = SensingConfig::default();
+        Ok(Self { task, encoding, sensing, belief, rng, agent: start, goal, steps: 0 })
     }
 
     /// The same env with observations encoded as `encoding`.
@@ -37,9 +43,25 @@ impl GridEnv {
         self
     }
 
+    /// The same env with the sensor and window `sensing` (checked).
+    pub fn with_sensing(mut self, sensing: SensingConfig) -> Result<Self, Error> {
+        sensing.validate()?;
+        self.sensing = sensing;
+        Ok(self)
+    }
+
     /// The current observation.
     pub fn observation(&self) -> Observation {
-        Observation { agent: self.agent, goal: self.goal }
+        let view = match self.encoding {
+            ObsEncoding::Local => View::capture(&self.belief, self.agent, self.sensing.window),
+            _ => View::default(),
+        };
+        Observation { agent: self.agent, goal: self.goal, view }
+    }
+
+    /// Senses from the agent's cell.
+    fn sense(&mut self) {
+        sense_grid(&self.task.terrain.grid, self.agent, &self.sensing, &mut self.belief);
     }
 }
 
@@ -56,7 +78,15 @@ impl Env for GridEnv {
     }
 
     fn obs_dim(&self) -> usize {
-        self.task.obs_dim(self.encoding)
+        self.task.obs_dim(self.encoding, self.sensing.window)
+    }
+
+    fn belief(&self) -> Option<&Belief> {
+        Some(&self.belief)
+    }
+
+    fn sensing(&self) -> Option<&SensingConfig> {
+        Some(&self.sensing)
     }
 
     fn encode(&self, obs: &Observation, out: &mut [f32]) {
@@ -70,6 +100,8 @@ impl Env for GridEnv {
         self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
         self.agent = self.task.choose_start(options.start, self.goal)?;
         self.steps = 0;
+        self.belief.clear();
+        self.sense();
         Ok(self.observation())
     }
 
@@ -94,6 +126,9 @@ impl Env for GridEnv {
                 None
             }
         };
+        if collision.is_none() {
+            self.sense();
+        }
         let info = StepInfo { collision, steps: self.steps, physics: None };
         let terminated = self.compute_terminated(self.agent, self.goal, &info);
         Step {

@@ -15,6 +15,7 @@ use super::contract::{Action, Collision, Env, GoalReward, PhysicsInfo, ResetOpti
 use super::task::{ObsEncoding, Observation, Task};
 use crate::error::Error;
 use crate::world::physics::{MoveEnd, PhysicsConfig, Pose2d, RoverSim, drive_to};
+use crate::world::sensing::{Belief, SensingConfig, View, sense_rays};
 use crate::world::terrain::cell_centre;
 use crate::world::terrain::{ObstacleSource, Terrain};
 use crate::world::{Cell, Move};
@@ -26,6 +27,8 @@ const SLIP_STREAM: u64 = 0x5eed_5119;
 pub struct PhysicsEnv {
     task: Task,
     encoding: ObsEncoding,
+    sensing: SensingConfig,
+    belief: Belief,
     sim: RoverSim,
     rng: ChaCha8Rng,
     agent: Cell,
@@ -56,9 +59,12 @@ impl PhysicsEnv {
         let start = task.terrain.start;
         let goal = task.goals[0];
         let heading = field.start.heading;
+        let belief = Belief::new(task.terrain.grid.width(), task.terrain.grid.height());
         let mut env = Self {
             task,
             encoding: ObsEncoding::default(),
+            sensing: SensingConfig::default(),
+            belief,
             sim,
             rng: ChaCha8Rng::seed_from_u64(seed),
             agent: start,
@@ -76,6 +82,13 @@ impl PhysicsEnv {
         self
     }
 
+    /// The same env with the ray fan and window `sensing` (checked).
+    pub fn with_sensing(mut self, sensing: SensingConfig) -> Result<Self, Error> {
+        sensing.validate()?;
+        self.sensing = sensing;
+        Ok(self)
+    }
+
     /// The simulator under the wrapper.
     pub fn sim(&self) -> &RoverSim {
         &self.sim
@@ -83,7 +96,21 @@ impl PhysicsEnv {
 
     /// The current observation.
     pub fn observation(&self) -> Observation {
-        Observation { agent: self.agent, goal: self.goal }
+        let view = match self.encoding {
+            ObsEncoding::Local => View::capture(&self.belief, self.agent, self.sensing.window),
+            _ => View::default(),
+        };
+        Observation { agent: self.agent, goal: self.goal, view }
+    }
+
+    /// Casts the belief's ray fan from the rover's pose: only what its rays see becomes known.
+    fn sense(&mut self) {
+        let s = &self.sensing;
+        let cell = self.task.terrain.cell_size;
+        let range = s.range * cell;
+        let rays = self.sim.cast_fan(s.rays, s.fov, range);
+        let p = self.sim.pose();
+        sense_rays(&mut self.belief, [p.x, p.y], rays, range, cell);
     }
 
     /// Puts the rover at the start cell's centre with the field's start heading.
@@ -110,7 +137,15 @@ impl Env for PhysicsEnv {
     }
 
     fn obs_dim(&self) -> usize {
-        self.task.obs_dim(self.encoding)
+        self.task.obs_dim(self.encoding, self.sensing.window)
+    }
+
+    fn belief(&self) -> Option<&Belief> {
+        Some(&self.belief)
+    }
+
+    fn sensing(&self) -> Option<&SensingConfig> {
+        Some(&self.sensing)
     }
 
     fn encode(&self, obs: &Observation, out: &mut [f32]) {
@@ -126,6 +161,8 @@ impl Env for PhysicsEnv {
         let start = self.task.choose_start(options.start, self.goal)?;
         self.steps = 0;
         self.place(start)?;
+        self.belief.clear();
+        self.sense();
         Ok(self.observation())
     }
 
@@ -152,6 +189,9 @@ impl Env for PhysicsEnv {
             arrived: report.end == MoveEnd::Arrived,
             contact: report.contact,
         };
+        if collision.is_none() {
+            self.sense();
+        }
         let info = StepInfo { collision, steps: self.steps, physics: Some(physics) };
         let terminated = self.compute_terminated(self.agent, self.goal, &info);
         Step {

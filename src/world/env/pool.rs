@@ -15,6 +15,7 @@ use super::contract::{Action, Env, GoalReward, ResetOptions, Step, StepInfo};
 use super::task::{Observation, Task};
 use crate::error::Error;
 use crate::world::Cell;
+use crate::world::sensing::{Belief, SensingConfig};
 
 /// Several fields behind one env.
 pub struct PoolEnv {
@@ -102,6 +103,14 @@ impl Env for PoolEnv {
 
     fn encode(&self, obs: &Observation, out: &mut [f32]) {
         self.envs[self.current].encode(obs, out);
+    }
+
+    fn belief(&self) -> Option<&Belief> {
+        self.envs[self.current].belief()
+    }
+
+    fn sensing(&self) -> Option<&SensingConfig> {
+        self.envs[self.current].sensing()
     }
 
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {

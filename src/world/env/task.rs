@@ -3,20 +3,38 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
+use crate::world::sensing::{View, local_dim, write_local};
 use crate::world::terrain::Terrain;
 use crate::world::{Cell, DistanceField};
 
-/// What the agent observes: its own cell (the achieved goal) and the goal cell.
+/// What the agent observes: its own cell (the achieved goal), the goal cell and, under the local
+/// encoding, the window of its belief map it saw from there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Observation {
     /// The agent's cell; also the achieved goal.
     pub agent: Cell,
     /// The desired goal.
     pub goal: Cell,
+    /// The belief's window around `agent` when the agent was there (empty unless the encoding is
+    /// [`ObsEncoding::Local`]). It does not depend on the goal, so relabelling a goal keeps it.
+    pub view: View,
 }
 
-/// How an observation (agent cell, goal cell) becomes the network's input. Both carry exactly the two
-/// cells; they differ in how easily a network learns from them.
+impl Observation {
+    /// The agent at `agent` with goal `goal`, no window.
+    pub fn at(agent: Cell, goal: Cell) -> Self {
+        Self { agent, goal, view: View::default() }
+    }
+
+    /// The same observation for another goal.
+    pub fn with_goal(self, goal: Cell) -> Self {
+        Self { goal, ..self }
+    }
+}
+
+/// How an observation becomes the network's input. `coords` and `one-hot` carry exactly the two cells
+/// (and so are bound to one map size); `local` carries what the rover sensed around it and where the
+/// goal lies from it, the same size on every map.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ObsEncoding {
@@ -27,6 +45,9 @@ pub enum ObsEncoding {
     /// obstacles' effect on values several times faster (see docs/results.md).
     #[default]
     OneHot,
+    /// The belief's window of radius r around the rover (blocked, unknown per cell) and the goal
+    /// relative to it (see [`crate::world::sensing::write_local`]): `2·(2r + 1)² + 5` inputs on any map.
+    Local,
 }
 
 impl ObsEncoding {
@@ -35,6 +56,25 @@ impl ObsEncoding {
         match self {
             ObsEncoding::Coords => "coords",
             ObsEncoding::OneHot => "one-hot",
+            ObsEncoding::Local => "local",
+        }
+    }
+
+    /// Whether the network input depends on the map's size (a policy then runs only on maps of the
+    /// size it was trained on).
+    pub fn is_map_bound(self) -> bool {
+        self != ObsEncoding::Local
+    }
+}
+
+impl std::str::FromStr for ObsEncoding {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        match s {
+            "coords" => Ok(Self::Coords),
+            "one-hot" => Ok(Self::OneHot),
+            "local" => Ok(Self::Local),
+            _ => Err(Error::Unknown { what: "observation", given: s.into(), valid: "coords, one-hot, local".into() }),
         }
     }
 }
@@ -107,18 +147,22 @@ impl Task {
         self.from_start.get(goal)
     }
 
-    /// Length of the network input of `encoding` on this task's map.
-    pub fn obs_dim(&self, encoding: ObsEncoding) -> usize {
+    /// Length of the network input of `encoding` on this task's map (`window`: the local window's
+    /// radius).
+    pub fn obs_dim(&self, encoding: ObsEncoding, window: u16) -> usize {
         let g = &self.terrain.grid;
         match encoding {
             ObsEncoding::Coords => 4,
             ObsEncoding::OneHot => 2 * (g.width() as usize + g.height() as usize),
+            ObsEncoding::Local => local_dim(window),
         }
     }
 
-    /// Writes the network input of `obs` under `encoding` into `out` (`obs_dim(encoding)` values).
+    /// Writes the network input of `obs` under `encoding` into `out` (`obs_dim` values; the local
+    /// encoding reads the observation's window).
     pub fn encode(&self, encoding: ObsEncoding, obs: &Observation, out: &mut [f32]) {
         match encoding {
+            ObsEncoding::Local => write_local(&obs.view, obs.agent, obs.goal, out),
             ObsEncoding::Coords => self.encode_coords(obs, out),
             ObsEncoding::OneHot => {
                 let w = self.terrain.grid.width() as usize;

@@ -312,7 +312,14 @@ impl RoverSim {
     /// Ranges of the sensor fan from the rover's centre (the rover's own body excluded).
     pub fn ranges(&self) -> Vec<f32> {
         let s = self.cfg.sensors;
-        if s.rays == 0 {
+        self.cast_fan(s.rays, s.fov, s.range).into_iter().map(|(_, d)| d).collect()
+    }
+
+    /// Casts `rays` rays from the rover's centre over `fov` radians centred on its heading, from the
+    /// leftmost; returns each ray's world angle and the distance to its first hit (`range` when none).
+    /// A fan of the whole circle (fov 2π) spaces its rays evenly without casting the first one twice.
+    pub fn cast_fan(&self, rays: usize, fov: f32, range: f32) -> Vec<(f32, f32)> {
+        if rays == 0 {
             return Vec::new();
         }
         let w = &self.world;
@@ -320,12 +327,14 @@ impl RoverSim {
         let query = w.broad_phase.as_query_pipeline(w.narrow_phase.query_dispatcher(), &w.bodies, &w.colliders, filter);
         let pose = self.pose();
         let origin = Vector::new(pose.x, pose.y);
-        (0..s.rays)
+        let full = fov >= std::f32::consts::TAU - 1e-4;
+        let gaps = if full { rays } else { rays.saturating_sub(1).max(1) };
+        (0..rays)
             .map(|i| {
-                let t = if s.rays == 1 { 0.5 } else { i as f32 / (s.rays - 1) as f32 };
-                let a = pose.heading + s.fov * (0.5 - t);
+                let t = if rays == 1 { 0.5 } else { i as f32 / gaps as f32 };
+                let a = pose.heading + fov * (0.5 - t);
                 let ray = Ray::new(origin, Vector::new(a.cos(), a.sin()));
-                query.cast_ray(&ray, s.range, true).map_or(s.range, |(_, toi)| toi)
+                (a, query.cast_ray(&ray, range, true).map_or(range, |(_, toi)| toi))
             })
             .collect()
     }

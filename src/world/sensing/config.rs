@@ -1,0 +1,53 @@
+//! The sensor's settings, with their defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+
+/// Largest window radius: a [`View`](super::View) holds at most 15 × 15 cells.
+pub const MAX_WINDOW: u16 = 7;
+
+/// The sensor and the local window (`[sensing]` in a configuration file).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensingConfig {
+    /// Range in cells (3 m each), centre to centre: the grid sensor sees the cells whose centre lies
+    /// within it, the physics world's rays reach `range × cell size` metres.
+    pub range: f32,
+    /// Whether an obstacle hides the cells behind it (grid world; rays always stop at their hit).
+    pub line_of_sight: bool,
+    /// Radius r of the local window: the policy sees `(2r + 1)²` cells of the belief around the rover.
+    pub window: u16,
+    /// Rays of the physics world's range fan that builds its belief.
+    pub rays: usize,
+    /// Angle the fan covers, centred on the rover's heading, radians (2π: all around).
+    pub fov: f32,
+}
+
+impl Default for SensingConfig {
+    fn default() -> Self {
+        Self { range: 5.0, line_of_sight: true, window: 4, rays: 90, fov: std::f32::consts::TAU }
+    }
+}
+
+impl SensingConfig {
+    /// Checks ranges; the error names the setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.window == 0 || self.window > MAX_WINDOW {
+            return Err(Error::Config(format!(
+                "sensing.window must be between 1 and {MAX_WINDOW} cells, got {}",
+                self.window
+            )));
+        }
+        if !(self.range.is_finite() && self.range >= 1.0 && self.range <= 1000.0) {
+            return Err(Error::Config(format!("sensing.range must be between 1 and 1000 cells, got {}", self.range)));
+        }
+        if self.rays == 0 || self.rays > 10_000 {
+            return Err(Error::Config(format!("sensing.rays must be between 1 and 10000, got {}", self.rays)));
+        }
+        if !(self.fov.is_finite() && self.fov > 0.0 && self.fov <= std::f32::consts::TAU + 1e-4) {
+            return Err(Error::Config(format!("sensing.fov must lie in (0, 2π] radians, got {}", self.fov)));
+        }
+        Ok(())
+    }
+}
