@@ -135,15 +135,42 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     let o = marsnav(&["eval", "--policy", "run", "--json"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(e["eval"], s["eval"], "eval of the saved policy reproduces the run's final evaluation");
+    assert_eq!(e["pooled"], s["eval"], "eval of the saved policy reproduces the run's final evaluation");
+    assert_eq!(e["fields"].as_array().unwrap().len(), 1);
+    assert_eq!(e["fields"][0]["success_rate"], s["eval"]["success_rate"]);
+    assert!(e["fields"][0]["terrain"].is_string());
     let o = marsnav(&["eval", "--policy", "run/policy-best", "--json"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(e["eval"], s["best_eval"]["stats"], "and of the best policy, the best evaluation");
+    assert_eq!(e["pooled"], s["best_eval"]["stats"], "and of the best policy, the best evaluation");
     assert!(s["best_eval"]["stats"]["success_rate"].as_f64() >= s["eval"]["success_rate"].as_f64());
 
     let o = marsnav(&["eval", "--policy", "run", "--terrain", "paper-20x20"], d.path());
     assert_one_line_error(&o, &["10×10", "20×20"]);
+
+    // Over a field set, per field and pooled; bad perception inputs are one-line errors.
+    let o = marsnav(
+        &["eval", "--planner", "dstar-lite", "--terrain", "gen:gusev:12x12:3-5", "--goals", "7", "--json"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((e["fields"].as_array().unwrap().len(), e["pooled"]["goals"].as_u64()), (3, Some(21)));
+    assert_eq!(e["fields"][1]["terrain"], "gusev-12x12-s4");
+    assert_one_line_error(
+        &marsnav(&["eval", "--planner", "bfs", "--terrain", "paper-10x10"], d.path()),
+        &["bfs", "astar, dstar-lite"],
+    );
+    assert_one_line_error(
+        &marsnav(&["eval", "--planner", "astar", "--terrain", "paper-10x10", "--goals", "0"], d.path()),
+        &["--goals"],
+    );
+    assert_one_line_error(
+        &marsnav(&["eval", "--planner", "astar", "--terrain", "gen:gusev:10x10:9-2"], d.path()),
+        &["9-2"],
+    );
+    let o = marsnav(&["eval", "--planner", "astar", "--terrain", "paper-10x10", "--set", "sensing.window=0"], d.path());
+    assert_one_line_error(&o, &["sensing.window"]);
 }
 
 #[test]

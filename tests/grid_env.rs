@@ -94,7 +94,7 @@ fn reward_is_a_function_of_achieved_desired_and_info() {
 
 #[test]
 fn observations_encode_the_two_cells() {
-    let obs = Observation { agent: Cell::new(0, 2), goal: Cell::new(1, 0) };
+    let obs = Observation::at(Cell::new(0, 2), Cell::new(1, 0));
     let coords = env().with_encoding(ObsEncoding::Coords);
     assert_eq!(coords.obs_dim(), 4);
     let mut x = [0.0; 4];

@@ -42,6 +42,7 @@ fn python_reads_the_weights_and_agrees_on_q_values() {
         seed: 3,
         hierarchy: None,
         high_sizes: Vec::new(),
+        sensing: None,
     };
     let dir = tempfile::tempdir().unwrap();
     Checkpoint { meta, net: net.clone(), high: Vec::new() }.save(dir.path()).unwrap();

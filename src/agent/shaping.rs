@@ -41,7 +41,7 @@ mod tests {
     fn rewards_progress_and_penalises_retreat() {
         let s = ShapeConfig { scale: 0.1 };
         let g = Cell::new(5, 0);
-        let at = |x| Observation { agent: Cell::new(x, 0), goal: g };
+        let at = |x| Observation::at(Cell::new(x, 0), g);
         assert!(s.bonus(&at(2), &at(3), 1.0) > 0.099);
         assert!(s.bonus(&at(3), &at(2), 1.0) < -0.099);
         assert_eq!(s.bonus(&at(4), &at(5), 0.9), 0.1);

@@ -55,7 +55,11 @@ pub(super) struct TrainArgs {
     /// World to train in: grid or physics [default: grid, or the config file's]
     #[arg(long)]
     pub(super) env: Option<String>,
-    /// Training episodes [default: 10000, or the config file's]
+    /// Observation: coords, one-hot or local (the sensed window around the rover, for any map size);
+    /// local brings its own defaults (docs/perception.md) [default: one-hot, or the config file's]
+    #[arg(long)]
+    pub(super) obs: Option<String>,
+    /// Training episodes [default: 10000 (4000 with --obs local), or the config file's]
     #[arg(long)]
     pub(super) episodes: Option<u64>,
     /// Seed of every random stream [default: 0, or the config file's]
@@ -78,7 +82,7 @@ pub(super) struct TrainArgs {
     pub(super) set: Vec<String>,
     /// Continue the run in this folder from its last saved state (up to --episodes, by default the
     /// number it was started with)
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "levels", "terrain", "env", "seed", "seeds", "out", "config", "set"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "levels", "terrain", "env", "obs", "seed", "seeds", "out", "config", "set"])]
     pub(super) resume: Option<PathBuf>,
     /// Print the summary as JSON on stdout
     #[arg(long)]
@@ -127,8 +131,11 @@ pub(super) struct ViewerArgs {
 #[derive(clap::Args)]
 pub(super) struct PolicyArgs {
     /// Policy folder, or a run folder holding policy/
+    #[arg(long, required_unless_present = "planner", conflicts_with = "planner")]
+    pub(super) policy: Option<PathBuf>,
+    /// Run a classical planner instead (astar or dstar-lite; needs --terrain)
     #[arg(long)]
-    pub(super) policy: PathBuf,
+    pub(super) planner: Option<String>,
     /// Terrain file or bundled name [default: the terrain the policy was trained on]
     #[arg(long)]
     pub(super) terrain: Option<String>,
@@ -248,10 +255,11 @@ pub(super) struct TransferArgs {
     /// Policy folder, or a run folder holding policy/
     #[arg(long)]
     pub(super) policy: PathBuf,
-    /// Terrain file or bundled name [default: the terrain the policy was trained on]
+    /// Terrain file, bundled name or generator spec; a seed range is one field per seed, and several
+    /// fields give one report each plus the pooled figures (repeatable) [default: the policy's terrain]
     #[arg(long)]
-    pub(super) terrain: Option<String>,
-    /// Episodes: goals drawn from the goal set (shuffled, repeated when needed) [default: every goal once]
+    pub(super) terrain: Vec<String>,
+    /// Episodes per field: goals drawn from the goal set (shuffled, repeated when needed) [default: every goal once]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..), conflicts_with = "all_goals")]
     pub(super) episodes: Option<u64>,
     /// One episode per reachable goal (the default)

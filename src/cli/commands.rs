@@ -10,7 +10,7 @@ use marsnav::world::terrain::{GeneratorConfig, RasterConfig, Terrain, generate, 
 
 use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
 use super::progress::{ProgressDisplay, interrupt_flag};
-use super::settings::{base_config, default_jobs, load_terrain};
+use super::settings::{base_config, default_jobs};
 
 pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
     let spec = ReproduceSpec {
@@ -84,12 +84,24 @@ fn beside_policy(policy: &Path, stem: &str, ext: &str) -> PathBuf {
 
 pub(super) fn transfer(a: TransferArgs) -> Result<()> {
     let cfg = a.settings.config()?;
-    let terrain = a.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
     let goals = match a.episodes {
         Some(n) => Goals::Sample { n: n as usize, seed: a.seed },
         None => Goals::All,
     };
-    let spec = TransferSpec { policy: a.policy.clone(), terrain, goals, physics: cfg.physics };
+    let fields = if a.terrain.is_empty() { Vec::new() } else { usecase::field_set(&a.terrain, &cfg.physics.raster)? };
+    let spec = TransferSpec { policy: a.policy.clone(), terrain: fields.first().cloned(), goals, physics: cfg.physics };
+    if fields.len() > 1 {
+        let report = usecase::transfer_fields(&spec, &fields)?;
+        let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", ""));
+        usecase::write_transfer_set(&out, &report, &fields).with_context(|| format!("writing {}", out.display()))?;
+        if a.json {
+            outln!("{}", serde_json::to_string_pretty(&report)?);
+        } else {
+            out!("{}", usecase::transfer_set_table(&report));
+            outln!("  results in {}", out.display());
+        }
+        return Ok(());
+    }
     let report = usecase::transfer(&spec)?;
     let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", ""));
     let shown = match &spec.terrain {
@@ -193,21 +205,27 @@ pub(super) fn terrain_show(a: ShowArgs) -> Result<()> {
 #[cfg(feature = "rerun")]
 pub(super) fn record(a: RecordArgs) -> Result<()> {
     use marsnav::output::recording::{Viewer, open};
-    use marsnav::usecase::{RecordSpec, record_policy};
-    let spec = RecordSpec {
-        eval: a.target.eval_spec(&a.settings.config()?)?,
-        episodes: a.episodes.map(|n| n as usize),
-        seed: a.seed,
+    use marsnav::usecase::{RecordSpec, record_planner, record_policy};
+    let cfg = a.settings.config()?;
+    let spec = RecordSpec { eval: a.target.eval_spec(&cfg)?, episodes: a.episodes.map(|n| n as usize), seed: a.seed };
+    let env = spec.eval.env;
+    let out = match (&a.out, &a.target.policy, &a.target.planner) {
+        (Some(out), _, _) => out.clone(),
+        (None, Some(policy), _) => beside_policy(policy, &format!("record-{env}"), ".rrd"),
+        (None, None, Some(p)) => PathBuf::from(format!("record-{p}-{env}.rrd")),
+        (None, None, None) => anyhow::bail!("name a --policy or a --planner"),
     };
-    let (policy, env) = (&a.target.policy, spec.eval.env);
-    let out = a.out.clone().unwrap_or_else(|| beside_policy(policy, &format!("record-{env}"), ".rrd"));
     let viewer = match (&a.viewer.connect, a.viewer.spawn) {
         (Some(url), _) => Viewer::Connect(url.clone()),
         (None, true) => Viewer::Spawn,
         (None, false) => Viewer::None,
     };
     let rec = open(&out, &viewer, marsnav::output::recording::Layout::Episodes)?;
-    let report = record_policy(policy, &spec, &rec)?;
+    let report = match (&a.target.policy, &a.target.planner) {
+        (_, Some(p)) => record_planner(p.parse()?, &cfg.sensing, &spec, &rec)?,
+        (Some(policy), None) => record_policy(policy, &spec, &rec)?,
+        (None, None) => anyhow::bail!("name a --policy or a --planner"),
+    };
     let _ = rec.flush_blocking();
     outln!("{} greedy episodes ({} world) recorded in {}", report.stats.goals, env, out.display());
     out!("{}", eval_table(&report.stats));

@@ -16,7 +16,17 @@ pub(super) fn train(a: TrainArgs) -> Result<()> {
     if let Some(dir) = &a.resume {
         return resume(dir, a.episodes, a.json);
     }
-    let mut cfg = base_config(a.config.as_deref(), &[])?;
+    let mut cfg = match &a.obs {
+        // The observation first: it chooses the defaults the file and the flags are written over.
+        Some(obs) => {
+            let base = TrainConfig::defaults_for(obs.parse()?);
+            match &a.config {
+                Some(path) => TrainConfig::from_file_over(&base, path)?,
+                None => base,
+            }
+        }
+        None => base_config(a.config.as_deref(), &[])?,
+    };
     if let Some(algo) = &a.algo {
         cfg.algo = algo.parse::<Algo>()?;
     }

@@ -146,6 +146,9 @@ pub struct PoolConfig {
     pub episodes_per_field: u64,
 }
 
+/// Training episodes of the local observation's defaults.
+pub const LOCAL_EPISODES: u64 = 4_000;
+
 /// Everything a training run needs besides the terrain.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -213,9 +216,33 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
-    /// Parses TOML text; `source` names it in errors. Missing keys keep their defaults; unknown keys are
-    /// errors (a typo must not silently train with a default).
+    /// The defaults of a run observing through `obs`: [`TrainConfig::default`], and for the local
+    /// observation the settings of the documented held-out figures (docs/perception.md): two levels
+    /// with window subgoals inside the sensed window, and the episode budget those figures trained with.
+    pub fn defaults_for(obs: ObsEncoding) -> Self {
+        let mut cfg = Self { obs, ..Self::default() };
+        if obs == ObsEncoding::Local {
+            cfg.episodes = LOCAL_EPISODES;
+            cfg.hier.levels = crate::agent::hierarchy::Levels::Fixed(2);
+            cfg.hier.action_space = crate::agent::hierarchy::ActionSpace::Window;
+            cfg.hier.window_radius = cfg.sensing.window;
+        }
+        cfg
+    }
+
+    /// Parses TOML text; `source` names it in errors. Missing keys keep their defaults (those of the
+    /// file's `obs`, see [`TrainConfig::defaults_for`]); unknown keys are errors (a typo must not
+    /// silently train with a default).
     pub fn from_toml(text: &str, source: &str) -> Result<Self, Error> {
+        let obs = toml::from_str::<toml::Table>(text)
+            .ok()
+            .and_then(|t| t.get("obs").and_then(|v| v.as_str()).and_then(|o| o.parse().ok()))
+            .unwrap_or_default();
+        Self::from_toml_over(&Self::defaults_for(obs), text, source)
+    }
+
+    /// Parses TOML text over `base`: missing keys keep `base`'s values.
+    pub fn from_toml_over(base: &Self, text: &str, source: &str) -> Result<Self, Error> {
         let migrated = migrate(text);
         let text = migrated.as_deref().unwrap_or(text);
         // Parsed once as typed to report unknown keys and bad values with their position, then merged
@@ -233,7 +260,7 @@ impl TrainConfig {
             Error::Config(format!("{source}:{at}{}", e.message().trim_end()))
         })?;
         let given: toml::Table = toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {e}")))?;
-        let mut root = toml::Value::try_from(Self::default()).expect("configuration serialises");
+        let mut root = toml::Value::try_from(base).expect("configuration serialises");
         merge(&mut root, toml::Value::Table(given));
         let cfg: Self =
             root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message())))?;
@@ -245,6 +272,12 @@ impl TrainConfig {
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
         Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Reads a TOML file over `base`.
+    pub fn from_file_over(base: &Self, path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+        Self::from_toml_over(base, &text, &path.display().to_string())
     }
 
     /// The configuration as TOML (what a run writes beside its results).

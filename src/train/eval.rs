@@ -11,6 +11,7 @@ use crate::agent::Policy;
 use crate::error::Error;
 use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation, Outcome, ResetOptions, Step};
+use crate::world::sensing::{Belief, SensingConfig};
 
 /// One evaluation episode.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -93,6 +94,29 @@ pub trait EpisodeSink {
     fn step(&mut self, action: Action, step: &Step, subgoals: &[(usize, Cell)]);
     /// The episode ended.
     fn end(&mut self, outcome: Outcome);
+    /// What the rover has sensed after the reset or the move just reported, and a planner's plan from
+    /// there (empty for a learned policy).
+    fn sensed(&mut self, _sensed: &Sensed) {}
+}
+
+/// What an [`EpisodeSink`] is shown of the rover's sensing.
+#[derive(Clone, Copy, Debug)]
+pub struct Sensed<'a> {
+    /// The belief map so far.
+    pub belief: &'a Belief,
+    /// The sensor's settings (range, window).
+    pub sensing: &'a SensingConfig,
+    /// The rover's cell.
+    pub agent: Cell,
+    /// A planner's plan from `agent` to the goal.
+    pub plan: &'a [Cell],
+}
+
+/// Shows `sink` what `env` has sensed, with `plan`.
+pub(crate) fn report_sensed(sink: &mut dyn EpisodeSink, env: &dyn Env, agent: Cell, plan: &[Cell]) {
+    if let (Some(belief), Some(sensing)) = (env.belief(), env.sensing()) {
+        sink.sensed(&Sensed { belief, sensing, agent, plan });
+    }
 }
 
 /// Runs `policy` greedily once towards each goal of `goals` (every reachable goal when `None`).
@@ -115,12 +139,14 @@ pub fn evaluate_with(
         policy.reset();
         if let Some(s) = sink.as_deref_mut() {
             s.begin(&obs);
+            report_sensed(s, &*env, obs.agent, &[]);
         }
         let (outcome, steps) = loop {
             let action = policy.act(&*env, &obs);
             let step = env.step(action);
             if let Some(s) = sink.as_deref_mut() {
                 s.step(action, &step, &policy.subgoals());
+                report_sensed(s, &*env, step.obs.agent, &policy.plan());
             }
             obs = step.obs;
             if let Some(outcome) = step.outcome() {

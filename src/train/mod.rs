@@ -32,7 +32,7 @@ mod training;
 
 pub use config::{Algo, EnvKind, PoolConfig, RecordConfig, TrainConfig, merge_toml, set_key};
 pub use curve::WindowStats;
-pub use eval::{EpisodeResult, EpisodeSink, EvalReport, EvalStats, evaluate, evaluate_with};
+pub use eval::{EpisodeResult, EpisodeSink, EvalReport, EvalStats, Sensed, evaluate, evaluate_with};
 pub use observer::{Progress, Quiet, TrainObserver};
 pub use practice::PracticeConfig;
 pub use state::{BestPolicy, RunLog, TrainState};

@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::config::{Algo, TrainConfig};
 use super::curve::{SubgoalCount, WindowAcc, WindowStats};
-use super::eval::{EpisodeSink, EvalReport, evaluate_with};
+use super::eval::{EpisodeSink, EvalReport, evaluate_with, report_sensed};
 use super::observer::{Progress, TrainObserver};
 use super::state::{RunLog, TrainState};
 use crate::agent::hierarchy::{
@@ -259,6 +259,7 @@ impl<'c> Trainer<'c> {
         self.subgoals = SubgoalCount::default();
         if let Some(s) = sink.as_deref_mut() {
             s.begin(&obs);
+            report_sensed(s, &*env, obs.agent, &[]);
         }
         let (outcome, steps) = loop {
             // End the options that are over, choose new subgoals: the low level's goal for this move.
@@ -284,6 +285,7 @@ impl<'c> Trainer<'c> {
             if let Some(s) = sink.as_deref_mut() {
                 let subgoals: Vec<(usize, Cell)> = self.stack.frames().iter().map(|f| (f.level, f.subgoal)).collect();
                 s.step(action, &step, &subgoals);
+                report_sensed(s, &*env, step.obs.agent, &[]);
             }
             self.stack.moved(step.reward);
             self.record_path(&obs, &step);

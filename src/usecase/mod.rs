@@ -18,7 +18,7 @@ pub use eval::{
     policy_terrain,
 };
 #[cfg(feature = "rerun")]
-pub use record::{RecordSpec, record_policy};
+pub use record::{RecordSpec, record_planner, record_policy};
 pub use report::read_run;
 pub use reproduce::{PaperFigures, PaperTable, ReproduceSpec, Reproduction, Row, reproduce};
 pub use run::{RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, train_to_dir, write_terrain};
@@ -26,5 +26,6 @@ pub use seeds::{ObserverFactory, SeedsRun, aggregate_seeds, seed_specs, train_jo
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;
 pub use transfer::{
-    Goals, TransferEpisode, TransferReport, TransferSpec, draw_goals, transfer, transfer_table, write_transfer,
+    Goals, TransferEpisode, TransferReport, TransferSetReport, TransferSpec, draw_goals, transfer, transfer_fields,
+    transfer_set_table, transfer_table, write_transfer, write_transfer_set,
 };

@@ -5,11 +5,15 @@ use std::path::Path;
 use re_sdk::RecordingStream;
 
 use super::eval::{EvalSpec, load_for};
+use super::run::make_env;
 use super::transfer::draw_goals;
+use crate::agent::planner::Planner;
 use crate::error::Error;
 use crate::output::recording::{EpisodeLogger, log_terrain};
 use crate::train::{EvalReport, evaluate_with};
+use crate::world::env::ObsEncoding;
 use crate::world::env::Task;
+use crate::world::sensing::SensingConfig;
 
 /// Which goals [`record_policy`] runs.
 #[derive(Clone, Debug)]
@@ -37,4 +41,22 @@ pub fn record_policy(policy: &Path, spec: &RecordSpec, rec: &RecordingStream) ->
     logger.set_value_net(&ckpt.net);
     let mut greedy = ckpt.policy(terrain.grid.len());
     evaluate_with(&mut *env, greedy.as_mut(), Some(&goals), Some(&mut logger))
+}
+
+/// Records greedy episodes of `planner` (sensing as `sensing` says) on `spec.eval`'s terrain into `rec`:
+/// beside the truth, the belief map as it grows, the sensor's range and the plan after every move.
+pub fn record_planner(
+    planner: Planner,
+    sensing: &SensingConfig,
+    spec: &RecordSpec,
+    rec: &RecordingStream,
+) -> Result<EvalReport, Error> {
+    let terrain = spec.eval.terrain.clone().ok_or_else(|| Error::Config("a planner needs --terrain".into()))?;
+    let physics = &spec.eval.physics;
+    let mut env = make_env(spec.eval.env, terrain.clone(), physics, ObsEncoding::default(), sensing, 0)?;
+    log_terrain(rec, &terrain, physics.raster.hazard_height)?;
+    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed);
+    let prefix = if env.kind() == "physics" { "physics" } else { "grid" };
+    let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover).numbered();
+    evaluate_with(&mut *env, planner.policy().as_mut(), Some(&goals), Some(&mut logger))
 }

@@ -150,6 +150,59 @@ pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
     })
 }
 
+/// The transfer check over a set of fields: each field's report, and the figures of every episode of
+/// every field pooled.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransferSetReport {
+    /// The policy folder.
+    pub policy: PathBuf,
+    /// The algorithm that trained it.
+    pub algo: String,
+    /// The grid world's figures over all fields.
+    pub grid: EvalStats,
+    /// The physics world's figures over all fields.
+    pub physics: EvalStats,
+    /// Fraction of all episodes with the same outcome in both worlds.
+    pub agreement: f64,
+    /// Each field's report, in order.
+    pub fields: Vec<TransferReport>,
+}
+
+impl TransferSetReport {
+    /// Success in physics minus success on the grid over all fields, in percentage points.
+    pub fn gap_pp(&self) -> f64 {
+        100.0 * (self.physics.success_rate - self.grid.success_rate)
+    }
+}
+
+/// [`transfer`] on each of `fields` (the goals of `spec.goals` drawn on each), pooled.
+pub fn transfer_fields(spec: &TransferSpec, fields: &[Terrain]) -> Result<TransferSetReport, Error> {
+    if fields.is_empty() {
+        return Err(Error::Config("the field set is empty: name at least one terrain".into()));
+    }
+    let reports = fields
+        .iter()
+        .map(|t| transfer(&TransferSpec { terrain: Some(t.clone()), ..spec.clone() }))
+        .collect::<Result<Vec<_>, _>>()?;
+    let result = |e: &TransferEpisode, physics: bool| EpisodeResult {
+        goal: e.goal,
+        outcome: if physics { e.physics } else { e.grid },
+        steps: if physics { e.physics_steps } else { e.grid_steps },
+        shortest: e.shortest,
+    };
+    let all: Vec<&TransferEpisode> = reports.iter().flat_map(|r| &r.episodes).collect();
+    let of = |physics| EvalStats::of(&all.iter().map(|e| result(e, physics)).collect::<Vec<_>>());
+    let agreement = all.iter().filter(|e| e.grid == e.physics).count() as f64 / all.len().max(1) as f64;
+    Ok(TransferSetReport {
+        policy: spec.policy.clone(),
+        algo: reports[0].algo.clone(),
+        grid: of(false),
+        physics: of(true),
+        agreement,
+        fields: reports,
+    })
+}
+
 /// Records the episodes where the worlds disagree into `rec`, in both worlds (`world/grid/…` and
 /// `world/physics/…` on the `eval_episode` timeline; the same number is the same goal).
 #[cfg(feature = "rerun")]
@@ -183,6 +236,40 @@ pub fn write_transfer(out: &Path, report: &TransferReport, terrain: &Terrain) ->
     let title = format!("{} on {}: grid vs physics", report.algo, report.terrain);
     let outcomes: Vec<_> = report.episodes.iter().map(|e| (e.goal, e.grid, e.physics)).collect();
     plot_transfer(&out.join("transfer.png"), &title, terrain, &outcomes)
+}
+
+/// Writes the set's `transfer.json` into `out`, and each field's report and map into `out/FIELD/`.
+pub fn write_transfer_set(out: &Path, report: &TransferSetReport, fields: &[Terrain]) -> Result<(), Error> {
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    write_json(&out.join("transfer.json"), report)?;
+    for (r, t) in report.fields.iter().zip(fields) {
+        write_transfer(&out.join(&t.name), r, t)?;
+    }
+    Ok(())
+}
+
+/// The transfer check over a field set, for people: one line per field, then the pooled figures.
+pub fn transfer_set_table(r: &TransferSetReport) -> String {
+    let line = |name: &str, g: &EvalStats, p: &EvalStats, agreement: f64| {
+        format!(
+            "  {name:<22}{:>6}{:>10.1} %{:>10.1} %{:>9.1} pp{:>11.1} %\n",
+            g.goals,
+            100.0 * g.success_rate,
+            100.0 * p.success_rate,
+            100.0 * (p.success_rate - g.success_rate),
+            100.0 * agreement
+        )
+    };
+    let mut t = format!("{} policy over {} fields, grid vs physics\n", r.algo, r.fields.len());
+    t.push_str(&format!(
+        "  {:<22}{:>6}{:>12}{:>12}{:>12}{:>13}\n",
+        "field", "goals", "grid", "physics", "gap", "agreement"
+    ));
+    for f in &r.fields {
+        t.push_str(&line(&f.terrain, &f.grid, &f.physics, f.agreement));
+    }
+    t.push_str(&line("pooled", &r.grid, &r.physics, r.agreement));
+    t
 }
 
 /// The transfer check side by side, for people.

@@ -400,7 +400,7 @@ mod tests {
         // (9, 0) lies 18 moves away: level 1 chooses.
         stack.begin();
         assert_eq!(
-            stack.target(grid, &Observation::at(task.terrain.start, Cell::new(9), 0), &mut East(1), &mut ended),
+            stack.target(grid, &Observation::at(task.terrain.start, Cell::new(9, 0)), &mut East(1), &mut ended),
             Cell::new(1, 9)
         );
         assert!(!stack.frames()[0].handed_down);

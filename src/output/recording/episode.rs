@@ -1,13 +1,15 @@
-//! One episode's moves as entities: the rover, its path, the goal, the subgoals, contacts, the value map.
+//! One episode's moves as entities: the rover, its path, the goal, the subgoals, contacts, the value map,
+//! and what the rover sensed (its belief map, the sensor's range, the local window, a planner's plan).
 
 use re_sdk::RecordingStream;
-use re_sdk_types::archetypes::{LineStrips2D, Points2D, TextLog};
+use re_sdk_types::archetypes::{Boxes2D, LineStrips2D, Points2D, TextLog};
 use re_sdk_types::components::Color;
 
 use crate::agent::nn::Mlp;
-use crate::train::EpisodeSink;
+use crate::train::{EpisodeSink, Sensed};
 use crate::world::env::{Action, ObsEncoding, Observation, Outcome, Step, Task};
 use crate::world::physics::RoverConfig;
+use crate::world::sensing::Knowledge;
 use crate::world::{Cell, Move};
 
 /// Colours of the levels' subgoals, level 1 first.
@@ -28,6 +30,8 @@ pub struct EpisodeLogger {
     goal: Cell,
     start: Cell,
     values: Option<ValueMap>,
+    /// Cells the belief knew when it was last logged (it is logged again only when it grew).
+    known: usize,
     /// Estimated bytes logged so far.
     pub bytes: u64,
 }
@@ -97,6 +101,7 @@ impl EpisodeLogger {
             goal: Cell::new(0, 0),
             start: Cell::new(0, 0),
             values: None,
+            known: usize::MAX,
             bytes: 0,
         }
     }
@@ -184,6 +189,8 @@ impl EpisodeSink for EpisodeLogger {
         self.log("path", &LineStrips2D::clear_fields(), 0);
         self.log("contacts", &Points2D::clear_fields(), 0);
         self.log("subgoals", &Points2D::clear_fields(), 0);
+        self.log("plan", &LineStrips2D::clear_fields(), 0);
+        self.known = usize::MAX;
         if let Some(v) = &self.values {
             self.bytes += v.log(&self.rec, obs.goal);
         }
@@ -249,6 +256,67 @@ impl EpisodeSink for EpisodeLogger {
                     .with_radii([0.4])
                     .with_labels([format!("contact {:?}, impulse {:.1} N·s", c.obstacle, c.impulse)]),
                 32,
+            );
+        }
+    }
+
+    fn sensed(&mut self, s: &Sensed) {
+        let b = s.belief;
+        if b.known() != self.known {
+            self.known = b.known();
+            // Known cells only, free pale and blocked dark red: the unknown ones leave the truth beneath
+            // in view.
+            let (mut free, mut blocked) = (Vec::new(), Vec::new());
+            for (i, &k) in b.cells().iter().enumerate() {
+                let c = Cell::new((i % b.width() as usize) as u16, (i / b.width() as usize) as u16);
+                match k {
+                    Knowledge::Free => free.push(self.centre(c)),
+                    Knowledge::Blocked => blocked.push(self.centre(c)),
+                    Knowledge::Unknown => {}
+                }
+            }
+            let n = (free.len() + blocked.len()) as u64;
+            let r = [0.3 * self.cell_size];
+            self.log(
+                "belief/free",
+                &Points2D::new(free).with_colors([Color::from_rgb(150, 200, 240)]).with_radii(r),
+                0,
+            );
+            self.log(
+                "belief/blocked",
+                &Points2D::new(blocked).with_colors([Color::from_rgb(120, 20, 20)]).with_radii(r),
+                0,
+            );
+            self.bytes += 8 * n;
+        }
+        let at = self.centre(s.agent);
+        let w = (2 * s.sensing.window as usize + 1) as f32 * self.cell_size;
+        self.log(
+            "window",
+            &Boxes2D::from_centers_and_sizes([at], [[w, w]])
+                .with_colors([Color::from_rgb(240, 170, 30)])
+                .with_labels([format!("local window r = {}", s.sensing.window)]),
+            32,
+        );
+        let range = s.sensing.range * self.cell_size;
+        let circle: Vec<[f32; 2]> = (0..=48)
+            .map(|i| {
+                let a = i as f32 / 48.0 * std::f32::consts::TAU;
+                [at[0] + range * a.cos(), at[1] + range * a.sin()]
+            })
+            .collect();
+        self.log(
+            "sensor",
+            &LineStrips2D::new([circle]).with_colors([Color::from_rgb(240, 170, 30)]).with_radii([0.05]),
+            400,
+        );
+        if !s.plan.is_empty() {
+            let plan: Vec<[f32; 2]> = s.plan.iter().map(|&c| self.centre(c)).collect();
+            let n = plan.len() as u64;
+            self.log(
+                "plan",
+                &LineStrips2D::new([plan]).with_colors([Color::from_rgb(20, 170, 60)]).with_radii([0.12]),
+                8 * n,
             );
         }
     }

@@ -6,7 +6,9 @@ use super::belief::{Belief, Knowledge};
 use crate::world::Cell;
 
 /// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
-/// (x, y), its direction (a unit vector) and a bounded distance `d / (d + r + 1)`.
+/// (x, y), its direction (a unit vector) and a bounded distance `d / (d + r + 1)`, which keeps telling
+/// far goals apart (a distance clipped at the window's edge makes every far goal look alike, and the
+/// flat learner's values then alias: docs/perception.md has both measured).
 pub const GOAL_FEATURES: usize = 5;
 
 /// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked.

@@ -1,0 +1,106 @@
+//! Perception's hot paths: the sensor and the local encoding, the local network acting and learning, and
+//! training throughput with the local observation.
+
+use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use marsnav::agent::DqnConfig;
+use marsnav::agent::nn::{Adam, Mlp, argmax, clip_grad_norm, huber};
+use marsnav::train::{Algo, Quiet, TrainConfig, train};
+use marsnav::world::Cell;
+use marsnav::world::env::{Env, GridEnv, ObsEncoding, ResetOptions};
+use marsnav::world::sensing::{Belief, SensingConfig, View, local_dim, sense_grid, write_local};
+use marsnav::world::terrain::GenSpec;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn gusev(cells: &str, seed: u64) -> marsnav::world::terrain::Terrain {
+    GenSpec::parse(&format!("gen:gusev:{cells}:{seed}")).unwrap().unwrap().terrain(&Default::default()).unwrap()
+}
+
+/// The local network of the defaults: the window's inputs, `dqn.hidden`, four moves.
+fn local_net() -> Mlp {
+    let mut sizes = vec![local_dim(SensingConfig::default().window)];
+    sizes.extend(DqnConfig::default().hidden);
+    sizes.push(4);
+    Mlp::new(&sizes, &mut ChaCha8Rng::seed_from_u64(0))
+}
+
+fn sense_encode_act(c: &mut Criterion) {
+    let t = gusev("30x30", 2000);
+    let cfg = SensingConfig::default();
+    let mut belief = Belief::new(30, 30);
+    let at = Cell::new(15, 15);
+    c.bench_function("grid sensor, range 5 with line of sight (one move)", |b| {
+        b.iter(|| sense_grid(&t.grid, black_box(at), &cfg, &mut belief))
+    });
+    let net = local_net();
+    let mut buf = net.single_buffer();
+    let mut x = vec![0.0; net.n_inputs()];
+    let name = format!("local net {:?}: window capture + encode + forward + argmax", net.sizes());
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), cfg.window);
+            write_local(&view, at, Cell::new(29, 29), &mut x);
+            argmax(net.forward_one(&x, &mut buf))
+        })
+    });
+}
+
+fn adam_step(c: &mut Criterion) {
+    let mut net = local_net();
+    let (dim, batch) = (net.n_inputs(), 64);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let x: Vec<f32> = (0..batch * dim).map(|_| rng.random_range(0..2) as f32).collect();
+    let targets: Vec<f32> = (0..batch).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let actions: Vec<usize> = (0..batch).map(|_| rng.random_range(0..4)).collect();
+    let mut ws = net.workspace(batch);
+    let mut grads = net.grads();
+    let mut adam = Adam::new(&net, DqnConfig::default().adam);
+    let (mut err, mut derr, mut d_out) = (vec![0.0; batch], vec![0.0; batch], vec![0.0; batch * 4]);
+    let name = format!("local net {:?}: Adam step, batch 64", net.sizes());
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let q = net.forward(&x, batch, &mut ws);
+            for i in 0..batch {
+                err[i] = q[i * 4 + actions[i]] - targets[i];
+            }
+            let loss = huber(&err, 1.0, &mut derr);
+            d_out.fill(0.0);
+            for i in 0..batch {
+                d_out[i * 4 + actions[i]] = derr[i];
+            }
+            net.backward(&x, batch, &mut ws, &d_out, &mut grads);
+            clip_grad_norm(&mut grads, 10.0);
+            adam.step(&mut net, &grads);
+            loss
+        })
+    });
+}
+
+/// Training with the local observation's defaults on one generated 30×30 field, one gradient step per
+/// move, from an empty buffer.
+fn training_throughput(c: &mut Criterion) {
+    let mut group = c.benchmark_group("training, local observation");
+    group.sample_size(10);
+    let t = gusev("30x30", 0);
+    for algo in [Algo::DqnHer, Algo::GdhDqn] {
+        let mut cfg = TrainConfig::defaults_for(ObsEncoding::Local);
+        (cfg.algo, cfg.episodes, cfg.eval_every) = (algo, 50, 0);
+        (cfg.dqn.learning_starts, cfg.high.learning_starts) = (64, 16);
+        let run = |cfg: &TrainConfig| {
+            let env = GridEnv::new(t.clone(), cfg.seed).unwrap().with_encoding(cfg.obs);
+            let mut env = env.with_sensing(cfg.sensing).unwrap();
+            env.reset(ResetOptions::default()).unwrap();
+            train(&mut env, cfg, &mut Quiet, &AtomicBool::new(false)).unwrap()
+        };
+        let steps = run(&cfg).env_steps;
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(format!("{} gusev-30x30 env steps", algo.name()), |b| b.iter(|| run(&cfg).env_steps));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, sense_encode_act, adam_step, training_throughput);
+criterion_main!(benches);

@@ -1,0 +1,209 @@
+//! Perception: the sensor and belief map, the local observation under hindsight relabelling, the
+//! classical planners, evaluation over field sets, and a local policy on fields and maps it never saw.
+
+use std::sync::atomic::AtomicBool;
+
+use marsnav::agent::Policy;
+use marsnav::agent::planner::{AStar, DStarLite, Planner, astar_path};
+use marsnav::agent::replay::{HerConfig, ReplayBuffer, Transition, sample_her};
+use marsnav::train::{Algo, Quiet, TrainConfig, evaluate};
+use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
+use marsnav::world::env::{Env, GoalReward, GridEnv, ObsEncoding, ResetOptions, StepInfo};
+use marsnav::world::sensing::{Knowledge, SensingConfig, local_dim};
+use marsnav::world::terrain::{Terrain, parse_ascii};
+use marsnav::world::{Cell, Move};
+use rand::SeedableRng;
+
+fn local_env(text: &str, sensing: SensingConfig) -> GridEnv {
+    let terrain = parse_ascii(text, "test").unwrap();
+    GridEnv::new(terrain, 0).unwrap().with_encoding(ObsEncoding::Local).with_sensing(sensing).unwrap()
+}
+
+#[test]
+fn the_belief_starts_unknown_each_episode_and_fills_with_what_was_in_sight() {
+    let cfg = SensingConfig { range: 2.0, window: 3, ..SensingConfig::default() };
+    let mut env = local_env(".....\n.....\n..#..\n.....\nS....\n", cfg);
+    let obs = env.reset(ResetOptions::goal(Cell::new(4, 4))).unwrap();
+    let b = env.belief().unwrap();
+    assert_eq!(b.get(Cell::new(2, 0)), Knowledge::Free, "two cells away, in range");
+    assert_eq!(b.get(Cell::new(3, 0)), Knowledge::Unknown, "three cells away, out of range");
+    assert_eq!(obs.view.at(-1, 0), Knowledge::Blocked, "off the map is blocked");
+    assert_eq!(obs.view.at(1, 1), Knowledge::Free);
+    // Moving north-east brings the rock (2, 2) into sight; a new episode forgets it.
+    env.step(Move::Right as usize);
+    let s = env.step(Move::Up as usize);
+    assert_eq!(env.belief().unwrap().get(Cell::new(2, 2)), Knowledge::Blocked);
+    assert_eq!(s.obs.view.at(1, 1), Knowledge::Blocked, "the window is centred on the rover");
+    env.reset(ResetOptions::goal(Cell::new(4, 4))).unwrap();
+    assert_eq!(env.belief().unwrap().get(Cell::new(2, 2)), Knowledge::Unknown, "cleared at reset");
+    assert_eq!(env.obs_dim(), local_dim(3));
+}
+
+#[test]
+fn relabelling_a_local_transition_changes_the_goal_and_keeps_the_windows() {
+    let mut env = local_env(".....\n.....\n..#..\n.....\nS....\n", SensingConfig::default());
+    let mut obs = env.reset(ResetOptions::goal(Cell::new(4, 4))).unwrap();
+    let mut episode = Vec::new();
+    for m in [Move::Right, Move::Right, Move::Up] {
+        let s = env.step(m as usize);
+        let info = StepInfo { physics: None, ..s.info };
+        episode.push(Transition { obs, action: m as u32, next: s.obs.agent, next_view: s.obs.view, info });
+        obs = s.obs;
+    }
+    let mut buffer = ReplayBuffer::new(16);
+    buffer.push_episode(&episode);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut out = Vec::new();
+    sample_her(&buffer, Some(&HerConfig::default()), &env, 400, &mut rng, &mut out);
+    assert!(out.iter().any(|s| s.relabelled) && out.iter().any(|s| !s.relabelled));
+    for s in &out {
+        let stored = episode.iter().find(|t| t.obs.agent == s.obs.agent).unwrap();
+        assert_eq!(s.obs.view, stored.obs.view, "the window before the move is the stored one");
+        assert_eq!(s.next.view, stored.next_view, "and so is the window after it");
+        assert_eq!(s.reward, env.compute_reward(s.next.agent, s.obs.goal, &stored.info));
+        assert_eq!(s.terminated, env.compute_terminated(s.next.agent, s.obs.goal, &stored.info));
+    }
+    // The window is input, the goal only the last five values: a relabelled goal changes only those.
+    let (mut a, mut b) = (vec![0.0; env.obs_dim()], vec![0.0; env.obs_dim()]);
+    let t = &episode[1];
+    env.encode(&t.obs, &mut a);
+    env.encode(&t.obs.with_goal(Cell::new(0, 4)), &mut b);
+    let n = env.obs_dim() - 5;
+    assert_eq!(a[..n], b[..n]);
+    assert_ne!(a[n..], b[n..]);
+}
+
+#[test]
+fn astar_paths_are_as_short_as_breadth_first_search_on_the_reference_maps() {
+    for name in ["paper-10x10", "paper-20x20", "paper-20x30"] {
+        let env = GridEnv::new(Terrain::bundled(name).unwrap(), 0).unwrap();
+        let task = env.task();
+        for &goal in &task.goals {
+            let path = astar_path(&task.terrain.grid, task.terrain.start, goal).unwrap();
+            assert_eq!(path.len() as u32 - 1, task.shortest_path(goal).unwrap(), "{name}: goal {goal}");
+            assert!(path.windows(2).all(|w| w[0].manhattan(w[1]) == 1), "unit moves");
+        }
+        let report = evaluate(&mut GridEnv::new(task.terrain.clone(), 0).unwrap(), &mut AStar::default(), None);
+        let s = report.unwrap().stats;
+        assert_eq!((s.success_rate, s.spl), (1.0, 1.0), "{name}: the oracle");
+    }
+}
+
+/// A pocket open towards the start: the straight way north runs into it, its far wall in sight only
+/// from inside.
+const POCKET: &str = "\
+...............
+...............
+...............
+...............
+...............
+...............
+...............
+.....#####.....
+.....#...#.....
+.....#...#.....
+.....#...#.....
+.......S.......
+";
+
+#[test]
+fn dstar_lite_backs_out_of_a_dead_end_it_sees_late_and_reaches_the_goal() {
+    let sensing = SensingConfig { range: 1.0, ..SensingConfig::default() };
+    let mut env = local_env(POCKET, sensing);
+    let goal = Cell::new(7, 8);
+    let shortest = env.task().shortest_path(goal).unwrap();
+    let mut obs = env.reset(ResetOptions::goal(goal)).unwrap();
+    let mut planner = DStarLite::default();
+    planner.reset();
+    let mut visited = vec![obs.agent];
+    let outcome = loop {
+        let s = env.step(planner.act(&env, &obs));
+        obs = s.obs;
+        visited.push(obs.agent);
+        if let Some(o) = s.outcome() {
+            break o;
+        }
+    };
+    assert_eq!(outcome, marsnav::world::env::Outcome::Success, "path {visited:?}");
+    assert!(visited.contains(&Cell::new(7, 3)), "it drove into the pocket first: {visited:?}");
+    assert!(visited.len() as u32 - 1 > shortest, "and so took more than the {shortest} moves of A*");
+    // A* knows the map and never enters.
+    let mut astar = AStar::default();
+    let report = evaluate(&mut local_env(POCKET, sensing), &mut astar, Some(&[goal])).unwrap();
+    assert_eq!(report.episodes[0].steps, shortest);
+}
+
+fn quick_local(algo: Algo, episodes: u64) -> TrainConfig {
+    let mut cfg = TrainConfig::defaults_for(ObsEncoding::Local);
+    cfg.algo = algo;
+    cfg.episodes = episodes;
+    cfg.eval_every = 0;
+    cfg.record.enabled = false;
+    cfg.pool.fields = "gen:gusev:10x10:0-49".into();
+    cfg.pool.episodes_per_field = 10;
+    cfg
+}
+
+#[test]
+fn a_local_policy_drives_fields_and_maps_it_never_saw_and_a_map_bound_one_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("local");
+    let cfg = quick_local(Algo::GdhDqn, 1200);
+    let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap();
+    let terrain = terrain.terrain(&cfg.physics.raster).unwrap();
+    let spec = RunSpec { terrain, config: cfg.clone(), out: out.clone() };
+    usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let raster = cfg.physics.raster;
+    let held_out = usecase::field_set(&["gen:gusev:10x10:500-509".into()], &raster).unwrap();
+    let fields = FieldSetSpec { fields: held_out, ..FieldSetSpec::default() };
+    let (summary, reports) = usecase::eval_fields(&Agent::Policy(out.clone()), &fields).unwrap();
+    assert_eq!(summary.fields.len(), 10);
+    assert_eq!(reports.iter().map(|r| r.episodes.len()).sum::<usize>(), summary.pooled.goals);
+    assert!(summary.pooled.success_rate >= 0.9, "held-out 10×10 fields: {:?}", summary.pooled);
+    // A 20×20 field: four times the cells, the same network.
+    let larger = usecase::field_set(&["gen:gusev:20x20:900".into()], &raster).unwrap();
+    let spec = FieldSetSpec { fields: larger.clone(), goals: Some(100), seed: 3, ..FieldSetSpec::default() };
+    let (big, _) = usecase::eval_fields(&Agent::Policy(out.clone()), &spec).unwrap();
+    assert_eq!(big.pooled.goals, 100);
+    eprintln!("held out 10×10 {:?}\nlarger 20×20 {:?}", summary.pooled, big.pooled);
+    assert!(big.pooled.success_rate >= 0.5 && big.pooled.collision_rate <= 0.05, "a larger map: {:?}", big.pooled);
+    // D* Lite over the same goals, the same seed: the same goal count; a one-hot policy refuses the map.
+    let planner = Agent::Planner(Planner::DstarLite, SensingConfig::default());
+    let (d, _) = usecase::eval_fields(&planner, &spec).unwrap();
+    assert_eq!(d.pooled.goals, 100);
+    let one_hot = dir.path().join("one-hot");
+    let mut cfg = TrainConfig { algo: Algo::DqnHer, episodes: 20, eval_every: 0, ..TrainConfig::default() };
+    cfg.record.enabled = false;
+    let small = Terrain::bundled("paper-10x10").unwrap();
+    usecase::train_to_dir(
+        &RunSpec { terrain: small, config: cfg, out: one_hot.clone() },
+        &mut Quiet,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let err =
+        usecase::eval_fields(&Agent::Policy(one_hot), &FieldSetSpec { fields: larger, ..FieldSetSpec::default() })
+            .unwrap_err()
+            .to_string();
+    assert!(err.contains("10×10"), "{err}");
+}
+
+#[test]
+fn bad_perception_inputs_are_refused_with_their_reason() {
+    let mut cfg = TrainConfig::default();
+    for (set, says) in [("sensing.window=0", "sensing.window"), ("sensing.window=9", "between 1 and 7")] {
+        let err = cfg.set(set).unwrap_err().to_string();
+        assert!(err.contains(says), "{set}: {err}");
+    }
+    assert!(cfg.set("sensing.range=0.5").unwrap_err().to_string().contains("sensing.range"));
+    let err = usecase::field_set(&[], &Default::default()).unwrap_err().to_string();
+    assert!(err.contains("field set is empty"), "{err}");
+    let err = usecase::field_set(&["gen:gusev:10x10:5-3".into()], &Default::default()).unwrap_err().to_string();
+    assert!(err.contains("A ≤ B"), "{err}");
+    let planner = Agent::Planner(Planner::Astar, SensingConfig::default());
+    let fields = usecase::field_set(&["paper-10x10".into()], &Default::default()).unwrap();
+    let spec = FieldSetSpec { fields, goals: Some(0), ..FieldSetSpec::default() };
+    assert!(usecase::eval_fields(&planner, &spec).unwrap_err().to_string().contains("--goals"));
+    let err = "bfs".parse::<Planner>().unwrap_err().to_string();
+    assert!(err.contains("astar, dstar-lite"), "{err}");
+}
