@@ -10,7 +10,7 @@ use marsnav::agent::nn::{Adam, Mlp, argmax, clip_grad_norm, huber};
 use marsnav::train::{Algo, Quiet, TrainConfig, train};
 use marsnav::world::Cell;
 use marsnav::world::env::{Env, GridEnv, ObsEncoding, ResetOptions};
-use marsnav::world::sensing::{Belief, SensingConfig, View, local_dim, sense_grid, write_local};
+use marsnav::world::sensing::{Belief, GoalDistance, SensingConfig, View, local_dim, sense_grid, write_local};
 use marsnav::world::terrain::GenSpec;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -42,7 +42,7 @@ fn sense_encode_act(c: &mut Criterion) {
     c.bench_function(&name, |b| {
         b.iter(|| {
             let view = View::capture(&belief, black_box(at), cfg.window);
-            write_local(&view, at, Cell::new(29, 29), &mut x);
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
             argmax(net.forward_one(&x, &mut buf))
         })
     });

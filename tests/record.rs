@@ -174,3 +174,33 @@ fn the_matching_viewer_verifies_the_file() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn a_planner_recording_shows_what_was_sensed_and_the_plan() {
+    let d = tempfile::tempdir().unwrap();
+    let file = d.path().join("dstar.rrd");
+    let rec = open(&file, &Viewer::None, Layout::Episodes).unwrap();
+    let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:20x20:7").unwrap().unwrap();
+    let terrain = terrain.terrain(&Default::default()).unwrap();
+    let spec = RecordSpec {
+        eval: EvalSpec {
+            terrain: Some(terrain),
+            env: marsnav::train::EnvKind::Grid,
+            physics: PhysicsConfig::default(),
+        },
+        episodes: Some(3),
+        seed: 0,
+    };
+    let planner = marsnav::agent::planner::Planner::DstarLite;
+    let report = marsnav::usecase::record_planner(planner, &Default::default(), &spec, &rec).unwrap();
+    drop(rec);
+    let (rows, _) = decode(&file);
+    let moves = report.episodes.iter().map(|e| e.steps as usize).sum::<usize>();
+    // The sensor's range and the window follow the rover at reset and after every move; the plan after
+    // every move; the belief whenever it grew (at least once an episode).
+    assert_eq!(rows.get("/world/grid/sensor"), Some(&(moves + 3)), "{rows:#?}");
+    assert_eq!(rows.get("/world/grid/window"), Some(&(moves + 3)));
+    assert!(rows["/world/grid/plan"] >= moves, "{rows:#?}");
+    let belief = rows["/world/grid/belief/free"];
+    assert!((3..=moves + 3).contains(&belief) && rows["/world/grid/belief/blocked"] == belief);
+}

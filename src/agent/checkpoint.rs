@@ -63,6 +63,12 @@ pub struct PolicyMeta {
 }
 
 impl PolicyMeta {
+    /// The sensing a policy runs with: what it recorded (the defaults for a map-bound policy), its goal
+    /// distance resolved for its learner when it recorded none.
+    pub fn sensing(&self) -> SensingConfig {
+        self.sensing.unwrap_or_default().resolved(self.hierarchy.is_some())
+    }
+
     /// Reads and checks the metadata of a policy folder (`dir`, or `dir/policy`), without the weights.
     pub fn load(dir: &Path) -> Result<Self, Error> {
         let dir = checkpoint_dir(dir);

@@ -268,6 +268,11 @@ impl TrainConfig {
         Ok(cfg)
     }
 
+    /// The sensing settings with the goal distance resolved for this run's learner.
+    pub fn sensing_resolved(&self) -> SensingConfig {
+        self.sensing.resolved(self.algo.is_hierarchical())
+    }
+
     /// Reads a TOML file.
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;

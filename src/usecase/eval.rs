@@ -59,7 +59,7 @@ pub(crate) fn load_for(policy: &Path, spec: &EvalSpec) -> Result<(Checkpoint, Bo
         Some(t) => t.clone(),
         None => terrain_of(policy, ckpt.meta.terrain.clone())?,
     };
-    let sensing = ckpt.meta.sensing.unwrap_or_default();
+    let sensing = ckpt.meta.sensing();
     let env = make_env(spec.env, terrain, &spec.physics, ckpt.meta.obs, &sensing, ckpt.meta.seed)?;
     ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), policy)?;
     Ok((ckpt, env))
@@ -87,6 +87,12 @@ pub enum Agent {
     /// A policy folder (or a run folder holding `policy/`).
     Policy(PathBuf),
     /// A planner, sensing as `sensing` says (D* Lite plans on what it sensed; A* sees the whole map).
+    Planner(Planner, SensingConfig),
+}
+
+/// An [`Agent`] ready to run: a policy's checkpoint read from its folder, or a planner.
+enum Loaded<'a> {
+    Policy(&'a Path, Box<Checkpoint>),
     Planner(Planner, SensingConfig),
 }
 
@@ -153,37 +159,33 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
     if spec.goals == Some(0) {
         return Err(Error::Config("--goals must be at least 1".into()));
     }
-    let (ckpt, name, algo) = match agent {
-        Agent::Policy(dir) => {
-            let ckpt = Checkpoint::load(dir)?;
-            let algo = ckpt.meta.algo.clone();
-            (Some(ckpt), checkpoint_dir(dir).display().to_string(), algo)
-        }
-        Agent::Planner(p, _) => (None, p.name().to_string(), p.name().to_string()),
+    let loaded = match agent {
+        Agent::Policy(dir) => Loaded::Policy(dir, Box::new(Checkpoint::load(dir)?)),
+        Agent::Planner(p, sensing) => Loaded::Planner(*p, *sensing),
     };
-    let fields = match (&ckpt, spec.fields.is_empty()) {
-        (Some(c), true) => match agent {
-            Agent::Policy(dir) => vec![terrain_of(dir, c.meta.terrain.clone())?],
-            Agent::Planner(..) => unreachable!("a planner comes with its checkpoint unset"),
-        },
-        (None, true) => return Err(Error::Config("a planner needs --terrain".into())),
+    let (name, algo) = match &loaded {
+        Loaded::Policy(dir, c) => (checkpoint_dir(dir).display().to_string(), c.meta.algo.clone()),
+        Loaded::Planner(p, _) => (p.name().to_string(), p.name().to_string()),
+    };
+    let fields = match (&loaded, spec.fields.is_empty()) {
         (_, false) => spec.fields.clone(),
+        (Loaded::Policy(dir, c), true) => vec![terrain_of(dir, c.meta.terrain.clone())?],
+        (Loaded::Planner(..), true) => return Err(Error::Config("a planner needs a terrain to run on".into())),
     };
     let (mut reports, mut rows, mut all) = (Vec::new(), Vec::new(), Vec::<EpisodeResult>::new());
     let mut kind = String::new();
     for (i, terrain) in fields.into_iter().enumerate() {
-        let (mut env, mut policy): (Box<dyn Env>, Box<dyn Policy>) = match (agent, &ckpt) {
-            (Agent::Policy(dir), Some(c)) => {
-                let sensing = c.meta.sensing.unwrap_or_default();
+        let (mut env, mut policy): (Box<dyn Env>, Box<dyn Policy>) = match &loaded {
+            Loaded::Policy(dir, c) => {
+                let sensing = c.meta.sensing();
                 let env = make_env(spec.env, terrain, &spec.physics, c.meta.obs, &sensing, c.meta.seed)?;
                 c.check_fits(env.task(), env.obs_dim(), env.n_actions(), dir)?;
                 let policy = c.policy(env.task().terrain.grid.len());
                 (env, policy)
             }
-            (Agent::Planner(p, sensing), _) => {
+            Loaded::Planner(p, sensing) => {
                 (make_env(spec.env, terrain, &spec.physics, ObsEncoding::default(), sensing, 0)?, p.policy())
             }
-            _ => unreachable!("a policy comes with its checkpoint"),
         };
         kind = env.kind().to_string();
         let goals = spec.goals.map(|n| {

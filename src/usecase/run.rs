@@ -78,7 +78,7 @@ pub fn make_env(
 fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
     let c = &spec.config;
     if c.pool.fields.is_empty() {
-        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &c.sensing, c.seed);
+        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &c.sensing_resolved(), c.seed);
     }
     let pool = crate::world::terrain::GenSpec::parse(&c.pool.fields)?.ok_or_else(|| {
         Error::Config(format!("pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B", c.pool.fields))
@@ -86,7 +86,7 @@ fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
     let envs = pool
         .pool(&c.physics.raster)?
         .into_iter()
-        .map(|t| make_env(c.env, t, &c.physics, c.obs, &c.sensing, c.seed))
+        .map(|t| make_env(c.env, t, &c.physics, c.obs, &c.sensing_resolved(), c.seed))
         .collect::<Result<Vec<_>, Error>>()?;
     Ok(Box::new(crate::world::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?))
 }
@@ -150,7 +150,7 @@ impl Checkpointing<'_> {
             seed: self.spec.config.seed,
             hierarchy: (!high.is_empty()).then(|| self.hierarchy.clone()),
             high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
-            sensing: (self.spec.config.obs == ObsEncoding::Local).then_some(self.spec.config.sensing),
+            sensing: (self.spec.config.obs == ObsEncoding::Local).then(|| self.spec.config.sensing_resolved()),
         };
         Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(dir)?;
         write_terrain(dir, t)

@@ -53,6 +53,7 @@ impl DStarLite {
         })
     }
 
+    /// A move's cost: 1 between cells not known blocked.
     fn cost(&self, a: Cell, b: Cell) -> u32 {
         if self.blocked[self.idx(a)] || self.blocked[self.idx(b)] { INF } else { 1 }
     }
@@ -169,10 +170,11 @@ impl DStarLite {
         self.compute_shortest_path();
     }
 
-    /// The best neighbour of `c` to move to: least cost plus value.
+    /// The best neighbour of `c` to move to: least cost plus value. The rover's own cell counts as free
+    /// here (in physics a move can end on a cell the rasteriser blocks, and the rover must leave it).
     fn next_from(&self, c: Cell) -> Option<Cell> {
         self.neighbours(c)
-            .map(|n| (self.cost(c, n).saturating_add(self.g[self.idx(n)]), n))
+            .map(|n| (if self.blocked[self.idx(n)] { INF } else { 1 }.saturating_add(self.g[self.idx(n)]), n))
             .filter(|(v, _)| *v < INF)
             .min_by_key(|&(v, n)| (v, n.manhattan(self.goal)))
             .map(|(_, n)| n)

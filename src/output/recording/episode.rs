@@ -54,7 +54,8 @@ impl ValueMap {
             return 0;
         }
         let g = &self.task.terrain.grid;
-        let mut x = vec![0.0; self.task.obs_dim(self.encoding, 0)];
+        let sensing = crate::world::sensing::SensingConfig::default();
+        let mut x = vec![0.0; self.task.obs_dim(self.encoding, &sensing)];
         let mut buf = net.single_buffer();
         let (mut points, mut values) = (Vec::new(), Vec::new());
         let s = self.task.terrain.cell_size;
@@ -63,7 +64,7 @@ impl ValueMap {
             if g.is_blocked(c) {
                 continue;
             }
-            self.task.encode(self.encoding, &Observation::at(c, goal), &mut x);
+            self.task.encode(self.encoding, &sensing, &Observation::at(c, goal), &mut x);
             let q = net.forward_one(&x, &mut buf);
             points.push([(c.x as f32 + 0.5) * s, (c.y as f32 + 0.5) * s]);
             values.push(q.iter().copied().fold(f32::NEG_INFINITY, f32::max));

@@ -78,7 +78,7 @@ impl Env for GridEnv {
     }
 
     fn obs_dim(&self) -> usize {
-        self.task.obs_dim(self.encoding, self.sensing.window)
+        self.task.obs_dim(self.encoding, &self.sensing)
     }
 
     fn belief(&self) -> Option<&Belief> {
@@ -90,7 +90,7 @@ impl Env for GridEnv {
     }
 
     fn encode(&self, obs: &Observation, out: &mut [f32]) {
-        self.task.encode(self.encoding, obs, out);
+        self.task.encode(self.encoding, &self.sensing, obs, out);
     }
 
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {

@@ -29,6 +29,8 @@ pub struct PhysicsEnv {
     encoding: ObsEncoding,
     sensing: SensingConfig,
     belief: Belief,
+    /// The rasteriser's margin: a ray's hit blocks the cells the rock blocks on the grid.
+    margin: f32,
     sim: RoverSim,
     rng: ChaCha8Rng,
     agent: Cell,
@@ -65,6 +67,7 @@ impl PhysicsEnv {
             encoding: ObsEncoding::default(),
             sensing: SensingConfig::default(),
             belief,
+            margin: cfg.raster.margin,
             sim,
             rng: ChaCha8Rng::seed_from_u64(seed),
             agent: start,
@@ -110,7 +113,7 @@ impl PhysicsEnv {
         let range = s.range * cell;
         let rays = self.sim.cast_fan(s.rays, s.fov, range);
         let p = self.sim.pose();
-        sense_rays(&mut self.belief, [p.x, p.y], rays, range, cell);
+        sense_rays(&mut self.belief, [p.x, p.y], rays, range, cell, self.margin);
     }
 
     /// Puts the rover at the start cell's centre with the field's start heading.
@@ -137,7 +140,7 @@ impl Env for PhysicsEnv {
     }
 
     fn obs_dim(&self) -> usize {
-        self.task.obs_dim(self.encoding, self.sensing.window)
+        self.task.obs_dim(self.encoding, &self.sensing)
     }
 
     fn belief(&self) -> Option<&Belief> {
@@ -149,7 +152,7 @@ impl Env for PhysicsEnv {
     }
 
     fn encode(&self, obs: &Observation, out: &mut [f32]) {
-        self.task.encode(self.encoding, obs, out);
+        self.task.encode(self.encoding, &self.sensing, obs, out);
     }
 
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::world::sensing::{View, local_dim, write_local};
+use crate::world::sensing::{SensingConfig, View, local_dim, write_local};
 use crate::world::terrain::Terrain;
 use crate::world::{Cell, DistanceField};
 
@@ -147,22 +147,22 @@ impl Task {
         self.from_start.get(goal)
     }
 
-    /// Length of the network input of `encoding` on this task's map (`window`: the local window's
-    /// radius).
-    pub fn obs_dim(&self, encoding: ObsEncoding, window: u16) -> usize {
+    /// Length of the network input of `encoding` on this task's map (the local encoding's depends on
+    /// `sensing.window`).
+    pub fn obs_dim(&self, encoding: ObsEncoding, sensing: &SensingConfig) -> usize {
         let g = &self.terrain.grid;
         match encoding {
             ObsEncoding::Coords => 4,
             ObsEncoding::OneHot => 2 * (g.width() as usize + g.height() as usize),
-            ObsEncoding::Local => local_dim(window),
+            ObsEncoding::Local => local_dim(sensing.window),
         }
     }
 
     /// Writes the network input of `obs` under `encoding` into `out` (`obs_dim` values; the local
-    /// encoding reads the observation's window).
-    pub fn encode(&self, encoding: ObsEncoding, obs: &Observation, out: &mut [f32]) {
+    /// encoding reads the observation's window, and `sensing.goal_distance`).
+    pub fn encode(&self, encoding: ObsEncoding, sensing: &SensingConfig, obs: &Observation, out: &mut [f32]) {
         match encoding {
-            ObsEncoding::Local => write_local(&obs.view, obs.agent, obs.goal, out),
+            ObsEncoding::Local => write_local(&obs.view, obs.agent, obs.goal, sensing.goal_distance, out),
             ObsEncoding::Coords => self.encode_coords(obs, out),
             ObsEncoding::OneHot => {
                 let w = self.terrain.grid.width() as usize;

@@ -7,6 +7,24 @@ use crate::error::Error;
 /// Largest window radius: a [`View`](super::View) holds at most 15 × 15 cells.
 pub const MAX_WINDOW: u16 = 7;
 
+/// How the local observation encodes the distance to the goal (see
+/// [`write_local`](super::write_local)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GoalDistance {
+    /// `clipped` for the hierarchical learners, `growing` for the flat ones (resolved when a run starts;
+    /// a policy records the resolved one).
+    #[default]
+    Auto,
+    /// `min(d, r + 1) / (r + 1)`: every goal beyond the window alike but for its direction, so that
+    /// nothing is new on a larger map. Suits a hierarchy, whose low level only ever heads for subgoals
+    /// inside the window.
+    Clipped,
+    /// `d / (d + r + 1)`: far goals stay apart. A flat learner needs it: with every far goal alike its
+    /// values alias (docs/perception.md measures both).
+    Growing,
+}
+
 /// The sensor and the local window (`[sensing]` in a configuration file).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -22,15 +40,34 @@ pub struct SensingConfig {
     pub rays: usize,
     /// Angle the fan covers, centred on the rover's heading, radians (2π: all around).
     pub fov: f32,
+    /// How the goal's distance is encoded.
+    pub goal_distance: GoalDistance,
 }
 
 impl Default for SensingConfig {
     fn default() -> Self {
-        Self { range: 5.0, line_of_sight: true, window: 4, rays: 90, fov: std::f32::consts::TAU }
+        Self {
+            range: 5.0,
+            line_of_sight: true,
+            window: 4,
+            rays: 90,
+            fov: std::f32::consts::TAU,
+            goal_distance: GoalDistance::Auto,
+        }
     }
 }
 
 impl SensingConfig {
+    /// The settings with [`GoalDistance::Auto`] resolved for a learner that is `hierarchical` or not.
+    pub fn resolved(self, hierarchical: bool) -> Self {
+        let goal_distance = match self.goal_distance {
+            GoalDistance::Auto if hierarchical => GoalDistance::Clipped,
+            GoalDistance::Auto => GoalDistance::Growing,
+            chosen => chosen,
+        };
+        Self { goal_distance, ..self }
+    }
+
     /// Checks ranges; the error names the setting.
     pub fn validate(&self) -> Result<(), Error> {
         if self.window == 0 || self.window > MAX_WINDOW {

@@ -80,7 +80,8 @@ mod tests {
         // (2, 1) is the rock, seen; (3, 1) lies behind it on the same row.
         assert_eq!(b.get(Cell::new(2, 1)), Knowledge::Blocked);
         assert_eq!(b.get(Cell::new(3, 1)), Knowledge::Unknown, "hidden behind the rock");
-        assert_eq!(b.get(Cell::new(3, 0)), Knowledge::Free, "a clear diagonal line");
+        assert_eq!(b.get(Cell::new(2, 0)), Knowledge::Free, "a clear slanted line");
+        assert_eq!(b.get(Cell::new(3, 0)), Knowledge::Unknown, "√10 > 3: out of range");
         assert_eq!(b.get(Cell::new(4, 1)), Knowledge::Unknown, "out of range");
         assert_eq!(b.get(Cell::new(2, 3)), Knowledge::Free, "√8 < 3");
         assert_eq!(b.get(Cell::new(3, 3)), Knowledge::Unknown, "√13 > 3");

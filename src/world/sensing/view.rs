@@ -3,12 +3,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::belief::{Belief, Knowledge};
+use super::config::GoalDistance;
 use crate::world::Cell;
 
 /// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
-/// (x, y), its direction (a unit vector) and a bounded distance `d / (d + r + 1)`, which keeps telling
-/// far goals apart (a distance clipped at the window's edge makes every far goal look alike, and the
-/// flat learner's values then alias: docs/perception.md has both measured).
+/// (x, y), its direction (a unit vector) and its distance, clipped there too or growing without bound
+/// ([`GoalDistance`]).
 pub const GOAL_FEATURES: usize = 5;
 
 /// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked.
@@ -31,7 +31,10 @@ impl View {
         let mut i = 0;
         for dy in -r..=r {
             for dx in -r..=r {
-                match belief.at(ax + dx, ay + dy) {
+                // The rover's own cell is where it stands: free, even when the belief blocks it (a
+                // physics move can end on a cell a rock comes within the rasteriser's margin of).
+                let k = if (dx, dy) == (0, 0) { Knowledge::Free } else { belief.at(ax + dx, ay + dy) };
+                match k {
                     Knowledge::Unknown => {}
                     Knowledge::Free => v.known[i / 64] |= 1 << (i % 64),
                     Knowledge::Blocked => {
@@ -73,8 +76,9 @@ pub fn local_dim(radius: u16) -> usize {
 }
 
 /// Writes the local observation (`local_dim(view.radius())` values) of `view` around `agent` with goal
-/// `goal` into `out`. Nothing in it grows with the map.
-pub fn write_local(view: &View, agent: Cell, goal: Cell, out: &mut [f32]) {
+/// `goal` into `out`, the distance encoded as `distance` says (`Auto` taken as `Clipped`). Nothing in it
+/// grows with the map.
+pub fn write_local(view: &View, agent: Cell, goal: Cell, distance: GoalDistance, out: &mut [f32]) {
     let r = view.radius as i32;
     let side = 2 * r + 1;
     let n = (side * side) as usize;
@@ -94,7 +98,10 @@ pub fn write_local(view: &View, agent: Cell, goal: Cell, out: &mut [f32]) {
     g[0] = dx.clamp(-reach, reach) / reach;
     g[1] = dy.clamp(-reach, reach) / reach;
     (g[2], g[3]) = if d > 0.0 { (dx / d, dy / d) } else { (0.0, 0.0) };
-    g[4] = d / (d + reach);
+    g[4] = match distance {
+        GoalDistance::Growing => d / (d + reach),
+        GoalDistance::Clipped | GoalDistance::Auto => d.min(reach) / reach,
+    };
 }
 
 #[cfg(test)]
@@ -112,12 +119,14 @@ mod tests {
         b.clear();
         assert_eq!(v.at(1, 0), Knowledge::Free, "a captured view does not change with the belief");
         let mut x = vec![9.0; local_dim(7)];
-        write_local(&v, Cell::new(0, 0), Cell::new(30, 0), &mut x);
+        write_local(&v, Cell::new(0, 0), Cell::new(30, 0), GoalDistance::Clipped, &mut x);
         let (n, centre) = (225, 112);
         assert_eq!((x[centre + 1], x[n + centre + 1]), (0.0, 0.0), "free: neither blocked nor unknown");
         assert_eq!((x[centre + 15], x[n + centre + 15]), (1.0, 0.0), "north is the rock");
         assert_eq!(x[n + centre + 2 * 15 + 2], 1.0, "unknown");
-        // The goal 30 cells east: offset clipped to the window's edge + 1, direction east, distance 30/38.
-        assert_eq!(&x[2 * n..], &[1.0, 0.0, 1.0, 0.0, 30.0 / 38.0]);
+        // The goal 30 cells east: offset and distance clipped to the window's edge + 1, direction east.
+        assert_eq!(&x[2 * n..], &[1.0, 0.0, 1.0, 0.0, 1.0]);
+        write_local(&v, Cell::new(0, 0), Cell::new(30, 0), GoalDistance::Growing, &mut x);
+        assert_eq!(x[2 * n + 4], 30.0 / 38.0, "a growing distance keeps far goals apart");
     }
 }

@@ -1,0 +1,40 @@
+//! Train a local GDH-DQN policy on a pool of generated fields, then evaluate it on fields it never saw,
+//! beside D* Lite with the same sensor: what `marsnav train --obs local` and `marsnav eval` over a field
+//! set do, through the library (small fields, so that it runs in a minute or two).
+//!
+//! `cargo run --release --example perception`
+
+use std::sync::atomic::AtomicBool;
+
+use marsnav::agent::planner::Planner;
+use marsnav::output::eval_figures;
+use marsnav::train::{Algo, Quiet, TrainConfig};
+use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
+use marsnav::world::env::ObsEncoding;
+use marsnav::world::terrain::GenSpec;
+
+fn main() -> Result<(), marsnav::Error> {
+    let mut cfg = TrainConfig::defaults_for(ObsEncoding::Local);
+    cfg.algo = Algo::GdhDqn;
+    cfg.episodes = 1_500;
+    cfg.record.enabled = false;
+    // A pool of 50 generated 12×12 fields (seeds 0–49), a new one every 10 episodes.
+    cfg.pool.fields = "gen:gusev:12x12:0-49".into();
+    cfg.pool.episodes_per_field = 10;
+    let first = GenSpec::parse(&cfg.pool.fields)?.expect("a generator spec").terrain(&cfg.physics.raster)?;
+    let out = std::env::temp_dir().join("marsnav-perception-example");
+    let spec = RunSpec { terrain: first, config: cfg.clone(), out: out.clone() };
+    let (summary, _) = usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false))?;
+    println!("trained {} episodes in {:.0} s into {}", summary.episodes, summary.wall_s, out.display());
+
+    // Held out: ten fields of seeds the pool never had, and one field twice as large.
+    for fields in ["gen:gusev:12x12:500-509", "gen:gusev:24x24:900"] {
+        let set =
+            FieldSetSpec { fields: usecase::field_set(&[fields.into()], &cfg.physics.raster)?, ..Default::default() };
+        for agent in [Agent::Policy(out.clone()), Agent::Planner(Planner::DstarLite, cfg.sensing)] {
+            let (s, _) = usecase::eval_fields(&agent, &set)?;
+            println!("{fields:<24} {:<10} {}", s.algo, eval_figures(&s.pooled));
+        }
+    }
+    Ok(())
+}
