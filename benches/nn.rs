@@ -1,8 +1,12 @@
 //! The Q-network's hot paths: acting (one forward + argmax) and learning (one Adam step on a batch).
 
+#[path = "common/adam.rs"]
+mod adam;
+
+use adam::bench_adam_step;
 use criterion::{Criterion, criterion_group, criterion_main};
-use marsnav::agent::nn::{Adam, AdamConfig, Mlp, argmax, clip_grad_norm, huber};
-use rand::{RngExt, SeedableRng};
+use marsnav::agent::nn::{AdamConfig, Mlp, argmax};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
@@ -20,35 +24,8 @@ fn forward_argmax(c: &mut Criterion) {
 }
 
 fn adam_step(c: &mut Criterion) {
-    let mut net = paper_net();
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let batch = 64;
-    let x: Vec<f32> = (0..batch * 4).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let targets: Vec<f32> = (0..batch).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let actions: Vec<usize> = (0..batch).map(|_| rng.random_range(0..4)).collect();
-    let mut ws = net.workspace(batch);
-    let mut grads = net.grads();
-    let mut adam = Adam::new(&net, AdamConfig::default());
-    let mut err = vec![0.0; batch];
-    let mut derr = vec![0.0; batch];
-    let mut d_out = vec![0.0; batch * 4];
-    c.bench_function("net 4-256-64-4: Adam step (forward, Huber, backward, clip, update), batch 64", |b| {
-        b.iter(|| {
-            let q = net.forward(&x, batch, &mut ws);
-            for i in 0..batch {
-                err[i] = q[i * 4 + actions[i]] - targets[i];
-            }
-            let loss = huber(&err, 1.0, &mut derr);
-            d_out.fill(0.0);
-            for i in 0..batch {
-                d_out[i * 4 + actions[i]] = derr[i];
-            }
-            net.backward(&x, batch, &mut ws, &d_out, &mut grads);
-            clip_grad_norm(&mut grads, 10.0);
-            adam.step(&mut net, &grads);
-            loss
-        })
-    });
+    let name = "net 4-256-64-4: Adam step (forward, Huber, backward, clip, update), batch 64";
+    bench_adam_step(c, name, paper_net(), AdamConfig::default(), false);
 }
 
 criterion_group!(benches, forward_argmax, adam_step);

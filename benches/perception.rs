@@ -4,15 +4,19 @@
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
+#[path = "common/adam.rs"]
+mod adam;
+
+use adam::bench_adam_step;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use marsnav::agent::DqnConfig;
-use marsnav::agent::nn::{Adam, Mlp, argmax, clip_grad_norm, huber};
+use marsnav::agent::nn::{Mlp, argmax};
 use marsnav::train::{Algo, Quiet, TrainConfig, train};
 use marsnav::world::Cell;
 use marsnav::world::env::{Env, GridEnv, ObsEncoding, ResetOptions};
 use marsnav::world::sensing::{Belief, GoalDistance, SensingConfig, View, local_dim, sense_grid, write_local};
 use marsnav::world::terrain::GenSpec;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn gusev(cells: &str, seed: u64) -> marsnav::world::terrain::Terrain {
@@ -49,34 +53,9 @@ fn sense_encode_act(c: &mut Criterion) {
 }
 
 fn adam_step(c: &mut Criterion) {
-    let mut net = local_net();
-    let (dim, batch) = (net.n_inputs(), 64);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let x: Vec<f32> = (0..batch * dim).map(|_| rng.random_range(0..2) as f32).collect();
-    let targets: Vec<f32> = (0..batch).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let actions: Vec<usize> = (0..batch).map(|_| rng.random_range(0..4)).collect();
-    let mut ws = net.workspace(batch);
-    let mut grads = net.grads();
-    let mut adam = Adam::new(&net, DqnConfig::default().adam);
-    let (mut err, mut derr, mut d_out) = (vec![0.0; batch], vec![0.0; batch], vec![0.0; batch * 4]);
+    let net = local_net();
     let name = format!("local net {:?}: Adam step, batch 64", net.sizes());
-    c.bench_function(&name, |b| {
-        b.iter(|| {
-            let q = net.forward(&x, batch, &mut ws);
-            for i in 0..batch {
-                err[i] = q[i * 4 + actions[i]] - targets[i];
-            }
-            let loss = huber(&err, 1.0, &mut derr);
-            d_out.fill(0.0);
-            for i in 0..batch {
-                d_out[i * 4 + actions[i]] = derr[i];
-            }
-            net.backward(&x, batch, &mut ws, &d_out, &mut grads);
-            clip_grad_norm(&mut grads, 10.0);
-            adam.step(&mut net, &grads);
-            loss
-        })
-    });
+    bench_adam_step(c, &name, net, DqnConfig::default().adam, true);
 }
 
 /// Training with the local observation's defaults on one generated 30×30 field, one gradient step per

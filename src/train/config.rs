@@ -420,6 +420,23 @@ mod tests {
     }
 
     #[test]
+    fn the_local_observation_brings_its_own_defaults_under_a_file_and_flags() {
+        use crate::agent::hierarchy::{ActionSpace, Levels};
+        let cfg = TrainConfig::from_toml("obs = \"local\"\n[dqn]\ngamma = 0.9\n", "c.toml").unwrap();
+        assert_eq!((cfg.obs, cfg.episodes, cfg.hier.levels), (ObsEncoding::Local, LOCAL_EPISODES, Levels::Fixed(2)));
+        assert_eq!((cfg.hier.action_space, cfg.hier.window_radius), (ActionSpace::Window, cfg.sensing.window));
+        assert_eq!(cfg.dqn.gamma, 0.9, "the file is written over the local defaults");
+        let over = TrainConfig::from_toml_over(&TrainConfig::defaults_for(ObsEncoding::Local), "episodes = 7\n", "c");
+        assert_eq!(over.unwrap().hier.levels, Levels::Fixed(2));
+        assert_eq!(TrainConfig::from_toml("", "c").unwrap(), TrainConfig::default(), "one-hot keeps the defaults");
+        // The goal distance resolves by learner.
+        use crate::world::sensing::GoalDistance;
+        let flat = TrainConfig { algo: Algo::DqnHer, ..cfg.clone() };
+        assert_eq!(flat.sensing_resolved().goal_distance, GoalDistance::Growing);
+        assert_eq!(cfg.sensing_resolved().goal_distance, GoalDistance::Clipped);
+    }
+
+    #[test]
     fn a_partial_section_keeps_its_own_defaults() {
         let cfg = TrainConfig::from_toml("[high]\ngamma = 0.8\n[hier]\nlevels = 3\n", "c.toml").unwrap();
         assert_eq!(cfg.high.gamma, 0.8);
