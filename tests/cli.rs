@@ -334,7 +334,7 @@ fn physics_training_eval_and_transfer_on_a_field_file() {
     assert!(o.status.success(), "{}", stderr(&o));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["env"], "physics");
-    assert_eq!(e["eval"], s["eval"], "the saved policy evaluates as the run's final evaluation did");
+    assert_eq!(e["pooled"], s["eval"], "the saved policy evaluates as the run's final evaluation did");
 
     let o = marsnav(&["transfer", "--policy", "run", "--out", "t", "--json"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
@@ -469,7 +469,8 @@ fn bad_generator_input() {
     assert!(!d.path().join("x.json").exists(), "nothing written");
     let o = marsnav(&["terrain", "show", "gen:gusev:30x30:2-1"], d.path());
     assert_one_line_error(&o, &["seed range 2-1"]);
-    let o = marsnav(&["eval", "--policy", "x", "--terrain", "gen:gusev:30x30:0-4"], d.path());
+    // A seed range is a pool for training and a field set for eval and transfer; elsewhere it is refused.
+    let o = marsnav(&["terrain", "show", "gen:gusev:30x30:0-4"], d.path());
     assert_one_line_error(&o, &["make a pool", "name one seed"]);
 }
 
