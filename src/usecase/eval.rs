@@ -2,15 +2,18 @@
 
 use std::path::{Path, PathBuf};
 
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::run::{make_env, read_terrain};
-use super::transfer::draw_goals;
 use crate::agent::planner::Planner;
 use crate::agent::{Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
 use crate::train::{EpisodeResult, EvalReport, EvalStats, evaluate};
+use crate::world::Cell;
 use crate::world::env::{Env, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
@@ -88,6 +91,19 @@ pub enum Agent {
     Policy(PathBuf),
     /// A planner, sensing as `sensing` says (D* Lite plans on what it sensed; A* sees the whole map).
     Planner(Planner, SensingConfig),
+}
+
+/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is).
+pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Vec<Cell> {
+    let Some(n) = n else { return all.to_vec() };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n && !all.is_empty() {
+        let mut round = all.to_vec();
+        round.shuffle(&mut rng);
+        out.extend(round.into_iter().take(n - out.len()));
+    }
+    out
 }
 
 /// An [`Agent`] ready to run: a policy's checkpoint read from its folder, or a planner.

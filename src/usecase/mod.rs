@@ -14,8 +14,8 @@ mod seeds;
 mod transfer;
 
 pub use eval::{
-    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, eval_fields, eval_policy, field_set,
-    policy_terrain,
+    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, draw_goals, eval_fields, eval_policy,
+    field_set, policy_terrain,
 };
 #[cfg(feature = "rerun")]
 pub use record::{RecordSpec, record_planner, record_policy};
@@ -26,6 +26,6 @@ pub use seeds::{ObserverFactory, SeedsRun, aggregate_seeds, seed_specs, train_jo
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;
 pub use transfer::{
-    Goals, TransferEpisode, TransferReport, TransferSetReport, TransferSpec, draw_goals, transfer, transfer_fields,
+    Goals, TransferEpisode, TransferReport, TransferSetReport, TransferSpec, transfer, transfer_fields,
     transfer_set_table, transfer_table, write_transfer, write_transfer_set,
 };

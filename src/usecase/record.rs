@@ -4,9 +4,8 @@ use std::path::Path;
 
 use re_sdk::RecordingStream;
 
-use super::eval::{EvalSpec, load_for};
+use super::eval::{EvalSpec, draw_goals, load_for};
 use super::run::make_env;
-use super::transfer::draw_goals;
 use crate::agent::planner::Planner;
 use crate::error::Error;
 use crate::output::recording::{EpisodeLogger, log_terrain};

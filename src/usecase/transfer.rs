@@ -9,12 +9,9 @@
 
 use std::path::{Path, PathBuf};
 
-use rand::SeedableRng;
-use rand::seq::SliceRandom;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::eval::{EvalSpec, load_for};
+use super::eval::{EvalSpec, draw_goals, load_for};
 use crate::error::{Error, io_error};
 use crate::output::{plot_transfer, write_json};
 use crate::train::{EnvKind, EpisodeResult, EvalStats, evaluate};
@@ -95,19 +92,6 @@ impl TransferReport {
     pub fn gap_pp(&self) -> f64 {
         100.0 * (self.physics.success_rate - self.grid.success_rate)
     }
-}
-
-/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is).
-pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Vec<Cell> {
-    let Some(n) = n else { return all.to_vec() };
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::with_capacity(n);
-    while out.len() < n && !all.is_empty() {
-        let mut round = all.to_vec();
-        round.shuffle(&mut rng);
-        out.extend(round.into_iter().take(n - out.len()));
-    }
-    out
 }
 
 /// Evaluates the policy of `spec` in both worlds on the same goals.
