@@ -10,7 +10,7 @@ use marsnav::world::terrain::{GeneratorConfig, RasterConfig, Terrain, generate, 
 
 use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
 use super::progress::{ProgressDisplay, interrupt_flag};
-use super::settings::{base_config, default_jobs};
+use super::settings::{base_config, default_jobs, load_fields};
 
 pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
     let spec = ReproduceSpec {
@@ -49,7 +49,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         (Some(dir), None) => usecase::Agent::Policy(dir.clone()),
         (None, None) => anyhow::bail!("name a --policy or a --planner"),
     };
-    let fields = if a.terrain.is_empty() { Vec::new() } else { usecase::field_set(&a.terrain, &cfg.physics.raster)? };
+    let fields = load_fields(&a.terrain, &cfg.physics.raster)?;
     let spec = FieldSetSpec { fields, env: a.env.parse()?, physics: cfg.physics, goals: a.goals, seed: a.seed };
     let (summary, _) = usecase::eval_fields(&agent, &spec)?;
     if a.json {
@@ -88,7 +88,7 @@ pub(super) fn transfer(a: TransferArgs) -> Result<()> {
         Some(n) => Goals::Sample { n: n as usize, seed: a.seed },
         None => Goals::All,
     };
-    let fields = if a.terrain.is_empty() { Vec::new() } else { usecase::field_set(&a.terrain, &cfg.physics.raster)? };
+    let fields = load_fields(&a.terrain, &cfg.physics.raster)?;
     let spec = TransferSpec { policy: a.policy.clone(), terrain: fields.first().cloned(), goals, physics: cfg.physics };
     if fields.len() > 1 {
         let report = usecase::transfer_fields(&spec, &fields)?;

@@ -25,6 +25,25 @@ pub(super) fn default_jobs(jobs: Option<u64>) -> usize {
 
 pub(super) fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain> {
     let terrain = Terrain::resolve(spec, raster)?;
+    note_unreachable(&terrain)?;
+    Ok(terrain)
+}
+
+/// The fields `specs` name (seed ranges expanded); a single field gets the note on unreachable cells that
+/// [`load_terrain`] prints.
+pub(super) fn load_fields(specs: &[String], raster: &RasterConfig) -> Result<Vec<Terrain>> {
+    if specs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let fields = marsnav::usecase::field_set(specs, raster)?;
+    if let [one] = fields.as_slice() {
+        note_unreachable(one)?;
+    }
+    Ok(fields)
+}
+
+/// Says on stderr which free cells of `terrain` cannot be reached from its start (they are not goals).
+fn note_unreachable(terrain: &Terrain) -> Result<()> {
     let task = Task::new(terrain.clone())?;
     if !task.unreachable.is_empty() {
         let shown: Vec<String> = task.unreachable.iter().take(8).map(ToString::to_string).collect();
@@ -36,5 +55,5 @@ pub(super) fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain>
             if task.unreachable.len() > 8 { " …" } else { "" }
         );
     }
-    Ok(terrain)
+    Ok(())
 }

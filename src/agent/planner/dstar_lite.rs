@@ -36,8 +36,6 @@ pub struct DStarLite {
     last: Cell,
     goal: Cell,
     ready: bool,
-    /// Cells expanded since the episode began (a measure of the planning work).
-    pub expansions: u64,
 }
 
 impl DStarLite {
@@ -45,11 +43,14 @@ impl DStarLite {
         c.y as usize * self.width as usize + c.x as usize
     }
 
-    fn neighbours(&self, c: Cell) -> impl Iterator<Item = Cell> + '_ {
+    /// The cells next to `c` on the map, as a copy (the callers update the search while walking them;
+    /// no allocation per expansion).
+    fn neighbours(&self, c: Cell) -> impl Iterator<Item = Cell> + use<> {
+        let (w, h) = (self.width as i32, self.height as i32);
         Move::ALL.into_iter().filter_map(move |m| {
             let (dx, dy) = m.delta();
             let (x, y) = (c.x as i32 + dx, c.y as i32 + dy);
-            (x >= 0 && y >= 0 && x < self.width as i32 && y < self.height as i32).then(|| Cell::new(x as u16, y as u16))
+            (x >= 0 && y >= 0 && x < w && y < h).then(|| Cell::new(x as u16, y as u16))
         })
     }
 
@@ -102,7 +103,6 @@ impl DStarLite {
             if !(k_old < self.key(self.start) || self.rhs[s] != self.g[s]) {
                 break;
             }
-            self.expansions += 1;
             let i = self.idx(u);
             let k_new = self.key(u);
             if k_old < k_new {
@@ -111,14 +111,12 @@ impl DStarLite {
                 self.g[i] = self.rhs[i];
                 self.open.pop();
                 self.queued[i] = None;
-                let ns: Vec<Cell> = self.neighbours(u).collect();
-                for n in ns {
+                for n in self.neighbours(u) {
                     self.update_vertex(n);
                 }
             } else {
                 self.g[i] = INF;
-                let ns: Vec<Cell> = self.neighbours(u).collect();
-                for n in ns.into_iter().chain(std::iter::once(u)) {
+                for n in self.neighbours(u).chain(std::iter::once(u)) {
                     self.update_vertex(n);
                 }
             }
@@ -134,7 +132,6 @@ impl DStarLite {
         self.rhs = vec![INF; n];
         self.queued = vec![None; n];
         self.open.clear();
-        self.expansions = 0;
         let gi = self.idx(goal);
         self.rhs[gi] = 0;
         self.queue(goal);
@@ -162,8 +159,7 @@ impl DStarLite {
         self.km += self.last.manhattan(self.start);
         self.last = self.start;
         for c in changed {
-            let ns: Vec<Cell> = self.neighbours(c).collect();
-            for n in ns.into_iter().chain(std::iter::once(c)) {
+            for n in self.neighbours(c).chain(std::iter::once(c)) {
                 self.update_vertex(n);
             }
         }
@@ -188,7 +184,8 @@ impl Policy for DStarLite {
 
     fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action {
         let Some(belief) = env.belief() else {
-            // A world without a sensor: the optimistic plan is then the plan on an empty map.
+            // Every world of marsnav keeps a belief; a world without one gives the planner nothing to
+            // plan on.
             return 0;
         };
         let radius = env.sensing().map_or(8, |s| s.range.ceil() as i32 + 1);

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::world::{Cell, Grid};
+use crate::world::Cell;
 
 /// What the rover knows of one cell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -86,11 +86,6 @@ impl Belief {
     pub fn cells(&self) -> &[Knowledge] {
         &self.cells
     }
-
-    /// The map a planner that takes unknown cells as free plans on: blocked where the belief says so.
-    pub fn optimistic_grid(&self) -> Grid {
-        Grid::new(self.width, self.height, self.cells.iter().map(|&k| k == Knowledge::Blocked).collect())
-    }
 }
 
 #[cfg(test)]
@@ -111,7 +106,6 @@ mod tests {
             (b.get(Cell::new(1, 1)), b.get(Cell::new(0, 0)), b.known()),
             (Knowledge::Blocked, Knowledge::Free, 2)
         );
-        assert!(b.optimistic_grid().is_blocked(Cell::new(1, 1)));
         b.clear();
         assert_eq!((b.get(Cell::new(1, 1)), b.known()), (Knowledge::Unknown, 0));
     }
