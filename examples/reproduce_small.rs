@@ -19,6 +19,9 @@ fn main() -> Result<(), marsnav::Error> {
         jobs: 2,
         out: out.into(),
         config: TrainConfig { eval_every: 0, ..TrainConfig::default() },
+        // Every map and algorithm of the table; `vec!["paper-10x10".into()]` would keep one map.
+        maps: Vec::new(),
+        algos: Vec::new(),
     };
     let quiet = |_: &RunSpec| -> Box<dyn TrainObserver + Send> { Box::new(Quiet) };
     let table = reproduce(&spec, &quiet, &AtomicBool::new(false))?;

@@ -80,6 +80,66 @@ fn reproduce_writes_both_tables_formats_and_the_plots() {
 }
 
 #[test]
+fn reproduce_runs_the_rows_asked_for_and_tabulate_reads_them_back() {
+    let d = tempfile::tempdir().unwrap();
+    let args = [
+        "reproduce",
+        "--table",
+        "3",
+        "--maps",
+        "paper-10x10",
+        "--algos",
+        "dqn-her,gdh-dqn",
+        "--seeds",
+        "2",
+        "--episodes",
+        "60",
+        "--out",
+        "rep",
+        "--set",
+        "eval_every=0",
+        "--json",
+    ];
+    let o = marsnav(&args, d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table: marsnav::usecase::Reproduction = serde_json::from_slice(&o.stdout).unwrap();
+    let rows: Vec<(&str, &str)> = table.rows.iter().map(|r| (r.map.as_str(), r.algo.name())).collect();
+    assert_eq!(rows, [("paper-10x10", "gdh-dqn"), ("paper-10x10", "dqn-her")], "the table's order");
+    assert!(!d.path().join("rep/table-3/h-dqn-paper-10x10").exists());
+    assert!(d.path().join("rep/table-3-10x10.png").exists() && !d.path().join("rep/table-3-20x20.png").exists());
+    // The same runs read back from their folders make the same rows, in the table's order whatever the
+    // order asked for.
+    let groups: Vec<marsnav::usecase::RowRuns> = ["dqn-her", "gdh-dqn"]
+        .iter()
+        .map(|a| marsnav::usecase::RowRuns {
+            dir: d.path().join(format!("rep/table-3/{a}-paper-10x10")),
+            settings: String::new(),
+        })
+        .collect();
+    let again =
+        marsnav::usecase::tabulate(marsnav::usecase::PaperTable::Three, &groups, &d.path().join("again"), table.wall_s)
+            .unwrap();
+    assert_eq!(again.rows, table.rows);
+    assert_eq!(again.seeds, vec![0, 1]);
+    let body = |p: &Path| {
+        let text = std::fs::read_to_string(p).unwrap();
+        text.lines().filter(|l| l.starts_with("| 10x10")).map(String::from).collect::<Vec<_>>()
+    };
+    assert_eq!(body(&d.path().join("again/table-3.md")), body(&d.path().join("rep/table-3.md")));
+    let missing = marsnav::usecase::RowRuns { dir: d.path().join("nowhere"), settings: String::new() };
+    assert!(
+        marsnav::usecase::tabulate(marsnav::usecase::PaperTable::Three, &[missing], &d.path().join("x"), 0.0).is_err()
+    );
+
+    assert_one_line_error(
+        &marsnav(&["reproduce", "--table", "2", "--maps", "paper-20x30"], d.path()),
+        &["paper-20x30", "paper-10x10, paper-20x20"],
+    );
+    assert_one_line_error(&marsnav(&["reproduce", "--table", "2", "--algos", "gdh-dqn"], d.path()), &["gdh-dqn"]);
+    assert_one_line_error(&marsnav(&["reproduce", "--table", "2", "--algos", "ppo"], d.path()), &["ppo"]);
+}
+
+#[test]
 fn missing_and_malformed_files() {
     let d = tempfile::tempdir().unwrap();
     assert_one_line_error(&marsnav(&["train", "--terrain", "nowhere.txt"], d.path()), &["nowhere.txt", "no such file"]);
@@ -157,6 +217,24 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((e["fields"].as_array().unwrap().len(), e["pooled"]["goals"].as_u64()), (3, Some(21)));
     assert_eq!(e["fields"][1]["terrain"], "gusev-12x12-s4");
+    assert!(e["fields"][0].get("episodes").is_none(), "episodes only when asked for");
+    // --per-episode lists each field's episodes in the order of the goal draw.
+    let o = marsnav(&["eval", "--policy", "run", "--goals", "5", "--seed", "2", "--json", "--per-episode"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let episodes = e["fields"][0]["episodes"].as_array().unwrap();
+    assert_eq!(episodes.len(), 5);
+    let task =
+        marsnav::world::env::Task::new(marsnav::world::terrain::Terrain::bundled("paper-10x10").unwrap()).unwrap();
+    let drawn = marsnav::usecase::draw_goals(&task.goals, Some(5), 2);
+    for (ep, goal) in episodes.iter().zip(&drawn) {
+        assert_eq!(ep["goal"], serde_json::to_value(goal).unwrap());
+        assert!(["success", "collision", "timeout"].contains(&ep["outcome"].as_str().unwrap()), "{ep}");
+        assert!(ep["steps"].as_u64().unwrap() >= 1 && ep["shortest"].as_u64().unwrap() >= 1);
+    }
+    let succeeded = episodes.iter().filter(|ep| ep["outcome"] == "success").count() as f64;
+    assert_eq!(succeeded / 5.0, e["pooled"]["success_rate"].as_f64().unwrap());
+    assert_one_line_error(&marsnav(&["eval", "--policy", "run", "--per-episode"], d.path()), &["required"]);
     assert_one_line_error(
         &marsnav(&["eval", "--planner", "bfs", "--terrain", "paper-10x10"], d.path()),
         &["bfs", "astar, dstar-lite"],

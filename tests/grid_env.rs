@@ -128,3 +128,26 @@ fn an_episode_can_start_elsewhere_but_not_anywhere() {
     // Off the map to the east is off the map, not the next row.
     assert!(env.reset(ResetOptions::goal(Cell::new(12, 0))).is_err());
 }
+
+#[test]
+fn a_world_without_its_belief_steps_alike_and_keeps_the_local_view() {
+    let terrain = marsnav::world::terrain::Terrain::bundled("paper-20x20").unwrap();
+    let mut with = GridEnv::new(terrain.clone(), 4).unwrap().with_encoding(ObsEncoding::Coords);
+    let mut without = GridEnv::new(terrain.clone(), 4).unwrap().with_encoding(ObsEncoding::Coords).without_belief();
+    assert!(with.belief().is_some() && without.belief().is_none());
+    let (mut a, mut b) =
+        (with.reset(ResetOptions::default()).unwrap(), without.reset(ResetOptions::default()).unwrap());
+    for i in 0..500usize {
+        assert_eq!(a, b);
+        let (sa, sb) = (with.step(i * 7 % 4), without.step(i * 7 % 4));
+        assert_eq!((sa.obs, sa.reward, sa.terminated, sa.truncated), (sb.obs, sb.reward, sb.terminated, sb.truncated));
+        (a, b) = (sa.obs, sb.obs);
+        if sa.done() {
+            a = with.reset(ResetOptions::default()).unwrap();
+            b = without.reset(ResetOptions::default()).unwrap();
+        }
+    }
+    // The local encoding reads the belief: it keeps it regardless.
+    let local = GridEnv::new(terrain, 4).unwrap().with_encoding(ObsEncoding::Local).without_belief();
+    assert!(local.belief().is_some());
+}

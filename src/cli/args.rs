@@ -198,6 +198,9 @@ pub(super) struct EvalArgs {
     /// Print the results as JSON on stdout: {policy, algo, env, pooled, fields}
     #[arg(long)]
     pub(super) json: bool,
+    /// With --json, list each field's episodes: goal, outcome, moves and shortest path
+    #[arg(long, requires = "json")]
+    pub(super) per_episode: bool,
 }
 
 #[derive(Subcommand)]
@@ -296,6 +299,12 @@ pub(super) struct ReproduceArgs {
     /// Training runs at once [default: the number of cores]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub(super) jobs: Option<u64>,
+    /// Only these of the table's maps, comma-separated (e.g. paper-10x10) [default: all]
+    #[arg(long, value_delimiter = ',')]
+    pub(super) maps: Vec<String>,
+    /// Only these of the table's algorithms, comma-separated (e.g. dqn-her,gdh-dqn) [default: all]
+    #[arg(long, value_delimiter = ',')]
+    pub(super) algos: Vec<String>,
     /// Output folder
     #[arg(long, default_value = "runs/reproduce")]
     pub(super) out: PathBuf,

@@ -20,6 +20,8 @@ pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
         jobs: default_jobs(a.jobs),
         out: a.out.clone(),
         config: base_config(a.config.as_deref(), &a.set)?,
+        maps: a.maps.clone(),
+        algos: a.algos.iter().map(|s| s.parse()).collect::<Result<_, _>>()?,
     };
     let stop = interrupt_flag();
     let bars = indicatif::MultiProgress::new();
@@ -50,7 +52,14 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         (None, None) => anyhow::bail!("name a --policy or a --planner"),
     };
     let fields = load_fields(&a.terrain, &cfg.physics.raster)?;
-    let spec = FieldSetSpec { fields, env: a.env.parse()?, physics: cfg.physics, goals: a.goals, seed: a.seed };
+    let spec = FieldSetSpec {
+        fields,
+        env: a.env.parse()?,
+        physics: cfg.physics,
+        goals: a.goals,
+        seed: a.seed,
+        per_episode: a.per_episode,
+    };
     let (summary, _) = usecase::eval_fields(&agent, &spec)?;
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);

@@ -43,7 +43,7 @@ pub(super) fn load_fields(specs: &[String], raster: &RasterConfig) -> Result<Vec
 }
 
 /// Says on stderr which free cells of `terrain` cannot be reached from its start (they are not goals).
-fn note_unreachable(terrain: &Terrain) -> Result<()> {
+pub(super) fn note_unreachable(terrain: &Terrain) -> Result<()> {
     let task = Task::new(terrain.clone())?;
     if !task.unreachable.is_empty() {
         let shown: Vec<String> = task.unreachable.iter().take(8).map(ToString::to_string).collect();

@@ -5,64 +5,35 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use marsnav::output::{seeds_table, summary_table};
 use marsnav::train::{Algo, TrainConfig, TrainObserver};
+use marsnav::usecase::TrainRequest;
 use marsnav::usecase::{self, RunSpec};
-use marsnav::world::terrain::{DEFAULT_TERRAIN, GenSpec};
 
 use super::args::{TrainArgs, ViewerArgs};
 use super::progress::{ProgressDisplay, interrupt_flag};
-use super::settings::{base_config, default_jobs, load_terrain};
+use super::settings::{default_jobs, note_unreachable};
 
 pub(super) fn train(a: TrainArgs) -> Result<()> {
     if let Some(dir) = &a.resume {
         return resume(dir, a.episodes, a.json);
     }
-    let mut cfg = match &a.obs {
-        // The observation first: it chooses the defaults the file and the flags are written over.
-        Some(obs) => {
-            let base = TrainConfig::defaults_for(obs.parse()?);
-            match &a.config {
-                Some(path) => TrainConfig::from_file_over(&base, path)?,
-                None => base,
-            }
-        }
-        None => base_config(a.config.as_deref(), &[])?,
+    let request = TrainRequest {
+        config: a.config.clone(),
+        obs: a.obs.as_deref().map(str::parse).transpose()?,
+        algo: a.algo.as_deref().map(str::parse::<Algo>).transpose()?,
+        levels: a.levels.as_deref().map(str::parse).transpose()?,
+        env: a.env.as_deref().map(str::parse).transpose()?,
+        episodes: a.episodes,
+        seed: a.seed,
+        set: a.set.clone(),
+        record: a.no_record.then_some(false),
+        record_every: a.record_every,
+        terrain: a.terrain.clone(),
+        out: a.out.clone(),
     };
-    if let Some(algo) = &a.algo {
-        cfg.algo = algo.parse::<Algo>()?;
+    let spec = request.spec(Path::new("runs"))?;
+    if spec.config.pool.fields.is_empty() {
+        note_unreachable(&spec.terrain)?;
     }
-    if let Some(levels) = &a.levels {
-        cfg.hier.levels = levels.parse()?;
-    }
-    if let Some(env) = &a.env {
-        cfg.env = env.parse()?;
-    }
-    if let Some(n) = a.episodes {
-        cfg.episodes = n;
-    }
-    if let Some(s) = a.seed {
-        cfg.seed = s;
-    }
-    for s in &a.set {
-        cfg.set(s)?;
-    }
-    if a.no_record {
-        cfg.record.enabled = false;
-    }
-    if let Some(n) = a.record_every {
-        cfg.record.every = n;
-    }
-    cfg.validate()?;
-    let spec = a.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
-    // A generator spec with a seed range is a pool: train on its fields, starting with the first.
-    let terrain = match GenSpec::parse(spec)? {
-        Some(g) if g.last_seed.is_some() => {
-            cfg.pool.fields = spec.to_string();
-            g.terrain(&cfg.physics.raster)?
-        }
-        _ => load_terrain(spec, &cfg.physics.raster)?,
-    };
-    let out = a.out.clone().unwrap_or_else(|| usecase::default_out_dir(Path::new("runs"), &cfg, &terrain));
-    let spec = RunSpec { terrain, config: cfg, out };
     if a.seeds > 1 {
         return train_several(&spec, a.seeds, default_jobs(a.jobs), a.json, &a.viewer);
     }

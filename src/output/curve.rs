@@ -2,6 +2,7 @@
 
 use std::fmt::Write as _;
 
+use crate::error::Error;
 use crate::train::{EvalStats, WindowStats};
 
 /// The training curve as CSV, one row per window.
@@ -29,6 +30,45 @@ pub fn curve_csv(windows: &[WindowStats]) -> String {
         .expect("writing to a string");
     }
     s
+}
+
+/// Reads what [`curve_csv`] wrote (`source` names it in errors); an empty field is NaN. Values come
+/// back as written, to the digits of the file.
+pub fn parse_curve_csv(text: &str, source: &str) -> Result<Vec<WindowStats>, Error> {
+    let bad = |line: usize, why: String| Error::Config(format!("{source}: line {line}: {why}"));
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.starts_with("episode,episodes,success_rate") => {}
+        _ => return Err(bad(1, "not a training curve: the header is missing".into())),
+    }
+    let mut out = Vec::new();
+    for (i, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 10 {
+            return Err(bad(i + 1, format!("expected 10 fields, got {}", f.len())));
+        }
+        let int = |k: usize| f[k].parse::<u64>().map_err(|e| bad(i + 1, format!("field {}: {e}", k + 1)));
+        let num = |k: usize| -> Result<f64, Error> {
+            if f[k].is_empty() {
+                Ok(f64::NAN)
+            } else {
+                f[k].parse().map_err(|e| bad(i + 1, format!("field {}: {e}", k + 1)))
+            }
+        };
+        out.push(WindowStats {
+            episode: int(0)?,
+            episodes: int(1)?,
+            success_rate: num(2)?,
+            collision_rate: num(3)?,
+            timeout_rate: num(4)?,
+            mean_steps: num(5)?,
+            epsilon: num(6)?,
+            loss: num(7)?,
+            env_steps: int(8)?,
+            subgoal_rate: num(9)?,
+        });
+    }
+    Ok(out)
 }
 
 /// The periodic greedy evaluations as CSV.
@@ -67,6 +107,20 @@ pub(super) fn test_window(episode: u64, episodes: u64, success: f64) -> WindowSt
 mod tests {
     use super::test_window as w;
     use super::*;
+
+    #[test]
+    fn a_curve_reads_back_as_written() {
+        let first = WindowStats { loss: f64::NAN, subgoal_rate: f64::NAN, ..w(100, 100, 0.25) };
+        let second = WindowStats { loss: 0.125, subgoal_rate: 0.5, ..w(200, 100, 0.5) };
+        let text = curve_csv(&[first, second]);
+        let back = parse_curve_csv(&text, "c").unwrap();
+        assert_eq!(curve_csv(&back), text);
+        assert!(back[0].loss.is_nan() && back[1].loss == 0.125 && back[1].subgoal_rate == 0.5);
+        let e = parse_curve_csv("episode,episodes,success_rate\n1,2\n", "c.csv").unwrap_err().to_string();
+        assert!(e.contains("c.csv: line 2: expected 10 fields"), "{e}");
+        assert!(parse_curve_csv("x", "c").is_err());
+        assert!(parse_curve_csv(&text.replace("0.2500", "lots"), "c").is_err());
+    }
 
     #[test]
     fn csv_has_a_header_and_a_row_per_window() {

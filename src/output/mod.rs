@@ -11,7 +11,7 @@ mod runs;
 mod seeds;
 mod summary;
 
-pub use curve::{curve_csv, eval_csv};
+pub use curve::{curve_csv, eval_csv, parse_curve_csv};
 pub use file::{write_json, write_text};
 pub use plot::{Series, plot_bands, plot_comparison, plot_curve, plot_field, plot_transfer};
 pub use runs::{RunRow, runs_markdown, runs_table};

@@ -125,6 +125,8 @@ pub struct FieldSetSpec {
     pub goals: Option<usize>,
     /// Seed of the goal draws (field `i` draws with `seed + i`).
     pub seed: u64,
+    /// Whether each field's report lists its episodes ([`FieldEval::episodes`]).
+    pub per_episode: bool,
 }
 
 /// One field's figures.
@@ -135,6 +137,10 @@ pub struct FieldEval {
     /// Its figures.
     #[serde(flatten)]
     pub stats: EvalStats,
+    /// Its episodes in the order run (goal, outcome, moves, shortest path), when asked for
+    /// ([`FieldSetSpec::per_episode`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub episodes: Vec<EpisodeResult>,
 }
 
 /// What `marsnav eval` reports over a field set.
@@ -209,7 +215,8 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
             draw_goals(all, Some(n.min(all.len())), spec.seed.wrapping_add(i as u64))
         });
         let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
-        rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats });
+        let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
+        rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats, episodes });
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }

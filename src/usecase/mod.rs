@@ -1,4 +1,5 @@
-//! What a user asks marsnav to do, as library calls: a training run into its folder ([`train_to_dir`],
+//! What a user asks marsnav to do, as library calls: a training run as the command line asks for it
+//! ([`TrainRequest`]) and into its folder ([`train_to_dir`],
 //! [`resume_dir`]), several seeds of it ([`train_seeds`]), the evaluation of a saved policy
 //! ([`eval_policy`]), the grid-to-physics [`transfer`] check, the paper's tables again ([`reproduce`]),
 //! a recording of a policy's episodes (`record_policy`), and run folders read back ([`read_run`]). Each composes the layers below and writes
@@ -9,6 +10,7 @@ mod eval;
 mod record;
 mod report;
 mod reproduce;
+mod request;
 mod run;
 mod seeds;
 mod transfer;
@@ -20,9 +22,10 @@ pub use eval::{
 #[cfg(feature = "rerun")]
 pub use record::{RecordSpec, record_planner, record_policy};
 pub use report::read_run;
-pub use reproduce::{PaperFigures, PaperTable, ReproduceSpec, Reproduction, Row, reproduce};
+pub use reproduce::{PaperFigures, PaperTable, ReproduceSpec, Reproduction, Row, RowRuns, reproduce, tabulate};
+pub use request::TrainRequest;
 pub use run::{RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, train_to_dir, write_terrain};
-pub use seeds::{ObserverFactory, SeedsRun, aggregate_seeds, seed_specs, train_jobs, train_seeds};
+pub use seeds::{ObserverFactory, SeedsRun, aggregate_runs, aggregate_seeds, seed_specs, train_jobs, train_seeds};
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;
 pub use transfer::{

@@ -139,6 +139,10 @@ pub struct ReproduceSpec {
     pub out: PathBuf,
     /// The configuration every run starts from (its `algo`, `episodes` and `seed` are set per run).
     pub config: TrainConfig,
+    /// Only these of the table's maps (empty: all), in the table's order.
+    pub maps: Vec<String>,
+    /// Only these of the table's algorithms (empty: all), in the table's order.
+    pub algos: Vec<Algo>,
 }
 
 /// One row of a reproduced table.
@@ -154,6 +158,10 @@ pub struct Row {
     pub ours: SeedsSummary,
     /// The paper's.
     pub paper: PaperFigures,
+    /// The settings that set this row's runs apart beyond map, algorithm and episodes (a sweep's
+    /// `key=value` assignments; empty for `marsnav reproduce`).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub settings: String,
 }
 
 /// A reproduced table: `table-N.json`.
@@ -187,11 +195,31 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
     let started = Instant::now();
     let n = spec.table.number();
     let root = spec.out.join(format!("table-{n}"));
+    for m in &spec.maps {
+        if !spec.table.maps().contains(&m.as_str()) {
+            return Err(Error::Unknown {
+                what: "map of this table",
+                given: m.clone(),
+                valid: spec.table.maps().join(", "),
+            });
+        }
+    }
+    for a in &spec.algos {
+        if !spec.table.algos().contains(a) {
+            let valid: Vec<&str> = spec.table.algos().iter().map(|a| a.name()).collect();
+            return Err(Error::Unknown {
+                what: "algorithm of this table",
+                given: a.name().into(),
+                valid: valid.join(", "),
+            });
+        }
+    }
     let mut groups = Vec::new();
     let mut jobs = Vec::new();
-    for &map in spec.table.maps() {
+    let maps = spec.table.maps().iter().filter(|m| spec.maps.is_empty() || spec.maps.iter().any(|x| x == *m));
+    for &map in maps {
         let terrain = Terrain::bundled(map)?;
-        for &algo in spec.table.algos() {
+        for &algo in spec.table.algos().iter().filter(|a| spec.algos.is_empty() || spec.algos.contains(a)) {
             let episodes = spec.episodes.unwrap_or_else(|| spec.table.default_episodes(map));
             let config = TrainConfig { algo, episodes, ..spec.config.clone() };
             let group = RunSpec { terrain: terrain.clone(), config, out: root.join(format!("{algo}-{map}")) };
@@ -204,53 +232,164 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
     let mut results: Vec<_> = train_jobs(&jobs, spec.jobs, observer, stop).into_iter().map(Some).collect();
     let wall_s = started.elapsed().as_secs_f64();
     let mut rows = Vec::new();
-    let mut curves = Vec::new();
     for (group, range) in groups {
         let mine: Vec<_> = results[range].iter_mut().map(|r| r.take().flatten()).collect();
         if mine.iter().all(Option::is_none) {
             continue; // stopped before this row began
         }
         let agg = aggregate_seeds(&group, mine, wall_s)?;
-        let map = group.terrain.name.clone();
-        rows.push(Row {
-            paper: spec.table.paper(&map, group.config.algo),
-            map,
-            algo: group.config.algo,
-            episodes: group.config.episodes,
-            ours: agg.summary,
-        });
-        curves.push(agg.bands);
+        rows.push((row(spec.table, &group, agg.summary, String::new()), agg.bands));
     }
-    let interrupted = stop.load(std::sync::atomic::Ordering::SeqCst) || rows.iter().any(|r| r.ours.interrupted);
-    let table = Reproduction {
+    let stopped = stop.load(std::sync::atomic::Ordering::SeqCst);
+    write_table(spec.table, &spec.seeds, wall_s, stopped, rows, &spec.out)
+}
+
+/// The row of `group`'s runs, beside the paper's figures for its map and algorithm.
+fn row(table: PaperTable, group: &RunSpec, ours: SeedsSummary, settings: String) -> Row {
+    let map = group.terrain.name.clone();
+    Row {
+        paper: table.paper(&map, group.config.algo),
+        map,
+        algo: group.config.algo,
+        episodes: group.config.episodes,
+        ours,
+        settings,
+    }
+}
+
+/// The table of `rows` (each with its curve over seeds): `table-N.json`, `table-N.md` and one comparison
+/// plot per map in `out`.
+fn write_table(
+    table: PaperTable,
+    seeds: &[u64],
+    wall_s: f64,
+    stopped: bool,
+    rows: Vec<(Row, Vec<output::WindowBand>)>,
+    out: &Path,
+) -> Result<Reproduction, Error> {
+    let n = table.number();
+    let interrupted = stopped || rows.iter().any(|(r, _)| r.ours.interrupted);
+    let (rows, curves): (Vec<Row>, Vec<_>) = rows.into_iter().unzip();
+    let result = Reproduction {
         table: n,
-        seeds: spec.seeds.clone(),
+        seeds: seeds.to_vec(),
         wall_s,
         interrupted,
         rows,
-        paper_note: spec.table.paper_note().to_string(),
+        paper_note: table.paper_note().to_string(),
         release: env!("CARGO_PKG_VERSION").to_string(),
         machine: output::machine(),
     };
-    std::fs::create_dir_all(&spec.out).map_err(|e| io_error(&spec.out, e))?;
-    output::write_json(&spec.out.join(format!("table-{n}.json")), &table)?;
-    output::write_text(&spec.out.join(format!("table-{n}.md")), &table.markdown())?;
-    for &map in spec.table.maps() {
-        let series: Vec<Series> = (table.rows.iter().zip(&curves))
-            .filter(|(r, _)| r.map == map)
-            .map(|(r, bands)| Series { name: r.algo.name(), bands })
-            .collect();
-        if !series.is_empty() {
-            let title = format!("Table {n}: {map}, {} seeds", table.seeds.len());
-            output::plot_comparison(&plot_path(&spec.out, n, map), &title, &series)?;
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    output::write_json(&out.join(format!("table-{n}.json")), &result)?;
+    output::write_text(&out.join(format!("table-{n}.md")), &result.markdown())?;
+    let mut maps: Vec<&str> = Vec::new();
+    for r in &result.rows {
+        if !maps.contains(&r.map.as_str()) {
+            maps.push(&r.map);
         }
     }
-    Ok(table)
+    let labels: Vec<String> = result.rows.iter().map(Row::label).collect();
+    for map in maps {
+        let series: Vec<Series> = (result.rows.iter().zip(&curves).zip(&labels))
+            .filter(|((r, _), _)| r.map == map)
+            .map(|((_, bands), name)| Series { name, bands })
+            .collect();
+        let title = format!("Table {n}: {map}, {} seeds", result.seeds.len());
+        output::plot_comparison(&plot_path(out, n, map), &title, &series)?;
+    }
+    Ok(result)
+}
+
+/// One row's runs on disk: a folder of `seed-S/` run folders, each as [`train_to_dir`](super::train_to_dir)
+/// wrote it (what `marsnav reproduce` and a sweep lay out).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowRuns {
+    /// The folder.
+    pub dir: PathBuf,
+    /// What sets the row apart beyond map, algorithm and episodes ([`Row::settings`]).
+    pub settings: String,
+}
+
+/// The table of runs already trained, as [`reproduce`] tabulates its own: every group's `seed-S/`
+/// folders read back, their aggregate written into the group's folder, the table into `out`. `wall_s`
+/// is the wall time of the whole (the table's header).
+pub fn tabulate(table: PaperTable, groups: &[RowRuns], out: &Path, wall_s: f64) -> Result<Reproduction, Error> {
+    let mut rows = Vec::new();
+    let mut all_seeds: Vec<u64> = Vec::new();
+    for g in groups {
+        let runs = read_seed_runs(&g.dir)?;
+        let (first_dir, first) = runs.first().expect("read_seed_runs finds at least one");
+        let config = TrainConfig::from_file(&first_dir.join("config.toml"))?;
+        let terrain = super::run::read_terrain(first_dir, first.terrain.clone())?;
+        let seeds: Vec<u64> = runs.iter().map(|(_, s)| s.seed).collect();
+        if all_seeds.is_empty() {
+            all_seeds = seeds;
+        } else if all_seeds != seeds {
+            return Err(Error::Config(format!(
+                "{}: the rows of one table need the same seeds; this one has {seeds:?}, the first {all_seeds:?}",
+                g.dir.display()
+            )));
+        }
+        let group = RunSpec { terrain, config: TrainConfig { seed: 0, ..config }, out: g.dir.clone() };
+        let mut results = Vec::new();
+        for (dir, summary) in runs {
+            let path = dir.join("curve.csv");
+            let text = std::fs::read_to_string(&path).map_err(|e| io_error(&path, e))?;
+            results.push((summary, output::parse_curve_csv(&text, &path.display().to_string())?));
+        }
+        let agg = super::seeds::aggregate_runs(&group, results, wall_s)?;
+        rows.push((row(table, &group, agg.summary, g.settings.clone()), agg.bands));
+    }
+    if rows.is_empty() {
+        return Err(Error::Config("a table needs at least one row of runs".into()));
+    }
+    // In the table's order, as `reproduce` writes it: map by map, then the table's algorithm order; rows
+    // the table does not name after, as given.
+    let rank = |r: &Row| {
+        let map = table.maps().iter().position(|m| *m == r.map).unwrap_or(usize::MAX);
+        (map, table.algos().iter().position(|a| *a == r.algo).unwrap_or(usize::MAX))
+    };
+    rows.sort_by_key(|(r, _)| rank(r));
+    write_table(table, &all_seeds, wall_s, false, rows, out)
+}
+
+/// The `seed-S/` run folders in `dir` with their summaries, by seed.
+fn read_seed_runs(dir: &Path) -> Result<Vec<(PathBuf, crate::output::Summary)>, Error> {
+    let entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, e))?;
+    let mut runs = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| io_error(dir, e))?.path();
+        let is_seed = path.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("seed-"));
+        if is_seed && path.join("summary.json").exists() {
+            let file = path.join("summary.json");
+            let text = std::fs::read_to_string(&file).map_err(|e| io_error(&file, e))?;
+            let summary: crate::output::Summary = serde_json::from_str(&text)
+                .map_err(|e| Error::Config(format!("{}: not a run's summary: {e}", file.display())))?;
+            runs.push((path, summary));
+        }
+    }
+    if runs.is_empty() {
+        return Err(Error::Config(format!("{}: no seed-S run folder with a summary.json", dir.display())));
+    }
+    runs.sort_by_key(|(_, s)| s.seed);
+    Ok(runs)
 }
 
 /// Where the comparison plot of `map` goes.
 fn plot_path(out: &Path, table: u8, map: &str) -> PathBuf {
     out.join(format!("table-{table}-{}.png", map.trim_start_matches("paper-")))
+}
+
+impl Row {
+    /// The algorithm, with the row's settings when it has any.
+    pub fn label(&self) -> String {
+        if self.settings.is_empty() {
+            self.algo.name().to_string()
+        } else {
+            format!("{} ({})", self.algo, self.settings)
+        }
+    }
 }
 
 impl Reproduction {
@@ -282,7 +421,7 @@ impl Reproduction {
                 s,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} |",
                 r.map.trim_start_matches("paper-"),
-                r.algo,
+                r.label(),
                 r.episodes,
                 pct(tr.highest_success_rate),
                 paper(r.paper.highest),

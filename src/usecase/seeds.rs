@@ -6,7 +6,7 @@ use super::run::{RunSpec, check_run, train_to_dir};
 use crate::error::{Error, io_error};
 use crate::output::{self, SeedsSummary, Summary};
 use crate::train::TrainConfig;
-use crate::train::{TrainObserver, TrainRun};
+use crate::train::{TrainObserver, TrainRun, WindowStats};
 
 /// What one seed's training gives back.
 type SeedResult = Result<(Summary, TrainRun), Error>;
@@ -69,17 +69,22 @@ pub fn aggregate_seeds(
     results: Vec<Option<Result<(Summary, TrainRun), Error>>>,
     wall_s: f64,
 ) -> Result<SeedsRun, Error> {
-    let mut summaries = Vec::with_capacity(results.len());
-    let mut curves = Vec::with_capacity(results.len());
+    let mut runs = Vec::with_capacity(results.len());
     for r in results.into_iter().flatten() {
         let (summary, run) = r?;
-        summaries.push(summary);
-        curves.push(run.windows);
+        runs.push((summary, run.windows));
     }
-    if summaries.is_empty() {
+    if runs.is_empty() {
         return Err(Error::Config("stopped before any seed began".into()));
     }
-    let n = summaries.len();
+    aggregate_runs(spec, runs, wall_s)
+}
+
+/// [`aggregate_seeds`] of runs given as their summaries and training curves (as read back from their
+/// folders).
+pub fn aggregate_runs(spec: &RunSpec, runs: Vec<(Summary, Vec<WindowStats>)>, wall_s: f64) -> Result<SeedsRun, Error> {
+    let n = runs.len();
+    let (summaries, curves): (Vec<Summary>, Vec<Vec<WindowStats>>) = runs.into_iter().unzip();
     let summary = SeedsSummary::of(summaries, wall_s);
     let bands = output::aggregate_windows(&curves.iter().map(Vec::as_slice).collect::<Vec<_>>());
     std::fs::create_dir_all(&spec.out).map_err(|e| io_error(&spec.out, e))?;

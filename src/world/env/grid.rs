@@ -18,6 +18,8 @@ pub struct GridEnv {
     encoding: ObsEncoding,
     sensing: SensingConfig,
     belief: Belief,
+    /// Whether the belief is kept under an encoding that does not read it (for planners and recordings).
+    keep_belief: bool,
     rng: ChaCha8Rng,
     agent: Cell,
     goal: Cell,
@@ -34,7 +36,7 @@ impl GridEnv {
         let belief = Belief::new(task.terrain.grid.width(), task.terrain.grid.height());
         let rng = ChaCha8Rng::seed_from_u64(seed);
         let sensing = SensingConfig::default();
-        Ok(Self { task, encoding, sensing, belief, rng, agent: start, goal, steps: 0 })
+        Ok(Self { task, encoding, sensing, belief, keep_belief: true, rng, agent: start, goal, steps: 0 })
     }
 
     /// The same env with observations encoded as `encoding`.
@@ -48,6 +50,18 @@ impl GridEnv {
         sensing.validate()?;
         self.sensing = sensing;
         Ok(self)
+    }
+
+    /// The same env keeping no belief unless its encoding reads it (the local one): a step then costs no
+    /// sensing, for the many-env stepping of the Python vector env. [`Env::belief`] is `None` then.
+    pub fn without_belief(mut self) -> Self {
+        self.keep_belief = false;
+        self
+    }
+
+    /// Whether the sensor runs.
+    fn senses(&self) -> bool {
+        self.keep_belief || self.encoding == ObsEncoding::Local
     }
 
     /// The current observation.
@@ -82,7 +96,7 @@ impl Env for GridEnv {
     }
 
     fn belief(&self) -> Option<&Belief> {
-        Some(&self.belief)
+        self.senses().then_some(&self.belief)
     }
 
     fn sensing(&self) -> Option<&SensingConfig> {
@@ -100,8 +114,10 @@ impl Env for GridEnv {
         self.goal = self.task.choose_goal(options.goal, &mut self.rng)?;
         self.agent = self.task.choose_start(options.start, self.goal)?;
         self.steps = 0;
-        self.belief.clear();
-        self.sense();
+        if self.senses() {
+            self.belief.clear();
+            self.sense();
+        }
         Ok(self.observation())
     }
 
@@ -126,7 +142,7 @@ impl Env for GridEnv {
                 None
             }
         };
-        if collision.is_none() {
+        if collision.is_none() && self.senses() {
             self.sense();
         }
         let info = StepInfo { collision, steps: self.steps, physics: None };

@@ -10,13 +10,18 @@
 //!   it instead of copying the world's rules.
 //!
 //! The achieved goal is the agent's cell: a goal is reached when the agent stands on it.
+//!
+//! [`ContinuousEnv`] is the continuous-control world beside them: speed and turn-rate commands, the
+//! rover's position as the achieved goal.
 
+mod continuous;
 mod contract;
 mod grid;
 mod physics;
 mod pool;
 mod task;
 
+pub use continuous::{ContinuousConfig, ContinuousEnv, ContinuousStep, continuous_reward, reached};
 pub use contract::{
     Action, Collision, Env, GoalReward, Outcome, PhysicsInfo, ResetOptions, Step, StepInfo, sparse_reward,
 };

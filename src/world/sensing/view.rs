@@ -48,6 +48,26 @@ impl View {
         v
     }
 
+    /// The window of radius `radius` that [`write_local`] wrote as `inputs` (its first `2·(2r + 1)²`
+    /// values: blocked, then unknown, per cell); `None` when `inputs` is shorter or `radius` too large.
+    pub fn from_inputs(radius: u16, inputs: &[f32]) -> Option<Self> {
+        if radius > super::MAX_WINDOW {
+            return None;
+        }
+        let n = (2 * radius as usize + 1).pow(2);
+        let (blocked, unknown) = (inputs.get(..n)?, inputs.get(n..2 * n)?);
+        let mut v = Self { radius: radius as u8, ..Self::default() };
+        for i in 0..n {
+            if unknown[i] < 0.5 {
+                v.known[i / 64] |= 1 << (i % 64);
+                if blocked[i] >= 0.5 {
+                    v.blocked[i / 64] |= 1 << (i % 64);
+                }
+            }
+        }
+        Some(v)
+    }
+
     /// The radius (0: no window, an observation of a map-bound encoding).
     pub fn radius(&self) -> u16 {
         self.radius as u16
@@ -107,6 +127,19 @@ pub fn write_local(view: &View, agent: Cell, goal: Cell, distance: GoalDistance,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_window_reads_back_from_its_inputs() {
+        let mut belief = Belief::new(12, 12);
+        belief.mark(Cell::new(4, 5), Knowledge::Blocked);
+        belief.mark(Cell::new(6, 5), Knowledge::Free);
+        let v = View::capture(&belief, Cell::new(5, 5), 3);
+        let mut out = vec![0.0; local_dim(3)];
+        write_local(&v, Cell::new(5, 5), Cell::new(9, 9), GoalDistance::Clipped, &mut out);
+        assert_eq!(View::from_inputs(3, &out), Some(v));
+        assert_eq!(View::from_inputs(3, &out[..10]), None);
+        assert_eq!(View::from_inputs(8, &out), None);
+    }
 
     #[test]
     fn a_window_keeps_what_the_belief_said_and_off_map_is_blocked() {

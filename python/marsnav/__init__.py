@@ -1,0 +1,82 @@
+"""marsnav for Python: the rover's worlds as Gymnasium environments, its trainer and its saved policies.
+
+Importing the package registers three environments:
+
+- ``marsnav/Grid-v0``: the paper's grid task, four moves between 3 m cells (``Discrete(4)``);
+- ``marsnav/Physics-v0``: the same task with the rapier2d rover driving each move;
+- ``marsnav/RoverContinuous-v0``: the continuous-control world (speed and turn rate).
+
+Each observes a goal-conditioned ``Dict`` (``observation``, ``achieved_goal``, ``desired_goal``) and has
+a vectorised ``compute_reward`` computed by the same Rust function the trainer uses, so that
+Stable-Baselines3's ``HerReplayBuffer`` works unchanged. ``marsnav.vector`` steps many grid worlds in
+one call. ``marsnav.train`` runs the Rust trainer into a run folder; ``marsnav.Policy.load`` reads a
+saved policy; ``marsnav.ray.sweep`` runs grids of training runs on a Ray cluster.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Mapping, Optional
+
+import gymnasium
+
+from . import _native
+from .envs import GridEnv, PhysicsEnv, RoverContinuousEnv, VectorGridEnv, vector
+from .policy import Policy
+
+__version__ = _native.__version__
+
+__all__ = [
+    "GridEnv",
+    "PhysicsEnv",
+    "RoverContinuousEnv",
+    "VectorGridEnv",
+    "Policy",
+    "vector",
+    "train",
+    "eval_goals",
+    "bundled_terrains",
+]
+
+
+def train(config: Mapping[str, Any]) -> dict:
+    """Train as ``marsnav train`` would and return the run's ``summary.json`` as a dict.
+
+    ``config`` holds the command's flags by name (``algo``, ``terrain``, ``obs``, ``env``, ``levels``,
+    ``episodes``, ``seed``, ``config`` (a TOML file), ``out`` (the run folder), ``set`` (a list of
+    ``KEY=VALUE`` strings)); every other key is a setting, dotted (``"dqn.gamma": 0.9``) or nested
+    (``"dqn": {"gamma": 0.9}``). The run folder is written exactly as the command line writes it, without
+    a recording. The GIL is released while training; Ctrl-C stops the run with its checkpoint saved and
+    raises ``KeyboardInterrupt``. A bad configuration raises ``ValueError`` with the library's message.
+    """
+    if not isinstance(config, Mapping):
+        raise ValueError(f"the configuration must be a dict, got {type(config).__name__}")
+    plain = {k: os.fspath(v) if isinstance(v, os.PathLike) else v for k, v in config.items()}
+    return json.loads(_native.train(json.dumps(plain)))
+
+
+def eval_goals(terrain: str, n: Optional[int] = None, seed: int = 0) -> list[tuple[int, int]]:
+    """The goals ``marsnav eval --terrain TERRAIN --goals N --seed SEED`` runs, in its order (every
+    reachable goal once when ``n`` is None): reset a marsnav env with ``options={"goal": g}`` for each to
+    run the same episodes in Python."""
+    return [tuple(g) for g in _native.eval_goals(str(terrain), n, int(seed))]
+
+
+def bundled_terrains() -> list[str]:
+    """The names of the terrains that ship with marsnav."""
+    return list(_native.bundled_terrains())
+
+
+def _register() -> None:
+    specs = {
+        "marsnav/Grid-v0": ("marsnav.envs:GridEnv", "marsnav.envs:vector"),
+        "marsnav/Physics-v0": ("marsnav.envs:PhysicsEnv", None),
+        "marsnav/RoverContinuous-v0": ("marsnav.envs:RoverContinuousEnv", None),
+    }
+    for env_id, (entry, vector_entry) in specs.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry, vector_entry_point=vector_entry)
+
+
+_register()

@@ -1,0 +1,106 @@
+"""Python and the command line agree: the same episodes from the same seed, the same training summary."""
+
+import gymnasium
+import numpy as np
+import pytest
+
+import marsnav
+from conftest import SMALL_RUN
+
+#: Fields of a summary that measure the machine rather than the run.
+WALL = {"wall_s", "env_steps_per_s", "machine"}
+
+
+def _strip(summary):
+    return {k: v for k, v in summary.items() if k not in WALL}
+
+
+def test_the_same_seed_gives_the_same_episodes_as_marsnav_eval(cli, small_policy):
+    report = cli("eval", "--policy", small_policy, "--goals", 12, "--seed", 7, "--json", "--per-episode")
+    episodes = report["fields"][0]["episodes"]
+    goals = marsnav.eval_goals(SMALL_RUN["terrain"], 12, seed=7)
+    assert [tuple(e["goal"].values()) if isinstance(e["goal"], dict) else tuple(e["goal"]) for e in episodes] == goals
+    policy = marsnav.Policy.load(small_policy)
+    env = gymnasium.make("marsnav/Grid-v0", terrain=SMALL_RUN["terrain"])
+    for goal, expected in zip(goals, episodes):
+        obs, _ = env.reset(seed=7, options={"goal": goal})
+        policy.reset()
+        steps, outcome = 0, None
+        while outcome is None:
+            obs, _, terminated, truncated, info = env.step(policy.act(obs, env))
+            steps += 1
+            outcome = info["outcome"]
+        assert (outcome, steps) == (expected["outcome"], expected["steps"]), goal
+
+
+def test_train_returns_the_summary_the_cli_writes(cli, tmp_path):
+    by_cli = cli("train", "--algo", "gdh-dqn", "--terrain", "paper-10x10", "--episodes", 200, "--seed", 5,
+                 "--set", "dqn.gamma=0.95", "--no-record", "--out", tmp_path / "cli", "--json")
+    by_python = marsnav.train({"algo": "gdh-dqn", "terrain": "paper-10x10", "episodes": 200, "seed": 5,
+                               "dqn": {"gamma": 0.95}, "out": tmp_path / "py"})
+    assert _strip(by_python) == _strip(by_cli)
+    assert by_python["episodes"] == 200 and by_python["levels"] >= 1
+    for name in ["summary.json", "curve.csv", "eval.csv", "config.toml", "policy/policy.json", "policy-best/policy.json"]:
+        assert (tmp_path / "py" / name).exists(), name
+    assert (tmp_path / "py" / "curve.csv").read_text() == (tmp_path / "cli" / "curve.csv").read_text()
+
+
+@pytest.mark.parametrize(
+    "config,message",
+    [
+        ({"algo": "dqn-fast"}, "dqn-fast"),
+        ({"dqn.gamma": 2.0}, "gamma"),
+        ({"no_such_setting": 1}, "unknown setting 'no_such_setting'"),
+        ({"episodes": -3}, "episodes"),
+        ({"terrain": "nowhere.txt"}, "nowhere.txt"),
+        ([1, 2], "must be a dict"),
+    ],
+)
+def test_bad_training_configurations_raise_value_error(config, message, tmp_path):
+    if isinstance(config, dict):
+        config = {**config, "out": str(tmp_path / "never")}
+    with pytest.raises(ValueError, match=message):
+        marsnav.train(config)
+    assert not (tmp_path / "never").exists()
+
+
+def test_a_policy_acts_as_its_q_values_say_and_exposes_its_weights(small_policy):
+    policy = marsnav.Policy.load(small_policy)
+    meta = policy.meta
+    assert policy.levels == 1 and meta["algo"] == "dqn-her"
+    weights = policy.weights()
+    sizes = meta["sizes"]
+    for i in range(len(sizes) - 1):
+        assert weights[f"{2 * i}.weight"].shape == (sizes[i + 1], sizes[i])
+        assert weights[f"{2 * i}.bias"].shape == (sizes[i + 1],)
+    env = gymnasium.make("marsnav/Grid-v0", terrain=SMALL_RUN["terrain"])
+    obs, _ = env.reset(seed=0)
+    for _ in range(10):
+        x = env.unwrapped.core.network_input()
+        # The weights reproduce the network: ReLU between the layers, none after the last.
+        h = x
+        for i in range(len(sizes) - 1):
+            h = weights[f"{2 * i}.weight"] @ h + weights[f"{2 * i}.bias"]
+            if i < len(sizes) - 2:
+                h = np.maximum(h, 0)
+        q = policy.q_values(x)
+        assert np.allclose(h, q, atol=1e-4)
+        action = policy.act(obs)
+        assert action == int(np.argmax(q))
+        obs, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            obs, _ = env.reset()
+    with pytest.raises(ValueError, match="no level 1"):
+        policy.weights(1)
+
+
+def test_a_policy_refuses_what_it_cannot_act_on(small_policy, tmp_path):
+    with pytest.raises(ValueError):
+        marsnav.Policy.load(tmp_path / "missing")
+    policy = marsnav.Policy.load(small_policy)
+    bigger = gymnasium.make("marsnav/Grid-v0", terrain="paper-20x20")
+    obs, _ = bigger.reset(seed=0)
+    with pytest.raises(ValueError, match="20"):
+        policy.act(obs, bigger)
+    with pytest.raises(ValueError, match="Dict observation"):
+        policy.act([0.0, 1.0])

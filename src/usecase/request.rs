@@ -1,0 +1,124 @@
+//! A training run as `marsnav train` asks for it: its flags as one value, from which the command line,
+//! the Python package and sweeps all build the same [`RunSpec`].
+
+use std::path::{Path, PathBuf};
+
+use super::run::{RunSpec, default_out_dir};
+use crate::agent::hierarchy::Levels;
+use crate::error::Error;
+use crate::train::{Algo, EnvKind, TrainConfig};
+use crate::world::env::ObsEncoding;
+use crate::world::terrain::{DEFAULT_TERRAIN, GenSpec, Terrain};
+
+/// What a training run is asked to be; every `None` keeps the configuration file's value (or the
+/// default).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrainRequest {
+    /// A TOML configuration file the settings start from.
+    pub config: Option<PathBuf>,
+    /// The observation, applied first: it chooses the defaults ([`TrainConfig::defaults_for`]) the file
+    /// and the other settings are written over.
+    pub obs: Option<ObsEncoding>,
+    /// The learner.
+    pub algo: Option<Algo>,
+    /// Levels of the hierarchy.
+    pub levels: Option<Levels>,
+    /// The world trained in.
+    pub env: Option<EnvKind>,
+    /// Training episodes.
+    pub episodes: Option<u64>,
+    /// The seed of every random stream.
+    pub seed: Option<u64>,
+    /// `key=value` assignments over the configuration ([`TrainConfig::set`]), in order.
+    pub set: Vec<String>,
+    /// Whether to write a recording (`record.enabled`).
+    pub record: Option<bool>,
+    /// Record every n-th training episode (`record.every`).
+    pub record_every: Option<u64>,
+    /// Terrain file, bundled name or generator spec; a spec with a seed range trains on a pool of its
+    /// fields ([`DEFAULT_TERRAIN`] when `None`).
+    pub terrain: Option<String>,
+    /// The run folder (a fresh one under the runs root when `None`, [`default_out_dir`]).
+    pub out: Option<PathBuf>,
+}
+
+impl TrainRequest {
+    /// The configuration the request asks for, checked.
+    pub fn config(&self) -> Result<TrainConfig, Error> {
+        let mut cfg = match (self.obs, &self.config) {
+            (Some(obs), Some(path)) => TrainConfig::from_file_over(&TrainConfig::defaults_for(obs), path)?,
+            (Some(obs), None) => TrainConfig::defaults_for(obs),
+            (None, Some(path)) => TrainConfig::from_file(path)?,
+            (None, None) => TrainConfig::default(),
+        };
+        if let Some(algo) = self.algo {
+            cfg.algo = algo;
+        }
+        if let Some(levels) = self.levels {
+            cfg.hier.levels = levels;
+        }
+        if let Some(env) = self.env {
+            cfg.env = env;
+        }
+        if let Some(n) = self.episodes {
+            cfg.episodes = n;
+        }
+        if let Some(s) = self.seed {
+            cfg.seed = s;
+        }
+        for s in &self.set {
+            cfg.set(s)?;
+        }
+        if let Some(on) = self.record {
+            cfg.record.enabled = on;
+        }
+        if let Some(n) = self.record_every {
+            cfg.record.every = n;
+        }
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// The run: configuration, terrain (the first field of a pool) and folder, with run folders made
+    /// under `runs_root` when the request names none.
+    pub fn spec(&self, runs_root: &Path) -> Result<RunSpec, Error> {
+        let mut config = self.config()?;
+        let name = self.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
+        let terrain = match GenSpec::parse(name)? {
+            Some(g) if g.last_seed.is_some() => {
+                config.pool.fields = name.to_string();
+                g.terrain(&config.physics.raster)?
+            }
+            _ => Terrain::resolve(name, &config.physics.raster)?,
+        };
+        let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &terrain));
+        Ok(RunSpec { terrain, config, out })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_apply_in_the_command_lines_order() {
+        let r = TrainRequest {
+            obs: Some(ObsEncoding::Local),
+            algo: Some(Algo::DqnHer),
+            episodes: Some(7),
+            set: vec!["dqn.adam.lr=0.002".into()],
+            terrain: Some("gen:gusev:30x30:0-3".into()),
+            out: Some("x".into()),
+            ..TrainRequest::default()
+        };
+        let spec = r.spec(Path::new("runs")).unwrap();
+        assert_eq!(spec.config.obs, ObsEncoding::Local);
+        assert_eq!(spec.config.algo, Algo::DqnHer);
+        assert_eq!(spec.config.episodes, 7);
+        assert_eq!(spec.config.dqn.adam.lr, 0.002);
+        assert_eq!(spec.config.pool.fields, "gen:gusev:30x30:0-3");
+        assert_eq!(spec.out, PathBuf::from("x"));
+        let bad = TrainRequest { set: vec!["dqn.nope=1".into()], ..TrainRequest::default() };
+        assert!(bad.config().unwrap_err().to_string().contains("dqn.nope"));
+    }
+}
