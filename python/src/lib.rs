@@ -11,11 +11,11 @@
 //! - [`policy::PolicyCore`]: a saved policy, acting greedily, its weights as arrays.
 //! - [`run`]: training into a run folder and tabulating run folders, as the command line does.
 
-mod continuous;
-mod policy;
-mod run;
-mod vector;
-mod world;
+pub mod continuous;
+pub mod policy;
+pub mod run;
+pub mod vector;
+pub mod world;
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
