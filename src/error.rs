@@ -25,13 +25,14 @@ pub enum Error {
         /// Why it cannot be used.
         reason: String,
     },
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    /// Reading or writing a file failed. The message holds the system's reason, and the error offers no
+    /// `source()`, so that a report of the chain does not say it twice.
+    #[error("{path}: {error}")]
     Io {
         /// The file or folder.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The system's error.
+        error: std::io::Error,
     },
     /// A configuration that does not parse or holds a value out of range.
     #[error("configuration: {0}")]
@@ -54,6 +55,38 @@ pub enum Error {
         /// The valid names, comma-separated.
         valid: String,
     },
+    /// A run folder named for a new run that already holds one.
+    #[error(
+        "{path} already holds a run: continue it with --resume, choose another --out, or pass --overwrite to \
+         replace it"
+    )]
+    RunExists {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// Training whose numbers went non-finite: it stops, keeping its last good checkpoint.
+    #[error(
+        "training diverged at episode {episode}: level {level}'s {what} is not finite \
+         (lower the learning rate or clip harder); the last good checkpoint is kept"
+    )]
+    Diverged {
+        /// The level (0: the moves).
+        level: usize,
+        /// The episode under way.
+        episode: u64,
+        /// What went non-finite: `loss` or `Q-values`.
+        what: &'static str,
+    },
+    /// A size whose memory this machine does not have, refused before allocating it.
+    #[error("{what}: about {needed} needed, more than the {available} this machine has")]
+    TooLarge {
+        /// What was asked for (`a 20000×20000 field`).
+        what: String,
+        /// The estimate, e.g. `38.4 GB`.
+        needed: String,
+        /// The machine's memory, e.g. `24.0 GB`.
+        available: String,
+    },
     /// A results file (summary, curve, plot) could not be produced.
     #[error("report {path}: {reason}")]
     Report {
@@ -65,8 +98,8 @@ pub enum Error {
 }
 
 /// Shorthand for an I/O error on `path`.
-pub fn io_error(path: impl Into<PathBuf>, source: std::io::Error) -> Error {
-    Error::Io { path: path.into(), source }
+pub fn io_error(path: impl Into<PathBuf>, error: std::io::Error) -> Error {
+    Error::Io { path: path.into(), error }
 }
 
 /// The library's result type.

@@ -10,7 +10,8 @@
 //! | [`output`] | results as files and pictures: `summary.json`, curves, tables, plots, Rerun recordings |
 //! | [`usecase`] | what a user asks for: a run folder, several seeds, a saved policy's evaluation, the transfer check, the paper's tables, a recording of a policy |
 //!
-//! [`error`] is shared by all. The `marsnav` binary is a thin command line over [`usecase`] and
+//! [`error`] is shared by all, and [`durable`] writes every file that a later command reads, whole or
+//! not at all. The `marsnav` binary is a thin command line over [`usecase`] and
 //! [`output`]. Train DQN-HER on the bundled 10×10 map and evaluate the policy greedily on every
 //! reachable goal:
 //!
@@ -30,6 +31,7 @@
 //! ```
 
 pub mod agent;
+pub mod durable;
 pub mod error;
 pub mod output;
 pub mod train;

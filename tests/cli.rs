@@ -283,7 +283,7 @@ fn ctrl_c_leaves_a_checkpoint_and_a_summary() {
     let sent = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     assert_eq!(sent, 0, "SIGINT not delivered");
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(130), "128 + SIGINT; stderr: {}", String::from_utf8_lossy(&out.stderr));
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.path().join("run/summary.json")).unwrap()).unwrap();
     assert_eq!(s["interrupted"], true);

@@ -9,6 +9,7 @@ Each task runs :func:`marsnav.train` in a Ray worker and writes its run folder e
 from __future__ import annotations
 
 import itertools
+import json
 import os
 import re
 import time
@@ -60,6 +61,21 @@ def plan(grid: Mapping[str, Sequence[Any]], seeds: Iterable[int], out: "str | os
     return groups, tasks
 
 
+def _folder_files(folder: Path) -> dict:
+    """Every file of a run folder, by its path inside it."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def _write_missing(folder: Path, files: Mapping[str, bytes]) -> None:
+    """Writes the files a task sent back that the driver does not see (a worker on another node without a
+    shared folder); files already there (the same folder, shared) are left as they are."""
+    for name, data in files.items():
+        path = folder / name
+        if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+
+
 def _train_remote():
     import ray
 
@@ -67,7 +83,8 @@ def _train_remote():
     def train_task(config: dict) -> dict:
         import marsnav
 
-        return marsnav.train(config)
+        marsnav.train(config)
+        return _folder_files(Path(config["out"]))
 
     return train_task
 
@@ -86,7 +103,8 @@ def sweep(
     ``grid`` maps setting names (``algo``, ``terrain``, ``episodes``, any ``--set`` key such as
     ``"dqn.gamma"``) to lists of values. Each task asks Ray for ``cpus_per_task`` CPUs and runs one
     trainer. ``address=None`` starts (or joins) a local Ray instance; ``"auto"`` or ``"ray://HOST:10001"``
-    joins a cluster, on whose every node marsnav must be installed and ``out`` be a shared folder.
+    joins a cluster, on whose every node marsnav must be installed. Each task sends its run folder back,
+    so ``out`` need not be shared between the nodes: the driver writes what it does not see.
     ``init`` is passed on to ``ray.init``. Returns the table as ``marsnav reproduce --json`` prints it: the
     paper's figures (Table ``table``) beside each row's mean over seeds.
     """
@@ -97,7 +115,6 @@ def sweep(
     if not ray.is_initialized():
         ray.init(address=address, **dict(init or {}))
     train_task = _train_remote().options(num_cpus=cpus_per_task)
-    ray.get([train_task.remote(t) for t in tasks])
-    import json
-
+    for task, files in zip(tasks, ray.get([train_task.remote(t) for t in tasks])):
+        _write_missing(Path(task["out"]), files)
     return json.loads(_native.tabulate(str(int(table)), groups, os.fspath(out), time.time() - started))

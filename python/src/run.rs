@@ -13,8 +13,21 @@ use marsnav::train::Quiet;
 use marsnav::usecase::{PaperTable, RowRuns, TrainRequest, tabulate as tabulate_runs, train_to_dir};
 
 /// The keys of a training request that are `marsnav train`'s flags; every other key is a setting.
-const FLAGS: [&str; 12] =
-    ["config", "obs", "algo", "levels", "env", "episodes", "seed", "set", "record", "record_every", "terrain", "out"];
+const FLAGS: [&str; 13] = [
+    "config",
+    "obs",
+    "algo",
+    "levels",
+    "env",
+    "episodes",
+    "seed",
+    "set",
+    "record",
+    "record_every",
+    "terrain",
+    "out",
+    "overwrite",
+];
 
 /// `key=value` assignments for the settings in `value` under `prefix` (nested objects flattened with
 /// dots; a value written as JSON, which TOML reads alike for numbers, booleans, strings and arrays).
@@ -47,13 +60,15 @@ fn request(json: &str) -> Result<TrainRequest, String> {
             Some(v) => v.as_u64().map(Some).ok_or_else(|| format!("'{k}' must be a non-negative integer, got {v}")),
         }
     };
-    let parse = |k: &str| text(k).map(|s| s.map(|s| s.to_string()));
+    fn parsed<T: std::str::FromStr<Err = marsnav::Error>>(s: Option<String>) -> Result<Option<T>, String> {
+        s.map(|s| s.parse()).transpose().map_err(|e: marsnav::Error| e.to_string())
+    }
     let mut r = TrainRequest {
         config: text("config")?.map(PathBuf::from),
-        obs: parse("obs")?.map(|s| s.parse()).transpose().map_err(|e: marsnav::Error| e.to_string())?,
-        algo: parse("algo")?.map(|s| s.parse()).transpose().map_err(|e: marsnav::Error| e.to_string())?,
-        levels: parse("levels")?.map(|s| s.parse()).transpose().map_err(|e: marsnav::Error| e.to_string())?,
-        env: parse("env")?.map(|s| s.parse()).transpose().map_err(|e: marsnav::Error| e.to_string())?,
+        obs: parsed(text("obs")?)?,
+        algo: parsed(text("algo")?)?,
+        levels: parsed(text("levels")?)?,
+        env: parsed(text("env")?)?,
         episodes: count("episodes")?,
         seed: count("seed")?,
         record: match map.get("record") {
@@ -64,6 +79,11 @@ fn request(json: &str) -> Result<TrainRequest, String> {
         record_every: count("record_every")?,
         terrain: text("terrain")?,
         out: text("out")?.map(PathBuf::from),
+        overwrite: match map.get("overwrite") {
+            None | Some(Value::Null) => false,
+            Some(Value::Bool(b)) => *b,
+            Some(v) => return Err(format!("'overwrite' must be true or false, got {v}")),
+        },
         set: Vec::new(),
     };
     match map.get("set") {
@@ -90,7 +110,7 @@ pub fn train(py: Python<'_>, config: &str) -> PyResult<String> {
     let request = request(config).map_err(value_error)?;
     // Wrapped recordings cannot be made here: the wheel is built without them.
     let request = TrainRequest { record: Some(false), ..request };
-    let spec = request.spec(Path::new("runs")).map_err(value_error)?;
+    let spec = request.start(Path::new("runs")).map_err(value_error)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     let worker = std::thread::spawn(move || train_to_dir(&spec, &mut Quiet, &flag).map(|(s, _)| s));

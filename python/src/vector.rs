@@ -17,6 +17,9 @@ use marsnav::world::physics::PhysicsConfig;
 use marsnav::world::sensing::SensingConfig;
 use marsnav::world::terrain::Terrain;
 
+/// Most worlds in one vector env.
+const MAX_WORLDS: usize = 1 << 16;
+
 /// One call's results, before they become arrays.
 #[derive(Default)]
 struct Batch {
@@ -74,8 +77,10 @@ impl VectorCore {
         physics: Option<&str>,
         sensing: Option<&str>,
     ) -> PyResult<Self> {
-        if n == 0 || n > 1 << 20 {
-            return Err(value_error(format!("a vector env holds 1 to 1048576 worlds, not {n}")));
+        // Each world holds its own copy of the task (its distances among them): a bound keeps the memory
+        // of a mistyped count from taking the machine.
+        if n == 0 || n > MAX_WORLDS {
+            return Err(value_error(format!("a vector env holds 1 to {MAX_WORLDS} worlds, not {n}")));
         }
         let encoding: ObsEncoding = obs.parse().map_err(value_error)?;
         let physics: PhysicsConfig = settings(physics, "physics")?;

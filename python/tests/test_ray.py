@@ -40,6 +40,10 @@ def test_a_two_task_sweep_equals_marsnav_reproduce(cli, tmp_path):
     reproduced = cli("reproduce", "--table", 3, "--maps", "paper-10x10", "--algos", "dqn-her,gdh-dqn",
                      "--episodes", 150, "--seeds", 1, "--jobs", 2, "--out", tmp_path / "cli", "--json")
     assert _rows(table) == _rows(reproduced)
+    # A worker on another node writes its folder there; the files it sends back make it here.
+    run = tmp_path / "sweep" / "table-3" / "dqn-her-paper-10x10" / "seed-0"
+    mray._write_missing(tmp_path / "copy", mray._folder_files(run))
+    assert mray._folder_files(tmp_path / "copy") == mray._folder_files(run)
     lines = lambda p: [l for l in p.read_text().splitlines() if l.startswith("| 10x10")]  # noqa: E731
     assert lines(tmp_path / "sweep" / "table-3.md") == lines(tmp_path / "cli" / "table-3.md")
 

@@ -50,5 +50,5 @@ def test_bad_vector_input_raises_value_error():
         vec.step(np.array([0, 1]))
     with pytest.raises(ValueError, match="not a move"):
         vec.step(np.array([0, 1, 9]))
-    with pytest.raises(ValueError, match="1 to 1048576"):
+    with pytest.raises(ValueError, match="1 to 65536"):
         marsnav.vector("paper-10x10", 0)

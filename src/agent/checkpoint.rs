@@ -80,7 +80,13 @@ impl PolicyMeta {
             },
             _ => io_error(&meta_path, e),
         })?;
-        let meta: PolicyMeta = serde_json::from_str(&text)
+        Self::from_json(&text, &meta_path)
+    }
+
+    /// Reads and checks `policy.json`'s text (`meta_path` names it in errors).
+    pub fn from_json(text: &str, meta_path: &Path) -> Result<Self, Error> {
+        let meta_path = meta_path.to_path_buf();
+        let meta: PolicyMeta = serde_json::from_str(text)
             .map_err(|e| Error::Checkpoint { path: meta_path.clone(), reason: format!("unreadable metadata: {e}") })?;
         if meta.format != CHECKPOINT_FORMAT {
             return Err(Error::Checkpoint {
@@ -120,15 +126,21 @@ fn weights_file(level: usize) -> String {
 }
 
 impl Checkpoint {
-    /// Writes the policy into folder `dir` (created if needed).
+    /// Writes the policy as folder `dir`, replacing any folder there as a unit
+    /// ([`crate::durable::replace_dir`]): a reader sees the old policy or the new one, never weights of
+    /// one with the metadata of the other.
     pub fn save(&self, dir: &Path) -> Result<(), Error> {
-        std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+        crate::durable::replace_dir(dir, |at| self.write_into(at))
+    }
+
+    /// Writes the policy's files into the existing folder `dir` (for a caller that adds files of its own
+    /// to the folder before it replaces the old one).
+    pub fn write_into(&self, dir: &Path) -> Result<(), Error> {
         for (level, net) in std::iter::once(&self.net).chain(&self.high).enumerate() {
             save_safetensors(net, &dir.join(weights_file(level)))?;
         }
         let json = serde_json::to_string_pretty(&self.meta).expect("metadata serialises");
-        let meta = dir.join(META_FILE);
-        std::fs::write(&meta, json + "\n").map_err(|e| io_error(meta, e))
+        crate::durable::write(&dir.join(META_FILE), (json + "\n").as_bytes())
     }
 
     /// Reads a policy folder: `dir` itself, or a run folder holding it as `policy/`.
@@ -155,8 +167,14 @@ impl Checkpoint {
         let bad = |reason: String| Err(Error::Checkpoint { path: path.into(), reason });
         let bound = m.obs.is_map_bound();
         if bound && (m.width, m.height) != (g.width(), g.height()) {
+            let bound_to = match m.obs {
+                ObsEncoding::OneHot => {
+                    format!("its inputs are one-hot columns and rows of a {}×{} map", m.width, m.height)
+                }
+                _ => "its inputs are coordinates scaled to the map size".to_string(),
+            };
             return bad(format!(
-                "trained on the {}×{} terrain '{}', but terrain '{}' is {}×{}: its inputs are scaled to the map size",
+                "trained on the {}×{} terrain '{}', but terrain '{}' is {}×{}: {bound_to}",
                 m.width,
                 m.height,
                 m.terrain,

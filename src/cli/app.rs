@@ -18,8 +18,7 @@ pub fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            let text = e.render().to_string();
-            eprintln!("{}", text.lines().next().unwrap_or("error: bad arguments"));
+            eprintln!("{}", one_line(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
@@ -34,10 +33,60 @@ pub fn main() -> ExitCode {
         Command::Report(a) => report(a),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => match super::progress::stopped_by() {
+            Some(signal) => ExitCode::from((128 + signal).clamp(0, 255) as u8),
+            None => ExitCode::SUCCESS,
+        },
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// clap's error message on one line: its first line, the arguments it lists under it, and its tips
+/// ("a similar subcommand exists"), without the usage and the pointer to `--help`.
+fn one_line(text: &str) -> String {
+    let mut head = String::new();
+    let mut listed = Vec::new();
+    let mut tips = Vec::new();
+    for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if head.is_empty() {
+            head = line.to_string();
+        } else if let Some(tip) = line.strip_prefix("tip:") {
+            tips.push(tip.trim().to_string());
+        } else {
+            listed.push(line.to_string());
+        }
+    }
+    if head.is_empty() {
+        head = "error: bad arguments".into();
+    }
+    if !listed.is_empty() {
+        head = format!("{} {}", head, listed.join(", "));
+    }
+    if !tips.is_empty() {
+        head = format!("{head} ({})", tips.join("; "));
+    }
+    head
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn clap_messages_keep_what_they_name_on_one_line() {
+        let missing = "error: the following required arguments were not provided:\n  --policy <POLICY>\n\nUsage: marsnav eval --policy <POLICY>\n\nFor more information, try '--help'.\n";
+        assert_eq!(
+            super::one_line(missing),
+            "error: the following required arguments were not provided: --policy <POLICY>"
+        );
+        let typo = "error: unrecognized subcommand 'trian'\n\n  tip: a similar subcommand exists: 'train'\n\nUsage: marsnav <COMMAND>\n";
+        assert_eq!(
+            super::one_line(typo),
+            "error: unrecognized subcommand 'trian' (tip: a similar subcommand exists: 'train')"
+        );
     }
 }

@@ -5,10 +5,13 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use marsnav::train::TrainConfig;
+#[cfg(feature = "rerun")]
 use marsnav::usecase;
 use marsnav::world::terrain::RasterConfig;
 
-use super::settings::{base_config, load_terrain};
+use super::settings::base_config;
+#[cfg(feature = "rerun")]
+use super::settings::load_terrain;
 
 /// Train and check map-less navigation policies for a Mars rover.
 #[derive(Parser)]
@@ -39,6 +42,7 @@ pub(super) enum Command {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct TrainArgs {
     /// Learner: gdh-dqn, h-dqn, dqn-her, dqn or dqn-shape [default: gdh-dqn, or the config file's]
     #[arg(long)]
@@ -87,6 +91,9 @@ pub(super) struct TrainArgs {
     /// Print the summary as JSON on stdout
     #[arg(long)]
     pub(super) json: bool,
+    /// Replace the run already in --out (by default such a folder is refused)
+    #[arg(long)]
+    pub(super) overwrite: bool,
     #[command(flatten)]
     pub(super) viewer: ViewerArgs,
     /// Record every N-th training episode in recording.rrd [default: 100, or the config file's]
@@ -129,6 +136,7 @@ pub(super) struct ViewerArgs {
 
 /// The saved policy a command runs, and where: shared by `eval` and `record`.
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct PolicyArgs {
     /// Policy folder, or a run folder holding policy/
     #[arg(long, required_unless_present = "planner", conflicts_with = "planner")]
@@ -145,6 +153,7 @@ pub(super) struct PolicyArgs {
 }
 
 impl PolicyArgs {
+    #[cfg(feature = "rerun")]
     /// The evaluation these arguments and `cfg`'s physics describe.
     pub(super) fn eval_spec(&self, cfg: &marsnav::train::TrainConfig) -> Result<usecase::EvalSpec> {
         let terrain = self.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
@@ -153,6 +162,7 @@ impl PolicyArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct RecordArgs {
     #[command(flatten)]
     pub(super) target: PolicyArgs,
@@ -172,6 +182,7 @@ pub(super) struct RecordArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct EvalArgs {
     /// Policy folder, or a run folder holding policy/
     #[arg(long, required_unless_present = "planner", conflicts_with = "planner")]
@@ -212,6 +223,7 @@ pub(super) enum TerrainCommand {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct GenerateArgs {
     /// Site preset: phoenix, insight, gusev, jezero or pathfinder
     #[arg(long)]
@@ -240,6 +252,7 @@ pub(super) struct GenerateArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct ShowArgs {
     /// Terrain file, gen:PRESET[:WxH][:SEED] or bundled name
     pub(super) terrain: String,
@@ -254,6 +267,7 @@ pub(super) struct ShowArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct TransferArgs {
     /// Policy folder, or a run folder holding policy/
     #[arg(long)]
@@ -285,6 +299,7 @@ pub(super) struct TransferArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct ReproduceArgs {
     /// The paper's table: 2 (DQN-HER, DQN, DQN-SHAPE on 10x10 and 20x20) or 3 (GDH-DQN, H-DQN, DQN-HER
     /// on 10x10, 20x20 and 20x30)
@@ -320,6 +335,7 @@ pub(super) struct ReproduceArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct ReportArgs {
     /// Run folders (each with its `summary.json`)
     #[arg(required = true, value_name = "DIR")]

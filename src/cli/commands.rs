@@ -6,10 +6,12 @@ use anyhow::{Context, Result};
 use marsnav::output::{eval_figures, eval_table, plot_field, runs_markdown, runs_table};
 use marsnav::train::{TrainObserver, merge_toml, set_key};
 use marsnav::usecase::{self, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
-use marsnav::world::terrain::{GeneratorConfig, RasterConfig, Terrain, generate, parse_cells, survey};
+use marsnav::world::terrain::{
+    GenSpec, GeneratorConfig, LARGE_FIELD_CELLS, RasterConfig, Terrain, check_cells, generate, parse_cells, survey,
+};
 
 use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
-use super::progress::{ProgressDisplay, interrupt_flag};
+use super::progress::{ProgressDisplay, Working, interrupt_flag};
 use super::settings::{base_config, default_jobs, load_fields};
 
 pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
@@ -156,11 +158,16 @@ pub(super) fn terrain_generate(a: GenerateArgs) -> Result<()> {
     }
     let raster = RasterConfig { margin: a.margin, ..RasterConfig::default() };
     let name = a.out.file_stem().map_or_else(|| a.preset.clone(), |s| s.to_string_lossy().into_owned());
+    let [w, h] = cfg.cells;
+    check_cells(w as u64, h as u64)?;
+    let working = (w as u64 * h as u64 >= LARGE_FIELD_CELLS)
+        .then(|| Working::start(&format!("generating a {w}×{h} {} field", a.preset)));
     let field = generate(&cfg, a.seed, &raster, &name)?;
+    drop(working);
     let rocks = field.rocks.len();
     let craters = field.craters.len();
     let json = field.to_json();
-    std::fs::write(&a.out, json).with_context(|| format!("writing {}", a.out.display()))?;
+    marsnav::durable::write(&a.out, json.as_bytes())?;
     eprintln!(
         "{}: {}×{} cells ({} m × {} m), {rocks} rocks, {craters} craters, {} sand patches",
         a.out.display(),
@@ -176,8 +183,16 @@ pub(super) fn terrain_generate(a: GenerateArgs) -> Result<()> {
 pub(super) fn terrain_show(a: ShowArgs) -> Result<()> {
     let cfg = a.settings.config()?;
     let raster = cfg.physics.raster;
+    let working = match GenSpec::parse(&a.terrain) {
+        Ok(Some(g)) if g.cells[0] as u64 * g.cells[1] as u64 >= LARGE_FIELD_CELLS => {
+            check_cells(g.cells[0] as u64, g.cells[1] as u64)?;
+            Some(Working::start(&format!("generating {}: {}×{} cells", a.terrain, g.cells[0], g.cells[1])))
+        }
+        _ => None,
+    };
     let terrain = Terrain::resolve(&a.terrain, &raster)?;
     let s = survey(&terrain, raster.hazard_height);
+    drop(working);
     if let Some(png) = &a.png {
         plot_field(png, &terrain.name, &terrain, raster.hazard_height)?;
     }

@@ -1,25 +1,71 @@
-//! Progress on the terminal, and Ctrl-C.
+//! Progress on the terminal, and Ctrl-C (SIGINT) and SIGTERM.
 
 use std::io::IsTerminal;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use marsnav::output::eval_figures;
 use marsnav::train::{Progress, TrainObserver};
 
-/// Set by the first Ctrl-C (training stops after the episode, writing its checkpoint and results);
-/// a second Ctrl-C exits at once.
+/// The signal that stopped the command (its number), 0 while none has.
+static STOPPED_BY: AtomicI32 = AtomicI32::new(0);
+
+/// Set by the first Ctrl-C or SIGTERM (what schedulers send before they kill a job): training stops after
+/// the episode, writing its checkpoint and results; a second signal exits at once.
 pub(super) fn interrupt_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
-    let _ = ctrlc::set_handler(move || {
-        if f.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+            std::thread::spawn(move || {
+                for signal in signals.forever() {
+                    if f.swap(true, Ordering::SeqCst) {
+                        std::process::exit(128 + signal);
+                    }
+                    STOPPED_BY.store(signal, Ordering::SeqCst);
+                    let what = if signal == SIGTERM { "terminated" } else { "Ctrl-C" };
+                    eprintln!("\n{what}: stopping after this episode (again to quit at once)…");
+                }
+            });
         }
-        eprintln!("\nstopping after this episode (Ctrl-C again to quit at once)…");
-    });
+    }
     flag
+}
+
+/// The signal that stopped the command, if one did: the command then exits with 128 + its number
+/// (130 for Ctrl-C, 143 for SIGTERM), the shells' convention, after writing what it writes.
+pub(super) fn stopped_by() -> Option<i32> {
+    Some(STOPPED_BY.load(Ordering::SeqCst)).filter(|&s| s != 0)
+}
+
+/// A long step under way (a large field being generated): a spinner with the elapsed time on a terminal,
+/// one note line otherwise; cleared when dropped.
+pub(super) struct Working(Option<ProgressBar>);
+
+impl Working {
+    /// Says that `what` has begun.
+    pub(super) fn start(what: &str) -> Self {
+        if !std::io::stderr().is_terminal() {
+            eprintln!("note: {what} …");
+            return Self(None);
+        }
+        let bar = ProgressBar::new_spinner();
+        bar.set_style(ProgressStyle::with_template("{spinner} {msg} {elapsed}").expect("a valid template"));
+        bar.set_message(what.to_string());
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        Self(Some(bar))
+    }
+}
+
+impl Drop for Working {
+    fn drop(&mut self) {
+        if let Some(bar) = &self.0 {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// A progress bar on a terminal, a plain line every 5 % otherwise.

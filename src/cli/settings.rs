@@ -23,6 +23,7 @@ pub(super) fn default_jobs(jobs: Option<u64>) -> usize {
     jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize)
 }
 
+#[cfg(feature = "rerun")]
 pub(super) fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain> {
     let terrain = Terrain::resolve(spec, raster)?;
     note_unreachable(&terrain)?;
@@ -30,7 +31,7 @@ pub(super) fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain>
 }
 
 /// The fields `specs` name (seed ranges expanded); a single field gets the note on unreachable cells that
-/// [`load_terrain`] prints.
+/// `load_terrain` prints.
 pub(super) fn load_fields(specs: &[String], raster: &RasterConfig) -> Result<Vec<Terrain>> {
     if specs.is_empty() {
         return Ok(Vec::new());

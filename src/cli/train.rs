@@ -29,8 +29,9 @@ pub(super) fn train(a: TrainArgs) -> Result<()> {
         record_every: a.record_every,
         terrain: a.terrain.clone(),
         out: a.out.clone(),
+        overwrite: a.overwrite,
     };
-    let spec = request.spec(Path::new("runs"))?;
+    let spec = request.start(Path::new("runs"))?;
     if spec.config.pool.fields.is_empty() {
         note_unreachable(&spec.terrain)?;
     }
@@ -104,6 +105,16 @@ fn resume(dir: &Path, episodes: Option<u64>, json: bool) -> Result<()> {
         Some(n) => n,
         None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
     };
+    match usecase::resume_point(dir).with_context(|| format!("resuming {}", dir.display()))? {
+        usecase::ResumePoint { state_episode: None, .. } => {
+            eprintln!("note: {} holds no training state yet: the run starts over from episode 0", dir.display())
+        }
+        usecase::ResumePoint { state_episode: Some(s), policy_episode: Some(p) } if p > s => eprintln!(
+            "note: the run was stopped while saving its evaluation at episode {p}: it goes back to the one at \
+             episode {s} and continues from there"
+        ),
+        _ => {}
+    }
     let mut progress = ProgressDisplay::new(planned);
     let (summary, _) = usecase::resume_dir(dir, episodes, &mut progress, &stop)
         .with_context(|| format!("resuming {}", dir.display()))?;

@@ -1,18 +1,18 @@
-//! Writing result files.
+//! Writing result files, each whole or not at all ([`crate::durable`]).
 
 use std::path::Path;
 
 use serde::Serialize;
 
-use crate::error::{Error, io_error};
+use crate::error::Error;
 
 /// Writes `value` as pretty JSON to `path`.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), Error> {
     let text = serde_json::to_string_pretty(value).expect("results serialise");
-    std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))
+    crate::durable::write(path, (text + "\n").as_bytes())
 }
 
-/// Writes `text` to `path`.
+/// Writes `text` to `path`, whole or not at all.
 pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
-    std::fs::write(path, text).map_err(|e| io_error(path, e))
+    crate::durable::write(path, text.as_bytes())
 }

@@ -106,9 +106,16 @@ pub fn plot_bands(path: &Path, title: &str, bands: &[WindowBand]) -> Result<(), 
     plot(path, title, bands, &[], ": mean, min–max over seeds")
 }
 
+/// Fails with the system's reason when `path` cannot be written (a missing folder, a file where a folder
+/// should be), which the image encoder would report only in its own debug text.
+fn writable(path: &Path) -> Result<(), Error> {
+    std::fs::File::create(path).map(|_| ()).map_err(|e| crate::error::io_error(path, e))
+}
+
 /// Rates per window (with their bands, and the evaluations as points) above the mean steps per window.
 fn plot(path: &Path, title: &str, bands: &[WindowBand], evals: &[(u64, EvalStats)], label: &str) -> Result<(), Error> {
     register_font();
+    writable(path)?;
     let fail = |e: String| Error::Report { path: path.into(), reason: e };
     let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
@@ -179,6 +186,7 @@ pub struct Series<'a> {
 /// per window with a shaded min–max band over seeds, above the mean steps per episode.
 pub fn plot_comparison(path: &Path, title: &str, series: &[Series]) -> Result<(), Error> {
     register_font();
+    writable(path)?;
     let fail = |e: String| Error::Report { path: path.into(), reason: e };
     let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
@@ -221,6 +229,7 @@ pub fn plot_transfer(
     episodes: &[(Cell, Outcome, Outcome)],
 ) -> Result<(), Error> {
     register_font();
+    writable(path)?;
     let fail = |e: String| Error::Report { path: path.into(), reason: e };
     let g = &terrain.grid;
     let (w, h) = (g.width() as i32, g.height() as i32);
@@ -281,6 +290,7 @@ const BLOCKED: RGBColor = RGBColor(40, 50, 120);
 /// them) and the start.
 pub fn plot_field(path: &Path, title: &str, terrain: &Terrain, hazard_height: f32) -> Result<(), Error> {
     register_font();
+    writable(path)?;
     let fail = |e: String| Error::Report { path: path.into(), reason: e };
     let field = terrain.field();
     let [sx, sy] = field.size;

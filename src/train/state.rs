@@ -106,12 +106,17 @@ impl TrainState {
         bytes.extend_from_slice(&Self::FORMAT.to_le_bytes());
         postcard::to_extend(self, bytes)
             .map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })
-            .and_then(|bytes| std::fs::write(path, bytes).map_err(|e| io_error(path, e)))
+            .and_then(|bytes| crate::durable::write(path, &bytes))
     }
 
     /// Reads a state written by [`TrainState::save`] of a release with the same [`TrainState::FORMAT`].
     pub fn load(path: &std::path::Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Reads the bytes of a state file (`path` names it in errors).
+    pub fn from_bytes(bytes: &[u8], path: &std::path::Path) -> Result<Self, Error> {
         let bad = |reason: String| Error::Checkpoint { path: path.into(), reason };
         let Some(rest) = bytes.strip_prefix(STATE_MAGIC) else {
             return Err(bad("not a training state of this release (an earlier release's, or another file)".into()));

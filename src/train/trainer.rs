@@ -91,6 +91,8 @@ pub(super) struct Trainer<'c> {
     subgoals: SubgoalCount,
     /// The map of the field the episode runs on.
     grid: Grid,
+    /// The first level whose loss went non-finite, if any: training stops at the episode's end.
+    pub(super) diverged: Option<usize>,
 }
 
 /// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
@@ -135,6 +137,7 @@ impl<'c> Trainer<'c> {
         let spaces = spec.spaces.clone();
         Self {
             cfg,
+            diverged: None,
             virtual_options,
             path: Vec::new(),
             extra: Vec::new(),
@@ -446,7 +449,11 @@ impl<'c> Trainer<'c> {
                     let bonus = self.shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
                     self.batch.push(env, s, s.reward + bonus);
                 }
-                st.window.loss_sum += self.agents[0].learn(&self.batch) as f64;
+                let loss = self.agents[0].learn(&self.batch);
+                if !loss.is_finite() {
+                    self.diverged.get_or_insert(0);
+                }
+                st.window.loss_sum += loss as f64;
                 st.window.loss_n += 1;
             }
         }
@@ -491,8 +498,8 @@ impl<'c> Trainer<'c> {
                         self.batch.discounts.push(h.gamma.powi(s.moves as i32));
                     }
                 }
-                if !self.batch.is_empty() {
-                    self.agents[level].learn(&self.batch);
+                if !self.batch.is_empty() && !self.agents[level].learn(&self.batch).is_finite() {
+                    self.diverged.get_or_insert(level);
                 }
             }
         }

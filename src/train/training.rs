@@ -55,6 +55,10 @@ pub fn train_from(
         let (practice, reset) = t.draw_reset(&*env);
         let sink = observer.train_sink(t.st.episodes + 1);
         let (outcome, steps, goal) = t.episode(env, reset, epsilons, sink)?;
+        if let Some(level) = t.diverged {
+            // Nothing of this run is saved past its last evaluation: that checkpoint stays the good one.
+            return Err(Error::Diverged { level, episode: t.st.episodes, what: "loss" });
+        }
         if let Some(window) = t.count(practice, outcome, steps, goal, epsilons.0) {
             observer.on_window(&window);
         }
@@ -64,6 +68,11 @@ pub fn train_from(
             t.evaluate_and_note(env, observer)?;
             observer.on_state(&t.snapshot(&*env, elapsed()))?;
         }
+    }
+    if !interrupted {
+        // The state where the run ended, before its last partial window closes and its final evaluation:
+        // `--resume --episodes N` extends it exactly as a run of N episodes from the start.
+        observer.on_state(&t.snapshot(&*env, elapsed()))?;
     }
     if t.st.window.episodes > 0 {
         let window = t.close_window(cfg.dqn.epsilon(t.st.episodes as f64 / cfg.episodes as f64));

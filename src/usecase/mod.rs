@@ -23,8 +23,11 @@ pub use eval::{
 pub use record::{RecordSpec, record_planner, record_policy};
 pub use report::read_run;
 pub use reproduce::{PaperFigures, PaperTable, ReproduceSpec, Reproduction, Row, RowRuns, reproduce, tabulate};
-pub use request::TrainRequest;
-pub use run::{RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, train_to_dir, write_terrain};
+pub use request::{TrainRequest, holds_run};
+pub use run::{
+    ResumePoint, RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, resume_point, train_to_dir,
+    write_terrain,
+};
 pub use seeds::{ObserverFactory, SeedsRun, aggregate_runs, aggregate_seeds, seed_specs, train_jobs, train_seeds};
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;

@@ -40,6 +40,13 @@ pub struct TrainRequest {
     pub terrain: Option<String>,
     /// The run folder (a fresh one under the runs root when `None`, [`default_out_dir`]).
     pub out: Option<PathBuf>,
+    /// Whether a run already in `out` is replaced; without it such a folder is refused.
+    pub overwrite: bool,
+}
+
+/// Whether `dir` holds a run (its configuration, state, summary or policy).
+pub fn holds_run(dir: &Path) -> bool {
+    ["config.toml", "state.bin", "summary.json", "policy"].iter().any(|f| dir.join(f).exists())
 }
 
 impl TrainRequest {
@@ -92,7 +99,20 @@ impl TrainRequest {
             _ => Terrain::resolve(name, &config.physics.raster)?,
         };
         let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &terrain));
+        if !self.overwrite && holds_run(&out) {
+            return Err(Error::RunExists { path: out });
+        }
         Ok(RunSpec { terrain, config, out })
+    }
+
+    /// [`TrainRequest::spec`], with the folder cleared when it holds a run to overwrite (so that nothing
+    /// of the old run, such as its recording, stays beside the new one).
+    pub fn start(&self, runs_root: &Path) -> Result<RunSpec, Error> {
+        let spec = self.spec(runs_root)?;
+        if self.overwrite && holds_run(&spec.out) {
+            std::fs::remove_dir_all(&spec.out).map_err(|e| crate::error::io_error(&spec.out, e))?;
+        }
+        Ok(spec)
     }
 }
 
@@ -120,5 +140,15 @@ mod tests {
         assert_eq!(spec.out, PathBuf::from("x"));
         let bad = TrainRequest { set: vec!["dqn.nope=1".into()], ..TrainRequest::default() };
         assert!(bad.config().unwrap_err().to_string().contains("dqn.nope"));
+        // A folder holding a run is refused, unless told to overwrite it; then it is cleared first.
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("run");
+        std::fs::create_dir_all(out.join("policy")).unwrap();
+        std::fs::write(out.join("recording.rrd"), b"old").unwrap();
+        let again = TrainRequest { out: Some(out.clone()), ..TrainRequest::default() };
+        assert!(matches!(again.spec(Path::new("runs")), Err(Error::RunExists { .. })));
+        let replace = TrainRequest { overwrite: true, ..again };
+        assert_eq!(replace.start(Path::new("runs")).unwrap().out, out);
+        assert!(!out.exists(), "the old run is gone, its recording with it");
     }
 }

@@ -152,8 +152,12 @@ impl Checkpointing<'_> {
             high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
             sensing: (self.spec.config.obs == ObsEncoding::Local).then(|| self.spec.config.sensing_resolved()),
         };
-        Checkpoint { meta, net: net.clone(), high: high.to_vec() }.save(dir)?;
-        write_terrain(dir, t)
+        let ckpt = Checkpoint { meta, net: net.clone(), high: high.to_vec() };
+        // The weights, the metadata and the terrain change together.
+        crate::durable::replace_dir(dir, |at| {
+            ckpt.write_into(at)?;
+            write_terrain(at, t)
+        })
     }
 }
 
@@ -193,24 +197,49 @@ pub fn train_to_dir(
     run_in_dir(spec, None, observer, stop)
 }
 
-/// Continues the run in folder `dir` from its last saved state (written at every periodic evaluation
-/// and when training is stopped early), up to `episodes` (by default the number it was started with),
-/// and rewrites its results as if it had never stopped.
+/// Refuses a folder without the configuration and terrain every run folder begins with.
+fn check_run_dir(dir: &Path) -> Result<(), Error> {
+    if dir.join("config.toml").exists() && dir.join(TERRAIN_FILE).exists() {
+        return Ok(());
+    }
+    let what = if dir.is_dir() { "it holds no config.toml and terrain.txt" } else { "no such folder" };
+    Err(Error::Checkpoint { path: dir.into(), reason: format!("not a run folder to resume: {what}") })
+}
+
+/// Where [`resume_dir`] continues a run folder from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ResumePoint {
+    /// Episodes done in the saved state (`None`: no state yet, the run starts over).
+    pub state_episode: Option<u64>,
+    /// Episodes behind the policy in `policy/` (`None`: none saved yet). Later than the state's when the
+    /// run was killed between writing the policy and writing the state: the resumed run rewrites it.
+    pub policy_episode: Option<u64>,
+}
+
+/// Where the run in `dir` would continue from, read without resuming it.
+pub fn resume_point(dir: &Path) -> Result<ResumePoint, Error> {
+    check_run_dir(dir)?;
+    let state_path = dir.join(STATE_FILE);
+    let state_episode = if state_path.exists() { Some(TrainState::load(&state_path)?.run.episodes) } else { None };
+    let policy_episode = PolicyMeta::load(&dir.join(POLICY_DIR)).ok().map(|m| m.episodes);
+    Ok(ResumePoint { state_episode, policy_episode })
+}
+
+/// Continues the run in folder `dir` from its last saved state (written at every periodic evaluation,
+/// when training is stopped early and when it ends), up to `episodes` (by default the number it was
+/// started with), and rewrites its results as if it had never stopped. A run killed before its first
+/// state starts over from its `config.toml` ([`resume_point`] tells which).
 pub fn resume_dir(
     dir: &Path,
     episodes: Option<u64>,
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
+    check_run_dir(dir)?;
     let state_path = dir.join(STATE_FILE);
-    if !state_path.exists() {
-        return Err(Error::Checkpoint {
-            path: dir.into(),
-            reason: format!("no {STATE_FILE}: not a run folder, or stopped before its first evaluation"),
-        });
-    }
-    let state = TrainState::load(&state_path)?;
-    let mut config = TrainConfig::from_file(&dir.join("config.toml"))?;
+    let config_path = dir.join("config.toml");
+    let state = if state_path.exists() { Some(TrainState::load(&state_path)?) } else { None };
+    let mut config = TrainConfig::from_file(&config_path)?;
     if let Some(n) = episodes {
         config.episodes = n;
     }
@@ -219,7 +248,7 @@ pub fn resume_dir(
         .unwrap_or_else(|_| dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
     let terrain = read_terrain(dir, name)?;
     let spec = RunSpec { terrain, config, out: dir.to_path_buf() };
-    run_in_dir(&spec, Some(state), observer, stop)
+    run_in_dir(&spec, state, observer, stop)
 }
 
 fn run_in_dir(

@@ -36,15 +36,21 @@ pub fn save_safetensors(net: &Mlp, path: &Path) -> Result<(), Error> {
     let meta = HashMap::from([("sizes".to_string(), format!("{:?}", net.sizes()))]);
     let bytes = safetensors::serialize(views, Some(meta))
         .map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })?;
-    std::fs::write(path, bytes).map_err(|e| io_error(path, e))
+    crate::durable::write(path, &bytes)
 }
 
 /// Reads weights from `path` into a network of layer widths `sizes`; every tensor must be present with
 /// the shape `sizes` implies, and the error says which one does not fit.
 pub fn load_safetensors(path: &Path, sizes: &[usize]) -> Result<Mlp, Error> {
     let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
+    safetensors_from_bytes(&bytes, sizes, path)
+}
+
+/// Reads a network of layer sizes `sizes` from the bytes of a safetensors file (`path` names it in
+/// errors), refusing what does not fit the sizes and weights that are not finite.
+pub fn safetensors_from_bytes(bytes: &[u8], sizes: &[usize], path: &Path) -> Result<Mlp, Error> {
     let bad = |reason: String| Error::Checkpoint { path: path.into(), reason };
-    let st = SafeTensors::deserialize(&bytes).map_err(|e| bad(format!("not a safetensors file: {e}")))?;
+    let st = SafeTensors::deserialize(bytes).map_err(|e| bad(format!("not a safetensors file: {e}")))?;
     // Check the claimed sizes against the file before allocating a network of them.
     let n_params = sizes.windows(2).try_fold(0usize, |n, p| n.checked_add(p[0].checked_mul(p[1])?.checked_add(p[1])?));
     if n_params.is_none_or(|n| n > bytes.len() / 4) {
@@ -69,7 +75,16 @@ pub fn load_safetensors(path: &Path, sizes: &[usize]) -> Result<Mlp, Error> {
                     t.shape()
                 )));
             }
-            Ok(t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+            let values: Vec<f32> =
+                t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+            // A network with a NaN or an infinity acts on garbage without a sign of it: refuse it.
+            let bad_values = values.iter().filter(|v| !v.is_finite()).count();
+            if bad_values > 0 {
+                return Err(bad(format!(
+                    "tensor {name} holds {bad_values} non-finite value(s) (NaN or infinity): the weights are damaged"
+                )));
+            }
+            Ok(values)
         };
         let wt = read(format!("{}.weight", 2 * i), &[n_out, n_in])?;
         let b = read(format!("{}.bias", 2 * i), &[n_out])?;

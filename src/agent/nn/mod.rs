@@ -15,6 +15,6 @@ mod mlp;
 mod ops;
 
 pub use adam::{Adam, AdamConfig};
-pub use io::{load_safetensors, save_safetensors};
+pub use io::{load_safetensors, safetensors_from_bytes, save_safetensors};
 pub use mlp::{Grads, Mlp, SingleBuffer, Workspace};
 pub use ops::{argmax, argmax_masked, clip_grad_norm, huber};

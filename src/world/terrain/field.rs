@@ -278,6 +278,8 @@ impl Field {
                 ));
             }
         }
+        let (w, h) = self.cells();
+        super::budget::check_cells(w as u64, h as u64)?;
         let p = self.start.position;
         if !(self.inside(p) && self.start.heading.is_finite()) {
             return bad(format!("start.position: ({}, {}) lies outside the field", p[0], p[1]));

@@ -386,6 +386,7 @@ fn draw_rocks(
 pub fn generate(cfg: &GeneratorConfig, seed: u64, raster: &RasterConfig, name: &str) -> Result<Field, Error> {
     cfg.validate()?;
     let [w, h] = cfg.cells;
+    super::budget::check_cells(w as u64, h as u64)?;
     let s = cfg.cell_size as f64;
     let (sx, sy) = (w as f64 * s, h as f64 * s);
     let area = sx * sy;

@@ -7,6 +7,7 @@
 //! a grid by [`rasterise`]. A [`survey`] reads a terrain's figures back.
 
 mod ascii;
+mod budget;
 mod field;
 mod generate;
 mod map;
@@ -16,6 +17,7 @@ mod source;
 mod survey;
 
 pub use ascii::{parse_ascii, write_ascii};
+pub use budget::{BYTES_PER_CELL, LARGE_FIELD_CELLS, check_cells, machine_memory};
 pub use field::{
     ASCII_ROCK_SEED, Crater, CraterObstacle, FIELD_FORMAT, FIELD_VERSION, Field, Obstacle, ObstacleSource,
     PRETTY_MAX_ITEMS, Point, Rock, SandMap, SandPatch, StartPose, cell_centre,
