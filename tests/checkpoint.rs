@@ -148,7 +148,7 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
     assert!(err.to_string().contains("more than 1000"), "{err}");
     let empty = tempfile::tempdir().unwrap();
     let err = marsnav::usecase::resume_dir(empty.path(), None, &mut Quiet, &AtomicBool::new(false)).unwrap_err();
-    assert!(err.to_string().contains("state.bin"), "{err}");
+    assert!(err.to_string().contains("not a run folder to resume"), "{err}");
 
     // A state from another release is refused by its header, not misread.
     let state = b.path().join("state.bin");

@@ -226,7 +226,7 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     assert_eq!(episodes.len(), 5);
     let task =
         marsnav::world::env::Task::new(marsnav::world::terrain::Terrain::bundled("paper-10x10").unwrap()).unwrap();
-    let drawn = marsnav::usecase::draw_goals(&task.goals, Some(5), 2);
+    let drawn = marsnav::usecase::draw_goals(&task.goals, Some(5), 2).unwrap();
     for (ep, goal) in episodes.iter().zip(&drawn) {
         assert_eq!(ep["goal"], serde_json::to_value(goal).unwrap());
         assert!(["success", "collision", "timeout"].contains(&ep["outcome"].as_str().unwrap()), "{ep}");

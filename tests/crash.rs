@@ -199,3 +199,27 @@ fn a_finished_run_is_extended_from_where_it_ended() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["episodes"], 80);
 }
+
+#[test]
+fn a_kill_between_a_policy_and_its_state_goes_back_to_the_evaluation_before() {
+    let d = tempfile::tempdir().unwrap();
+    let args = ["train", "--algo", "dqn", "--no-record", "--set", "eval_every=50", "--episodes", "50", "--out", "r"];
+    assert!(marsnav(&args, d.path()).status.success());
+    let state_at_50 = std::fs::read(d.path().join("r/state.bin")).unwrap();
+    let o = marsnav(&["train", "--resume", "r", "--episodes", "100", "--json"], d.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let finished = figures(serde_json::from_slice(&o.stdout).unwrap());
+    // The state of episode 50 beside the policy of episode 100: what a kill after writing the policy of
+    // the evaluation at episode 100, before its state, leaves.
+    std::fs::write(d.path().join("r/state.bin"), state_at_50).unwrap();
+    let point = marsnav::usecase::resume_point(&d.path().join("r")).unwrap();
+    assert_eq!((point.state_episode, point.policy_episode), (Some(50), Some(100)));
+    let o = marsnav(&["train", "--resume", "r", "--json"], d.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let note = String::from_utf8_lossy(&o.stderr);
+    assert!(note.contains("episode 100") && note.contains("goes back to the one at episode 50"), "{note}");
+    assert_eq!(figures(serde_json::from_slice(&o.stdout).unwrap()), finished, "and comes to the same run");
+    // A folder that is not a run says so.
+    let o = marsnav(&["train", "--resume", "nowhere"], d.path());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a run folder to resume: no such folder"));
+}

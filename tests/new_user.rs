@@ -31,6 +31,9 @@ fn argument_errors_keep_what_clap_names() {
     one_line_error(&marsnav(&["train", "--episode", "5"], d.path()), &["'--episode'", "'--episodes'"], &[]);
     one_line_error(&marsnav(&["train", "--episodes", "-3"], d.path()), &["-3", "--episodes"], &["unexpected argument"]);
     one_line_error(&marsnav(&["eval", "--planner", "astar", "--goals", "-1"], d.path()), &["--goals", "-1"], &[]);
+    // A count past any reasonable run is refused before its memory is taken.
+    let huge = ["record", "--planner", "astar", "--terrain", "paper-10x10", "--episodes", "1000000000000"];
+    one_line_error(&marsnav(&huge, d.path()), &["1000000000000 episodes", "at most 10000000"], &["memory allocation"]);
 }
 
 #[test]

@@ -204,3 +204,37 @@ fn a_planner_recording_shows_what_was_sensed_and_the_plan() {
     let belief = rows["/world/grid/belief/free"];
     assert!((3..=moves + 3).contains(&belief) && rows["/world/grid/belief/blocked"] == belief);
 }
+
+#[test]
+fn a_recording_cut_short_by_a_kill_reads_up_to_where_it_stops() {
+    let d = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_marsnav"))
+        .args(["train", "--episodes", "1000000", "--record-every", "5", "--out", "run", "--set", "eval_every=100"])
+        .current_dir(d.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let file = d.path().join("run/recording.rrd");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::fs::metadata(&file).map_or(0, |m| m.len()) < 200_000 && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().unwrap(); // SIGKILL: no footer, no flush
+    child.wait().unwrap();
+    let reader = std::io::BufReader::new(std::fs::File::open(&file).unwrap());
+    let (mut good, mut entities) = (0usize, BTreeSet::new());
+    for msg in DecoderApp::decode_eager(reader).expect("an rrd file") {
+        // Everything before the cut decodes; the cut itself may end the stream with an error.
+        let Ok(msg) = msg else { break };
+        if let LogMsg::ArrowMsg(store, arrow) = msg
+            && store.kind() == StoreKind::Recording
+        {
+            good += 1;
+            entities.insert(Chunk::from_arrow_msg(&arrow).unwrap().entity_path().to_string());
+        }
+    }
+    assert!(good > 10, "only {good} messages before the cut");
+    assert!(entities.iter().any(|e| e.starts_with("/world/terrain")), "{entities:?}");
+    assert!(entities.contains("/world/train/rover"), "the recorded episodes: {entities:?}");
+}

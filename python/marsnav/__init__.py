@@ -44,8 +44,9 @@ def train(config: Mapping[str, Any]) -> dict:
     """Train as ``marsnav train`` would and return the run's ``summary.json`` as a dict.
 
     ``config`` holds the command's flags by name (``algo``, ``terrain``, ``obs``, ``env``, ``levels``,
-    ``episodes``, ``seed``, ``config`` (a TOML file), ``out`` (the run folder), ``set`` (a list of
-    ``KEY=VALUE`` strings)); every other key is a setting, dotted (``"dqn.gamma": 0.9``) or nested
+    ``episodes``, ``seed``, ``config`` (a TOML file), ``out`` (the run folder; one that holds a run is
+    refused unless ``overwrite`` is true), ``set`` (a list of ``KEY=VALUE`` strings)); every other key is a
+    setting, dotted (``"dqn.gamma": 0.9``) or nested
     (``"dqn": {"gamma": 0.9}``). The run folder is written exactly as the command line writes it, without
     a recording. The GIL is released while training; Ctrl-C stops the run with its checkpoint saved and
     raises ``KeyboardInterrupt``. A bad configuration raises ``ValueError`` with the library's message.

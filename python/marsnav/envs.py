@@ -42,6 +42,12 @@ def _json(settings: Optional[Mapping[str, Any]], what: str) -> Optional[str]:
     return json.dumps(dict(settings))
 
 
+def _render_mode(mode: Optional[str]) -> Optional[str]:
+    if mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode {mode!r} is not supported: use 'rgb_array' or None")
+    return mode
+
+
 def _infos(info: Any, n: int) -> list:
     """The info dicts of a batch of ``n`` transitions (one dict stands for all)."""
     if isinstance(info, Mapping):
@@ -108,9 +114,7 @@ class _DiscreteTask(gymnasium.Env):
         sensing: Optional[Mapping[str, Any]] = None,
         render_mode: Optional[str] = None,
     ):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode {render_mode!r} is not supported: use 'rgb_array' or None")
-        self.render_mode = render_mode
+        self.render_mode = _render_mode(render_mode)
         self.core = _native.WorldCore(
             str(terrain), self._world, obs, int(seed), _json(physics, "physics"), _json(sensing, "sensing")
         )
@@ -215,9 +219,7 @@ class RoverContinuousEnv(gymnasium.Env):
         task: Optional[Mapping[str, Any]] = None,
         render_mode: Optional[str] = None,
     ):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode {render_mode!r} is not supported: use 'rgb_array' or None")
-        self.render_mode = render_mode
+        self.render_mode = _render_mode(render_mode)
         self.core = _native.ContinuousCore(str(terrain), int(seed), _json(physics, "physics"), _json(task, "task"))
         width, height = self.core.size_m
         n = self.core.rays

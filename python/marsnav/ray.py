@@ -97,6 +97,7 @@ def sweep(
     table: int = 3,
     cpus_per_task: float = 1,
     init: Optional[Mapping[str, Any]] = None,
+    overwrite: bool = False,
 ) -> dict:
     """Run every combination of ``grid`` × ``seeds`` as a Ray task and tabulate the runs.
 
@@ -105,12 +106,15 @@ def sweep(
     trainer. ``address=None`` starts (or joins) a local Ray instance; ``"auto"`` or ``"ray://HOST:10001"``
     joins a cluster, on whose every node marsnav must be installed. Each task sends its run folder back,
     so ``out`` need not be shared between the nodes: the driver writes what it does not see.
-    ``init`` is passed on to ``ray.init``. Returns the table as ``marsnav reproduce --json`` prints it: the
+    ``init`` is passed on to ``ray.init``. A run folder that already holds a run is refused (``ValueError``
+    from its task) unless ``overwrite``. Returns the table as ``marsnav reproduce --json`` prints it: the
     paper's figures (Table ``table``) beside each row's mean over seeds.
     """
     import ray
 
     groups, tasks = plan(grid, seeds, out, table)
+    if overwrite:
+        tasks = [{**t, "overwrite": True} for t in tasks]
     started = time.time()
     if not ray.is_initialized():
         ray.init(address=address, **dict(init or {}))

@@ -10,12 +10,9 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use crate::value_error;
-use crate::world::{goal_dim, settings};
+use crate::world::{goal_dim, world_settings};
 use marsnav::world::Cell;
 use marsnav::world::env::{Env, GridEnv, ObsEncoding, Observation, ResetOptions};
-use marsnav::world::physics::PhysicsConfig;
-use marsnav::world::sensing::SensingConfig;
-use marsnav::world::terrain::Terrain;
 
 /// Most worlds in one vector env.
 const MAX_WORLDS: usize = 1 << 16;
@@ -82,11 +79,7 @@ impl VectorCore {
         if n == 0 || n > MAX_WORLDS {
             return Err(value_error(format!("a vector env holds 1 to {MAX_WORLDS} worlds, not {n}")));
         }
-        let encoding: ObsEncoding = obs.parse().map_err(value_error)?;
-        let physics: PhysicsConfig = settings(physics, "physics")?;
-        let sensing: SensingConfig = settings(sensing, "sensing")?;
-        let terrain = Terrain::resolve(terrain, &physics.raster).map_err(value_error)?;
-        physics.validate(terrain.cell_size).map_err(value_error)?;
+        let (terrain, encoding, _, sensing) = world_settings(terrain, obs, physics, sensing)?;
         let (w, h) = (terrain.grid.width(), terrain.grid.height());
         let first = GridEnv::new(terrain, seed)
             .map_err(value_error)?

@@ -62,6 +62,22 @@ pub(crate) fn settings<T: serde::de::DeserializeOwned + Default>(json: Option<&s
     }
 }
 
+/// What every discrete world is made of, read from the constructor's arguments: the terrain, the
+/// encoding, the physics and the sensing settings (checked).
+pub(crate) fn world_settings(
+    terrain: &str,
+    obs: &str,
+    physics: Option<&str>,
+    sensing: Option<&str>,
+) -> PyResult<(Terrain, ObsEncoding, PhysicsConfig, SensingConfig)> {
+    let encoding: ObsEncoding = obs.parse().map_err(value_error)?;
+    let physics: PhysicsConfig = settings(physics, "physics")?;
+    let sensing: SensingConfig = settings(sensing, "sensing")?;
+    let terrain = Terrain::resolve(terrain, &physics.raster).map_err(value_error)?;
+    physics.validate(terrain.cell_size).map_err(value_error)?;
+    Ok((terrain, encoding, physics, sensing))
+}
+
 /// Length of the goal part at the end of `encoding`'s network input on a `width` × `height` map.
 pub(crate) fn goal_dim(encoding: ObsEncoding, width: u16, height: u16) -> usize {
     match encoding {
@@ -165,11 +181,7 @@ impl WorldCore {
         physics: Option<&str>,
         sensing: Option<&str>,
     ) -> PyResult<Self> {
-        let encoding: ObsEncoding = obs.parse().map_err(value_error)?;
-        let physics: PhysicsConfig = settings(physics, "physics")?;
-        let sensing: SensingConfig = settings(sensing, "sensing")?;
-        let terrain = Terrain::resolve(terrain, &physics.raster).map_err(value_error)?;
-        physics.validate(terrain.cell_size).map_err(value_error)?;
+        let (terrain, encoding, physics, sensing) = world_settings(terrain, obs, physics, sensing)?;
         let (w, h) = (terrain.grid.width(), terrain.grid.height());
         let world = match world {
             "grid" => World::Grid(Box::new(
@@ -423,5 +435,8 @@ pub fn eval_goals(terrain: &str, n: Option<usize>, seed: u64, physics: Option<&s
     let physics: PhysicsConfig = settings(physics, "physics")?;
     let terrain = Terrain::resolve(terrain, &physics.raster).map_err(value_error)?;
     let task = marsnav::world::env::Task::new(terrain).map_err(value_error)?;
-    Ok(marsnav::usecase::draw_goals(&task.goals, n, seed).into_iter().map(|c| (c.x, c.y)).collect())
+    // As `marsnav eval` draws them: without repeats, at most every goal once.
+    let n = n.map(|n| n.min(task.goals.len()));
+    let goals = marsnav::usecase::draw_goals(&task.goals, n, seed).map_err(value_error)?;
+    Ok(goals.into_iter().map(|c| (c.x, c.y)).collect())
 }

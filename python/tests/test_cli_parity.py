@@ -43,6 +43,11 @@ def test_train_returns_the_summary_the_cli_writes(cli, tmp_path):
     for name in ["summary.json", "curve.csv", "eval.csv", "config.toml", "policy/policy.json", "policy-best/policy.json"]:
         assert (tmp_path / "py" / name).exists(), name
     assert (tmp_path / "py" / "curve.csv").read_text() == (tmp_path / "cli" / "curve.csv").read_text()
+    # The folder now holds a run: training into it again is refused, unless told to overwrite it.
+    again = {"algo": "dqn", "terrain": "paper-10x10", "episodes": 20, "out": tmp_path / "py"}
+    with pytest.raises(ValueError, match="already holds a run"):
+        marsnav.train(again)
+    assert marsnav.train({**again, "overwrite": True})["algo"] == "dqn"
 
 
 @pytest.mark.parametrize(

@@ -86,7 +86,7 @@ mod tests {
         let typo = "error: unrecognized subcommand 'trian'\n\n  tip: a similar subcommand exists: 'train'\n\nUsage: marsnav <COMMAND>\n";
         assert_eq!(
             super::one_line(typo),
-            "error: unrecognized subcommand 'trian' (tip: a similar subcommand exists: 'train')"
+            "error: unrecognized subcommand 'trian' (a similar subcommand exists: 'train')"
         );
     }
 }

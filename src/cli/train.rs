@@ -101,10 +101,6 @@ fn recorder<O: TrainObserver>(spec: &RunSpec, viewer: &ViewerArgs, inner: O) -> 
 /// `train --resume DIR`.
 fn resume(dir: &Path, episodes: Option<u64>, json: bool) -> Result<()> {
     let stop = interrupt_flag();
-    let planned = match episodes {
-        Some(n) => n,
-        None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
-    };
     match usecase::resume_point(dir).with_context(|| format!("resuming {}", dir.display()))? {
         usecase::ResumePoint { state_episode: None, .. } => {
             eprintln!("note: {} holds no training state yet: the run starts over from episode 0", dir.display())
@@ -115,6 +111,10 @@ fn resume(dir: &Path, episodes: Option<u64>, json: bool) -> Result<()> {
         ),
         _ => {}
     }
+    let planned = match episodes {
+        Some(n) => n,
+        None => TrainConfig::from_file(&dir.join("config.toml"))?.episodes,
+    };
     let mut progress = ProgressDisplay::new(planned);
     let (summary, _) = usecase::resume_dir(dir, episodes, &mut progress, &stop)
         .with_context(|| format!("resuming {}", dir.display()))?;

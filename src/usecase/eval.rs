@@ -93,9 +93,17 @@ pub enum Agent {
     Planner(Planner, SensingConfig),
 }
 
-/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is).
-pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Vec<Cell> {
-    let Some(n) = n else { return all.to_vec() };
+/// Most episodes one draw of goals makes (per field): more would not run in any reasonable time, and a
+/// mistyped count must not take the machine's memory first.
+pub const MAX_EPISODES: usize = 10_000_000;
+
+/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is);
+/// more than [`MAX_EPISODES`] are refused.
+pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Result<Vec<Cell>, Error> {
+    let Some(n) = n else { return Ok(all.to_vec()) };
+    if n > MAX_EPISODES {
+        return Err(Error::Config(format!("{n} episodes: at most {MAX_EPISODES} per field")));
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::with_capacity(n);
     while out.len() < n && !all.is_empty() {
@@ -103,7 +111,7 @@ pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Vec<Cell> {
         round.shuffle(&mut rng);
         out.extend(round.into_iter().take(n - out.len()));
     }
-    out
+    Ok(out)
 }
 
 /// An [`Agent`] ready to run: a policy's checkpoint read from its folder, or a planner.
@@ -210,10 +218,13 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
             }
         };
         kind = env.kind().to_string();
-        let goals = spec.goals.map(|n| {
-            let all = &env.task().goals;
-            draw_goals(all, Some(n.min(all.len())), spec.seed.wrapping_add(i as u64))
-        });
+        let goals = spec
+            .goals
+            .map(|n| {
+                let all = &env.task().goals;
+                draw_goals(all, Some(n.min(all.len())), spec.seed.wrapping_add(i as u64))
+            })
+            .transpose()?;
         let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
         rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats, episodes });

@@ -16,8 +16,8 @@ mod seeds;
 mod transfer;
 
 pub use eval::{
-    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, draw_goals, eval_fields, eval_policy,
-    field_set, policy_terrain,
+    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, MAX_EPISODES, draw_goals, eval_fields,
+    eval_policy, field_set, policy_terrain,
 };
 #[cfg(feature = "rerun")]
 pub use record::{RecordSpec, record_planner, record_policy};

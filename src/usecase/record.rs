@@ -32,7 +32,7 @@ pub fn record_policy(policy: &Path, spec: &RecordSpec, rec: &RecordingStream) ->
     let terrain = env.task().terrain.clone();
     let physics = &spec.eval.physics;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
-    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed);
+    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed)?;
     let prefix = if env.kind() == "physics" { "physics" } else { "grid" };
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover)
         .numbered()
@@ -54,7 +54,7 @@ pub fn record_planner(
     let physics = &spec.eval.physics;
     let mut env = make_env(spec.eval.env, terrain.clone(), physics, ObsEncoding::default(), sensing, 0)?;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
-    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed);
+    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed)?;
     let prefix = if env.kind() == "physics" { "physics" } else { "grid" };
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover).numbered();
     evaluate_with(&mut *env, planner.policy().as_mut(), Some(&goals), Some(&mut logger))

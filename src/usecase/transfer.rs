@@ -101,7 +101,7 @@ pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
     let (_, mut physics) = load_for(&spec.policy, &eval(EnvKind::Physics))?;
     let goals = match spec.goals {
         Goals::All => grid.task().goals.clone(),
-        Goals::Sample { n, seed } => draw_goals(&grid.task().goals, Some(n), seed),
+        Goals::Sample { n, seed } => draw_goals(&grid.task().goals, Some(n), seed)?,
     };
     let cells = grid.task().terrain.grid.len();
     let g = evaluate(&mut *grid, ckpt.policy(cells).as_mut(), Some(&goals))?;

@@ -193,8 +193,26 @@ mod tests {
     use super::*;
     use crate::world::physics::SensorConfig;
 
+    /// Turns towards `bearing` (of the rover's position), then drives at 1 m/s, until the episode ends.
+    fn drive(env: &mut ContinuousEnv, bearing: impl Fn(&Pose2d) -> f32) -> ContinuousStep {
+        for _ in 0..400 {
+            let p = env.sim().pose();
+            let turn = crate::world::physics::angle_diff(bearing(&p), p.heading);
+            let cmd = if turn.abs() > 0.05 {
+                Command { forward: 0.0, turn: 3.0 * turn }
+            } else {
+                Command { forward: 1.0, turn: 0.0 }
+            };
+            let s = env.step(cmd);
+            if s.done() {
+                return s;
+            }
+        }
+        panic!("the episode did not end");
+    }
+
     #[test]
-    fn driving_at_the_goal_reaches_it_and_into_a_rock_collides() {
+    fn driving_at_the_goal_reaches_it_and_into_the_boundary_collides() {
         let terrain = Terrain::bundled("paper-10x10").unwrap();
         let physics =
             PhysicsConfig { sensors: SensorConfig { rays: 5, ..SensorConfig::default() }, ..Default::default() };
@@ -202,42 +220,12 @@ mod tests {
         // The start is (0, 0); its east neighbour is free on the paper's 10×10 map.
         let obs = env.reset(ResetOptions::goal(Cell::new(1, 0))).unwrap();
         assert_eq!(obs.ranges.len(), 5);
-        let bearing = (obs.goal[1] - obs.pose.y).atan2(obs.goal[0] - obs.pose.x);
-        let mut last = None;
-        for _ in 0..200 {
-            let p = env.sim().pose();
-            let turn = crate::world::physics::angle_diff(bearing, p.heading);
-            let cmd = if turn.abs() > 0.05 {
-                Command { forward: 0.0, turn: 3.0 * turn }
-            } else {
-                Command { forward: 1.0, turn: 0.0 }
-            };
-            let s = env.step(cmd);
-            if s.terminated || s.truncated {
-                last = Some(s);
-                break;
-            }
-        }
-        let s = last.expect("the episode ended");
+        let goal = obs.goal;
+        let s = drive(&mut env, |p| (goal[1] - p.y).atan2(goal[0] - p.x));
         assert!(s.terminated && s.reward == 1.0 && s.contact.is_none(), "{s:?}");
         // Straight south from the start leaves the field: the boundary wall is a contact, −1.
         env.reset(ResetOptions::goal(Cell::new(1, 0))).unwrap();
-        let mut hit = None;
-        for _ in 0..400 {
-            let p = env.sim().pose();
-            let turn = crate::world::physics::angle_diff(-std::f32::consts::FRAC_PI_2, p.heading);
-            let cmd = if turn.abs() > 0.05 {
-                Command { forward: 0.0, turn: 3.0 * turn }
-            } else {
-                Command { forward: 1.0, turn: 0.0 }
-            };
-            let s = env.step(cmd);
-            if s.terminated || s.truncated {
-                hit = Some(s);
-                break;
-            }
-        }
-        let s = hit.expect("the episode ended");
+        let s = drive(&mut env, |_| -std::f32::consts::FRAC_PI_2);
         assert!(s.terminated && s.reward == -1.0 && s.contact.is_some(), "{s:?}");
     }
 
