@@ -116,6 +116,10 @@ fn impossible_sizes_are_refused_with_the_estimate_and_large_ones_load() {
     std::fs::write(d.path().join("large.txt"), text).unwrap();
     let o = marsnav(&["terrain", "show", "large.txt", "--json"], d.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // A generation of a million cells or more says it is under way (a note line without a terminal).
+    let o = marsnav(&["terrain", "show", "gen:gusev:1100x1000:0", "--json"], d.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("note: generating gen:gusev:1100x1000:0: 1100×1000 cells"));
 }
 
 #[test]

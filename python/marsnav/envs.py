@@ -66,6 +66,23 @@ def _goal_batch(achieved, desired):
     return a, d, a.shape[:-1]
 
 
+def _batched_reward(achieved_goal, desired_goal, info, flag: str, rule):
+    """``rule(achieved (n, 2), desired (n, 2), ended_on_a_collision (n,))`` over one transition (a scalar)
+    or a batch (its leading shape); ``info[flag]`` marks the transitions that collided."""
+    a, d, shape = _goal_batch(achieved_goal, desired_goal)
+    n = int(np.prod(shape)) if shape else 1
+    collided = np.array([i.get(flag) is not None for i in _infos(info, n)], dtype=bool)
+    reward = rule(a.reshape(-1, 2), d.reshape(-1, 2), collided)
+    return reward.reshape(shape) if shape else np.float32(reward[0])
+
+
+def _canvas(grid: np.ndarray, belief: Optional[np.ndarray]):
+    """The map's image, its height in cells and the pixels per cell."""
+    h, w = grid.shape
+    px = _cell_size_px(w, h)
+    return _paint_grid(grid, belief, px), h, px
+
+
 def _cell_size_px(width: int, height: int) -> int:
     return int(max(4, min(24, 480 // max(width, height))))
 
@@ -151,19 +168,12 @@ class _DiscreteTask(gymnasium.Env):
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """+1 where the achieved cell is the desired one, -1 where the step collided, 0 elsewhere."""
-        a, d, shape = _goal_batch(achieved_goal, desired_goal)
-        n = int(np.prod(shape)) if shape else 1
-        collided = np.array([i.get("collision") is not None for i in _infos(info, n)], dtype=bool)
-        reward = _native.sparse_rewards(a.reshape(-1, 2), d.reshape(-1, 2), collided)
-        return reward.reshape(shape) if shape else np.float32(reward[0])
+        return _batched_reward(achieved_goal, desired_goal, info, "collision", _native.sparse_rewards)
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        grid = self.core.grid()
-        h, w = grid.shape
-        px = _cell_size_px(w, h)
-        image = _paint_grid(grid, self.core.belief(), px)
+        image, h, px = _canvas(self.core.grid(), self.core.belief())
         _paint_cell(image, self.core.goal, h, px, _GOAL, max(1, px // 6))
         pose = self.core.pose
         if pose is None:
@@ -251,19 +261,14 @@ class RoverContinuousEnv(gymnasium.Env):
     def compute_reward(self, achieved_goal, desired_goal, info):
         """+1 within ``goal_radius`` of the desired position, -1 where the step ended on a contact, 0
         elsewhere."""
-        a, d, shape = _goal_batch(achieved_goal, desired_goal)
-        n = int(np.prod(shape)) if shape else 1
-        contact = np.array([i.get("contact") is not None for i in _infos(info, n)], dtype=bool)
-        reward = _native.continuous_rewards(a.reshape(-1, 2), d.reshape(-1, 2), contact, self.core.goal_radius)
-        return reward.reshape(shape) if shape else np.float32(reward[0])
+        radius = self.core.goal_radius
+        rule = lambda a, d, contact: _native.continuous_rewards(a, d, contact, radius)  # noqa: E731
+        return _batched_reward(achieved_goal, desired_goal, info, "contact", rule)
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        grid = self.core.grid()
-        h, w = grid.shape
-        px = _cell_size_px(w, h)
-        image = _paint_grid(grid, None, px)
+        image, h, px = _canvas(self.core.grid(), None)
         size = self.core.cell_size
         gx, gy = self.core.goal
         _paint_cell(image, (gx // size, gy // size), h, px, _GOAL, max(1, px // 6))
@@ -317,14 +322,12 @@ class VectorGridEnv(VectorEnv):
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """As :meth:`GridEnv.compute_reward`; ``info`` may be this env's batched info."""
-        a, d, shape = _goal_batch(achieved_goal, desired_goal)
         if isinstance(info, Mapping) and isinstance(info.get("collision"), np.ndarray):
+            # This env's own batched info: one flag per world.
+            a, d, shape = _goal_batch(achieved_goal, desired_goal)
             collided = np.asarray(info["collision"], dtype=bool).reshape(-1)
-        else:
-            n = int(np.prod(shape)) if shape else 1
-            collided = np.array([i.get("collision") is not None for i in _infos(info, n)], dtype=bool)
-        reward = _native.sparse_rewards(a.reshape(-1, 2), d.reshape(-1, 2), collided)
-        return reward.reshape(shape) if shape else np.float32(reward[0])
+            return _native.sparse_rewards(a.reshape(-1, 2), d.reshape(-1, 2), collided).reshape(shape)
+        return _batched_reward(achieved_goal, desired_goal, info, "collision", _native.sparse_rewards)
 
 
 def vector(

@@ -32,6 +32,8 @@ def test_the_vector_env_steps_like_single_envs(obs):
                 assert np.array_equal(vo[key][i], o[key]), key
             assert (vr[i], vterm[i], vtrunc[i]) == (r, term, trunc)
         assert info["collision"].shape == (n,)
+        # compute_reward on the batch and its info gives the step's rewards (0 on an autoreset step).
+        assert (vec.compute_reward(vo["achieved_goal"], vo["desired_goal"], info) == vr).all()
 
 
 def test_make_vec_and_the_metadata():

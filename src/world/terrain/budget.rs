@@ -5,7 +5,7 @@ use crate::error::Error;
 
 /// Peak bytes per cell of making a field and its grid (generation, rasterisation, the survey), rounded
 /// up from the densest preset: `marsnav terrain show gen:pathfinder:1000x1000:0` peaks at 219 MB, gusev
-/// at 41 MB, jezero at 163 MB (docs/benchmarks.md).
+/// at 41 MB, jezero at 163 MB (docs/reliability.md).
 pub const BYTES_PER_CELL: u64 = 256;
 
 /// Fields of at least this many cells take long enough to make that the command line says so.
