@@ -13,10 +13,12 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, io_error};
 
-/// The temporary sibling of `path` a write goes through (hidden, so that listings skip it).
+/// The temporary sibling of `path` a write goes through: hidden, so that listings skip it, and the same
+/// for every write of `path`, so that what a killed writer left is overwritten (a file) or cleared (a
+/// folder) by the next write. One run folder has one writer.
 fn temp_path(path: &Path, tag: &str) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{tag}-{}", std::process::id()))
+    path.with_file_name(format!(".{name}.{tag}"))
 }
 
 /// Syncs the folder holding `path`, so that a rename in it is on disk.

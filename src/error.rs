@@ -66,7 +66,7 @@ pub enum Error {
     },
     /// Training whose numbers went non-finite: it stops, keeping its last good checkpoint.
     #[error(
-        "training diverged at episode {episode}: level {level}'s {what} is not finite \
+        "training diverged at episode {episode}: level {level}'s loss is not finite \
          (lower the learning rate or clip harder); the last good checkpoint is kept"
     )]
     Diverged {
@@ -74,8 +74,6 @@ pub enum Error {
         level: usize,
         /// The episode under way.
         episode: u64,
-        /// What went non-finite: `loss` or `Q-values`.
-        what: &'static str,
     },
     /// A size whose memory this machine does not have, refused before allocating it.
     #[error("{what}: about {needed} needed, more than the {available} this machine has")]

@@ -62,8 +62,9 @@ def plan(grid: Mapping[str, Sequence[Any]], seeds: Iterable[int], out: "str | os
 
 
 def _folder_files(folder: Path) -> dict:
-    """Every file of a run folder, by its path inside it."""
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+    """Every file of a run folder, by its path inside it (hidden leftovers of interrupted writes aside)."""
+    files = (p for p in sorted(folder.rglob("*")) if p.is_file())
+    return {str(p.relative_to(folder)): p.read_bytes() for p in files if not p.name.startswith(".")}
 
 
 def _write_missing(folder: Path, files: Mapping[str, bytes]) -> None:

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::value_error;
-use crate::world::{Arrays, StepTuple, settings};
+use crate::world::{Arrays, StepTuple, grid_array, rewards_of, settings};
 use marsnav::world::Cell;
 use marsnav::world::env::{ContinuousConfig, ContinuousEnv, ContinuousStep, ResetOptions, continuous_reward};
 use marsnav::world::physics::{Command, PhysicsConfig, SimObservation};
@@ -191,9 +191,7 @@ impl ContinuousCore {
     /// The obstacle map of the grid under the field, as [`crate::world::WorldCore::grid`] gives it.
     fn grid<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<u8>> {
         let g = &self.env.task().terrain.grid;
-        let (w, h) = (g.width() as usize, g.height() as usize);
-        numpy::ndarray::Array2::from_shape_fn((h, w), |(y, x)| g.is_blocked(Cell::new(x as u16, y as u16)) as u8)
-            .into_pyarray(py)
+        grid_array(g, |c| g.is_blocked(c) as u8).into_pyarray(py)
     }
 }
 
@@ -207,17 +205,5 @@ pub fn continuous_rewards<'py>(
     contact: PyReadonlyArray1<'py, bool>,
     radius: f32,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let (a, d, c) = (achieved.as_array(), desired.as_array(), contact.as_array());
-    if a.shape() != d.shape() || a.ncols() != 2 || c.len() != a.nrows() {
-        return Err(value_error(format!(
-            "achieved {:?}, desired {:?} and contact {:?} must be (n, 2), (n, 2) and (n,)",
-            a.shape(),
-            d.shape(),
-            c.shape()
-        )));
-    }
-    let out: Vec<f32> = (0..a.nrows())
-        .map(|i| continuous_reward([a[[i, 0]], a[[i, 1]]], [d[[i, 0]], d[[i, 1]]], c[i], radius))
-        .collect();
-    Ok(out.into_pyarray(py))
+    rewards_of(py, achieved, desired, contact, "contact", |a, d, c| continuous_reward(a, d, c, radius))
 }

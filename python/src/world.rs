@@ -139,7 +139,7 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, step: &Step) -> PyResult<Bound<'py
 }
 
 /// A grid as a `(height, width)` array, row `y` holding the cells of that row.
-fn grid_array(grid: &Grid, value: impl Fn(Cell) -> u8) -> Array2<u8> {
+pub(crate) fn grid_array(grid: &Grid, value: impl Fn(Cell) -> u8) -> Array2<u8> {
     let (w, h) = (grid.width() as usize, grid.height() as usize);
     Array2::from_shape_fn((h, w), |(y, x)| value(Cell::new(x as u16, y as u16)))
 }
@@ -399,6 +399,29 @@ pub(crate) fn observation_of(
     Ok(Observation { agent, goal, view })
 }
 
+/// `rule(achieved, desired, flag)` for each row of `achieved` and `desired` (`(n, 2)`) and its flag in
+/// `flags` (`(n,)`, named `flag_name` in the error when the shapes disagree).
+pub(crate) fn rewards_of<'py>(
+    py: Python<'py>,
+    achieved: PyReadonlyArray2<'py, f32>,
+    desired: PyReadonlyArray2<'py, f32>,
+    flags: PyReadonlyArray1<'py, bool>,
+    flag_name: &str,
+    rule: impl Fn([f32; 2], [f32; 2], bool) -> f32,
+) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    let (a, d, f) = (achieved.as_array(), desired.as_array(), flags.as_array());
+    if a.shape() != d.shape() || a.ncols() != 2 || f.len() != a.nrows() {
+        return Err(value_error(format!(
+            "achieved {:?}, desired {:?} and {flag_name} {:?} must be (n, 2), (n, 2) and (n,)",
+            a.shape(),
+            d.shape(),
+            f.shape()
+        )));
+    }
+    let out: Vec<f32> = (0..a.nrows()).map(|i| rule([a[[i, 0]], a[[i, 1]]], [d[[i, 0]], d[[i, 1]]], f[i])).collect();
+    Ok(out.into_pyarray(py))
+}
+
 /// The library's reward for each row of `achieved` and `desired` cells (`(n, 2)`), with `collision`
 /// marking the steps that ended on a collision.
 #[pyfunction]
@@ -408,23 +431,11 @@ pub fn sparse_rewards<'py>(
     desired: PyReadonlyArray2<'py, f32>,
     collision: PyReadonlyArray1<'py, bool>,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let (a, d, c) = (achieved.as_array(), desired.as_array(), collision.as_array());
-    if a.shape() != d.shape() || a.ncols() != 2 || c.len() != a.nrows() {
-        return Err(value_error(format!(
-            "achieved {:?}, desired {:?} and collision {:?} must be (n, 2), (n, 2) and (n,)",
-            a.shape(),
-            d.shape(),
-            c.shape()
-        )));
-    }
-    let cell = |r: numpy::ndarray::ArrayView1<f32>| Cell::new(r[0].round() as u16, r[1].round() as u16);
-    let out: Vec<f32> = (0..a.nrows())
-        .map(|i| {
-            let collision = c[i].then_some(Collision::Border);
-            sparse_reward(cell(a.row(i)), cell(d.row(i)), &StepInfo { collision, ..StepInfo::default() })
-        })
-        .collect();
-    Ok(out.into_pyarray(py))
+    let cell = |xy: [f32; 2]| Cell::new(xy[0].round() as u16, xy[1].round() as u16);
+    rewards_of(py, achieved, desired, collision, "collision", |a, d, collided| {
+        let info = StepInfo { collision: collided.then_some(Collision::Border), ..StepInfo::default() };
+        sparse_reward(cell(a), cell(d), &info)
+    })
 }
 
 /// The goals `marsnav eval --goals n --seed seed` runs on `terrain` (the first field of a set; field `i`

@@ -57,7 +57,7 @@ pub fn train_from(
         let (outcome, steps, goal) = t.episode(env, reset, epsilons, sink)?;
         if let Some(level) = t.diverged {
             // Nothing of this run is saved past its last evaluation: that checkpoint stays the good one.
-            return Err(Error::Diverged { level, episode: t.st.episodes, what: "loss" });
+            return Err(Error::Diverged { level, episode: t.st.episodes });
         }
         if let Some(window) = t.count(practice, outcome, steps, goal, epsilons.0) {
             observer.on_window(&window);

@@ -28,8 +28,9 @@ pub struct ContinuousConfig {
     /// Distance from the goal cell's centre within which the goal counts as reached, m (half a 3 m cell).
     pub goal_radius: f32,
     /// Control periods per move of the grid task's step limit: the time limit is
-    /// `step_limit × periods_per_move` periods (30 periods of 0.1 s: a quarter turn and a 3 m drive at
-    /// the default top speeds, with time to spare).
+    /// `step_limit × periods_per_move` periods. 30 periods of 0.1 s are about a quarter turn (1.05 s at
+    /// the default top turn rate) and a 3 m drive (2 s at the top speed); the step limit itself, about
+    /// twice a shortest path, is the time to spare.
     pub periods_per_move: u32,
 }
 
