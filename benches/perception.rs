@@ -11,6 +11,7 @@ use adam::bench_adam_step;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use marsnav::agent::DqnConfig;
 use marsnav::agent::nn::{Mlp, argmax};
+use marsnav::agent::symmetric::{ActionFrame, SymmetricValues};
 use marsnav::train::{Algo, Quiet, TrainConfig, train};
 use marsnav::world::Cell;
 use marsnav::world::env::{Env, GridEnv, ObsEncoding, ResetOptions};
@@ -48,6 +49,16 @@ fn sense_encode_act(c: &mut Criterion) {
             let view = View::capture(&belief, black_box(at), cfg.window);
             write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
             argmax(net.forward_one(&x, &mut buf))
+        })
+    });
+    // What a local policy does at every decision: the values averaged over the eight symmetries.
+    let mut sym = SymmetricValues::new(cfg.window, ActionFrame::Moves);
+    let name = format!("local net {:?}: capture + encode + forward ×8 (symmetric) + argmax", net.sizes());
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), cfg.window);
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
+            argmax(sym.q_values(&net, &mut buf, &x))
         })
     });
 }

@@ -53,7 +53,10 @@ class Policy:
         return int(self._core.act(f32(o), f32(a), f32(d), _world_core(env)))
 
     def q_values(self, network_input) -> np.ndarray:
-        """The moves' Q-values for a whole network input (``env.unwrapped.core.network_input()``)."""
+        """The values the moves are chosen by, for a whole network input
+        (``env.unwrapped.core.network_input()``): the network's Q-values, averaged over the grid's eight
+        turns and mirrors for a local policy (which acts so unless trained with
+        ``sensing.symmetric = false``); the raw network is ``weights()``."""
         return self._core.q_values(np.ascontiguousarray(network_input, dtype=np.float32).reshape(-1))
 
     def weights(self, level: int = 0) -> dict:

@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 
 use crate::value_error;
 use crate::world::{WorldCore, observation_of};
+use marsnav::agent::symmetric::{Acting, ActionFrame, SymmetricValues};
 use marsnav::agent::{Checkpoint, Policy};
 use marsnav::train::EnvKind;
 use marsnav::usecase::{make_env, policy_terrain};
@@ -77,7 +78,8 @@ impl PolicyCore {
         Ok(self.policy.act(env, &obs))
     }
 
-    /// The low level's Q-values for a whole network input (flat policies act by their argmax).
+    /// The values the low level acts on for a whole network input (flat policies act by their argmax):
+    /// the network's Q-values, averaged over the grid's eight symmetries for a policy that acts so.
     fn q_values<'py>(&self, py: Python<'py>, input: PyReadonlyArray1<'py, f32>) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let x = input.as_slice().map_err(value_error)?;
         let net = &self.ckpt.net;
@@ -85,7 +87,13 @@ impl PolicyCore {
             return Err(value_error(format!("the network takes {} inputs, not {}", net.n_inputs(), x.len())));
         }
         let mut buf = net.single_buffer();
-        Ok(Array1::from_vec(net.forward_one(x, &mut buf).to_vec()).into_pyarray(py))
+        let q = match self.ckpt.meta.acting() {
+            Acting::Symmetric { window } => {
+                SymmetricValues::new(window, ActionFrame::Moves).q_values(net, &mut buf, x).to_vec()
+            }
+            Acting::Plain => net.forward_one(x, &mut buf).to_vec(),
+        };
+        Ok(Array1::from_vec(q).into_pyarray(py))
     }
 
     /// Level `level`'s weights (0: the moves), named as in its safetensors file: `2i.weight` as

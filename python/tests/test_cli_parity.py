@@ -109,3 +109,56 @@ def test_a_policy_refuses_what_it_cannot_act_on(small_policy, tmp_path):
         policy.act(obs, bigger)
     with pytest.raises(ValueError, match="Dict observation"):
         policy.act([0.0, 1.0])
+
+
+def _turn(k: int, mirror: bool, x: float, y: float):
+    for _ in range(k):
+        x, y = -y, x
+    return (-x, y) if mirror else (x, y)
+
+
+def test_a_local_policy_acts_on_its_values_averaged_over_the_eight_symmetries(cli, tmp_path):
+    """Computed here from the weights alone: the window turned, the goal's offset and direction turned,
+    the moves' values read at the turned moves, the eight averaged."""
+    out = tmp_path / "local"
+    cli("train", "--algo", "dqn-her", "--obs", "local", "--terrain", "gen:gusev:12x12:0", "--episodes", 30,
+        "--set", "sensing.window=2", "--no-record", "--out", out, "--json")
+    policy = marsnav.Policy.load(out)
+    assert policy.meta["sensing"]["symmetric_acting"] and policy.meta["sensing"]["turned_replay"]
+    weights, sizes = policy.weights(), policy.meta["sizes"]
+
+    def network(x):
+        for i in range(len(sizes) - 1):
+            x = weights[f"{2 * i}.weight"] @ x + weights[f"{2 * i}.bias"]
+            x = np.maximum(x, 0) if i < len(sizes) - 2 else x
+        return x
+
+    r, side = 2, 5
+    n = side * side
+    moves = [(0, 1), (0, -1), (-1, 0), (1, 0)]
+    env = gymnasium.make("marsnav/Grid-v0", terrain="gen:gusev:12x12:0", obs="local", sensing={"window": 2})
+    obs, _ = env.reset(seed=1)
+    for _ in range(12):
+        x = env.unwrapped.core.network_input()
+        mean = np.zeros(4)
+        for k in range(4):
+            for mirror in (False, True):
+                t = np.empty_like(x)
+                for i in range(n):
+                    dx, dy = _turn(k, mirror, i % side - r, i // side - r)
+                    j = int((dy + r) * side + dx + r)
+                    t[j], t[n + j] = x[i], x[n + i]
+                g = x[2 * n:]
+                t[2 * n:2 * n + 2] = _turn(k, mirror, g[0], g[1])
+                t[2 * n + 2:2 * n + 4] = _turn(k, mirror, g[2], g[3])
+                t[2 * n + 4] = g[4]
+                q = network(t)
+                mean += [q[moves.index(tuple(int(v) for v in _turn(k, mirror, *m)))] for m in moves]
+        mean /= 8
+        assert np.allclose(policy.q_values(x), mean, atol=1e-4)
+        action = policy.act(obs)
+        # A goal on a diagonal of the window ties two moves exactly; rounding picks one.
+        assert mean[action] >= mean.max() - 1e-5
+        obs, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            obs, _ = env.reset()

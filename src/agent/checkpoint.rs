@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::hierarchy::{HierSpec, greedy_policy};
 use super::nn::{Mlp, load_safetensors, save_safetensors};
 use super::policy::Policy;
+use super::symmetric::Acting;
 use crate::error::{Error, io_error};
 use crate::world::Cell;
 use crate::world::env::{ObsEncoding, Task};
@@ -69,6 +70,12 @@ impl PolicyMeta {
         self.sensing.unwrap_or_default().resolved(self.hierarchy.is_some())
     }
 
+    /// How the policy acts: on its values averaged over the grid's symmetries when it is local and its
+    /// sensing says so (the default; a local policy saved before the setting existed acts so too).
+    pub fn acting(&self) -> Acting {
+        Acting::of(self.obs, &self.sensing())
+    }
+
     /// Reads and checks the metadata of a policy folder (`dir`, or `dir/policy`), without the weights.
     pub fn load(dir: &Path) -> Result<Self, Error> {
         let dir = checkpoint_dir(dir);
@@ -86,8 +93,15 @@ impl PolicyMeta {
     /// Reads and checks `policy.json`'s text (`meta_path` names it in errors).
     pub fn from_json(text: &str, meta_path: &Path) -> Result<Self, Error> {
         let meta_path = meta_path.to_path_buf();
-        let meta: PolicyMeta = serde_json::from_str(text)
+        let mut meta: PolicyMeta = serde_json::from_str(text)
             .map_err(|e| Error::Checkpoint { path: meta_path.clone(), reason: format!("unreadable metadata: {e}") })?;
+        if let Some(s) = meta.sensing.as_mut()
+            && !text.contains("\"symmetric_acting\"")
+        {
+            // Saved before the symmetries existed: it trained without turned replay and acted plainly,
+            // and keeps acting as it did.
+            (s.turned_replay, s.symmetric_acting) = (false, false);
+        }
         if meta.format != CHECKPOINT_FORMAT {
             return Err(Error::Checkpoint {
                 path: meta_path,
@@ -154,10 +168,10 @@ impl Checkpoint {
         Ok(Self { meta, net, high })
     }
 
-    /// The greedy policy of the networks.
+    /// The greedy policy of the networks, acting as the policy says ([`PolicyMeta::acting`]).
     pub fn policy(&self, cells: usize) -> Box<dyn Policy> {
         let spec = self.meta.hierarchy.clone().unwrap_or_else(HierSpec::flat);
-        greedy_policy(&spec, &self.net, &self.high, cells)
+        greedy_policy(&spec, &self.net, &self.high, cells, self.meta.acting())
     }
 
     /// Checks that the policy can run on `task` with inputs of `obs_dim` and `n_actions` actions.
@@ -216,4 +230,49 @@ impl Checkpoint {
 pub fn checkpoint_dir(dir: &Path) -> PathBuf {
     let inner = dir.join(POLICY_DIR);
     if inner.join(META_FILE).exists() { inner } else { dir.to_path_buf() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn local_meta() -> PolicyMeta {
+        PolicyMeta {
+            format: CHECKPOINT_FORMAT,
+            algo: "dqn-her".into(),
+            sizes: vec![crate::world::sensing::local_dim(4), 8, 4],
+            obs: ObsEncoding::Local,
+            terrain: "gusev-30x30-s0".into(),
+            width: 30,
+            height: 30,
+            start: Cell::new(0, 0),
+            episodes: 10,
+            seed: 0,
+            hierarchy: None,
+            high_sizes: Vec::new(),
+            sensing: Some(SensingConfig::default()),
+        }
+    }
+
+    #[test]
+    fn a_local_policy_acts_symmetrically_unless_saved_before_the_symmetries() {
+        let path = Path::new("policy.json");
+        let json = serde_json::to_string_pretty(&local_meta()).unwrap();
+        assert_eq!(PolicyMeta::from_json(&json, path).unwrap().acting(), Acting::Symmetric { window: 4 });
+        let off = serde_json::to_string(&PolicyMeta {
+            sensing: Some(SensingConfig { symmetric_acting: false, ..SensingConfig::default() }),
+            ..local_meta()
+        })
+        .unwrap();
+        assert_eq!(PolicyMeta::from_json(&off, path).unwrap().acting(), Acting::Plain);
+        // A policy.json written before the settings existed names neither: it acts as it did, plainly.
+        let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let sensing = old["sensing"].as_object_mut().unwrap();
+        sensing.remove("turned_replay");
+        sensing.remove("symmetric_acting");
+        let old = old.to_string();
+        let meta = PolicyMeta::from_json(&old, path).unwrap();
+        let s = meta.sensing.unwrap();
+        assert_eq!((s.turned_replay, s.symmetric_acting, meta.acting()), (false, false, Acting::Plain));
+    }
 }

@@ -21,6 +21,7 @@ pub mod planner;
 mod policy;
 pub mod replay;
 mod shaping;
+pub mod symmetric;
 
 pub use checkpoint::{BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR, PolicyMeta, checkpoint_dir};
 pub use config::DqnConfig;

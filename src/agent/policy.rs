@@ -1,6 +1,7 @@
 //! Greedy policies: what evaluation runs and what a checkpoint holds.
 
 use super::nn::{Mlp, SingleBuffer, argmax};
+use super::symmetric::{ActionFrame, SymmetricValues};
 use crate::world::env::{Action, Env, Observation};
 
 /// Something that picks an action for an observation in an environment.
@@ -27,6 +28,7 @@ pub struct QPolicy {
     net: Mlp,
     buf: SingleBuffer,
     input: Vec<f32>,
+    symmetric: Option<SymmetricValues>,
 }
 
 impl QPolicy {
@@ -34,7 +36,14 @@ impl QPolicy {
     pub fn new(net: Mlp) -> Self {
         let buf = net.single_buffer();
         let input = vec![0.0; net.n_inputs()];
-        Self { net, buf, input }
+        Self { net, buf, input, symmetric: None }
+    }
+
+    /// The same policy acting on its values averaged over the grid's eight symmetries, for local
+    /// inputs of window radius `window` ([`crate::agent::symmetric`]).
+    pub fn symmetric(mut self, window: u16) -> Self {
+        self.symmetric = Some(SymmetricValues::new(window, ActionFrame::Moves));
+        self
     }
 
     /// The network.
@@ -42,10 +51,14 @@ impl QPolicy {
         &self.net
     }
 
-    /// Q-values for `obs`.
+    /// The values it acts on for `obs`: the network's Q-values, averaged over the symmetries when it
+    /// acts symmetrically.
     pub fn q_values(&mut self, env: &dyn Env, obs: &Observation) -> &[f32] {
         env.encode(obs, &mut self.input);
-        self.net.forward_one(&self.input, &mut self.buf)
+        match &mut self.symmetric {
+            Some(s) => s.q_values(&self.net, &mut self.buf, &self.input),
+            None => self.net.forward_one(&self.input, &mut self.buf),
+        }
     }
 }
 

@@ -15,9 +15,10 @@ use crate::agent::hierarchy::{
 };
 use crate::agent::nn::Mlp;
 use crate::agent::replay::{HerConfig, ReplayBuffer, Sample, Transition, sample_her};
+use crate::agent::symmetric::{Acting, ActionFrame, turn_batch};
 use crate::agent::{Batch, Dqn, ShapeConfig};
 use crate::error::Error;
-use crate::world::env::{Env, Observation, Outcome, ResetOptions, Step, StepInfo, Task};
+use crate::world::env::{Env, ObsEncoding, Observation, Outcome, ResetOptions, Step, StepInfo, Task};
 use crate::world::{Cell, Grid};
 
 /// ε-greedy subgoals of the high levels during training.
@@ -75,6 +76,9 @@ pub(super) struct Trainer<'c> {
     options: Vec<Vec<OptionTransition>>,
     /// Whether the high levels also learn from virtual options.
     virtual_options: bool,
+    /// Whether replayed batches are turned by random symmetries (a local observation with
+    /// `sensing.turned_replay`).
+    turned_replay: bool,
     /// The episode's path so far.
     path: Vec<PathStep>,
     extra: Vec<Sample>,
@@ -82,6 +86,8 @@ pub(super) struct Trainer<'c> {
     x: Vec<f32>,
     samples: Vec<Sample>,
     batch: Batch,
+    /// Scratch row for turning a batch.
+    scratch: Vec<f32>,
     valid: Vec<bool>,
     /// Each high level's action space, level 1 first.
     spaces: Vec<SubgoalSpace>,
@@ -139,6 +145,7 @@ impl<'c> Trainer<'c> {
             cfg,
             diverged: None,
             virtual_options,
+            turned_replay: cfg.obs == ObsEncoding::Local && cfg.sensing.turned_replay,
             path: Vec::new(),
             extra: Vec::new(),
             st: RunLog {
@@ -169,6 +176,7 @@ impl<'c> Trainer<'c> {
             x: vec![0.0; obs_dim],
             samples: Vec::with_capacity(cfg.dqn.batch_size.max(cfg.high.batch_size)),
             batch: Batch::default(),
+            scratch: Vec::new(),
             valid: Vec::new(),
             spaces,
             weight: Vec::new(),
@@ -449,6 +457,10 @@ impl<'c> Trainer<'c> {
                     let bonus = self.shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
                     self.batch.push(env, s, s.reward + bonus);
                 }
+                if self.turned_replay {
+                    let w = self.cfg.sensing.window;
+                    turn_batch(&mut self.batch, w, ActionFrame::Moves, &mut st.rng, &mut self.scratch);
+                }
                 let loss = self.agents[0].learn(&self.batch);
                 if !loss.is_finite() {
                     self.diverged.get_or_insert(0);
@@ -498,6 +510,12 @@ impl<'c> Trainer<'c> {
                         self.batch.discounts.push(h.gamma.powi(s.moves as i32));
                     }
                 }
+                if let SubgoalSpace::Window { radius, .. } = space
+                    && self.turned_replay
+                {
+                    let (w, frame) = (self.cfg.sensing.window, ActionFrame::Window { radius });
+                    turn_batch(&mut self.batch, w, frame, &mut self.st.rng, &mut self.scratch);
+                }
                 if !self.batch.is_empty() && !self.agents[level].learn(&self.batch).is_finite() {
                     self.diverged.get_or_insert(level);
                 }
@@ -516,7 +534,8 @@ impl<'c> Trainer<'c> {
     ) -> Result<(EvalReport, Vec<Mlp>), Error> {
         let nets: Vec<Mlp> = self.agents.iter().map(|a| a.network().clone()).collect();
         let cells = env.task().terrain.grid.len();
-        let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells);
+        let acting = Acting::of(self.cfg.obs, &self.cfg.sensing);
+        let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells, acting);
         Ok((evaluate_with(env, policy.as_mut(), None, sink)?, nets))
     }
 

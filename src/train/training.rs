@@ -11,6 +11,7 @@ use super::state::{BestPolicy, TrainState};
 use super::trainer::Trainer;
 use crate::agent::hierarchy::{HierSpec, greedy_policy};
 use crate::agent::nn::Mlp;
+use crate::agent::symmetric::Acting;
 use crate::agent::{Dqn, Policy};
 use crate::error::Error;
 use crate::world::env::Env;
@@ -153,13 +154,18 @@ pub struct TrainRun {
 impl TrainRun {
     /// The greedy policy it learned.
     pub fn policy(&self, cells: usize) -> Box<dyn Policy> {
-        greedy_policy(&self.spec, &self.net, &self.high, cells)
+        greedy_policy(&self.spec, &self.net, &self.high, cells, self.acting())
+    }
+
+    /// How its policies act ([`Acting::of`] its observation and sensing).
+    pub fn acting(&self) -> Acting {
+        Acting::of(self.config.obs, &self.config.sensing)
     }
 
     /// The greedy policy of its best evaluation (the final one when it has no other).
     pub fn best_policy(&self, cells: usize) -> Box<dyn Policy> {
         match &self.best {
-            Some(b) => greedy_policy(&self.spec, &b.nets[0], &b.nets[1..], cells),
+            Some(b) => greedy_policy(&self.spec, &b.nets[0], &b.nets[1..], cells, self.acting()),
             None => self.policy(cells),
         }
     }

@@ -7,6 +7,7 @@ pub mod env;
 mod grid;
 pub mod physics;
 pub mod sensing;
+pub mod symmetry;
 pub mod terrain;
 
 pub use grid::{Cell, DistanceField, Grid, Move};

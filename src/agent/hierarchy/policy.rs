@@ -3,6 +3,7 @@
 use super::options::{Chooser, EndedOption, Frame, OptionStack};
 use super::spec::HierSpec;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
+use crate::agent::symmetric::{Acting, SymmetricValues};
 use crate::agent::{Policy, QPolicy};
 use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
@@ -13,6 +14,7 @@ pub struct HierPolicy {
     nets: Vec<Mlp>,
     bufs: Vec<SingleBuffer>,
     input: Vec<f32>,
+    symmetric: Vec<Option<SymmetricValues>>,
     stack: OptionStack,
     ended: Vec<EndedOption>,
     started: bool,
@@ -24,7 +26,14 @@ impl HierPolicy {
         assert_eq!(nets.len(), spec.levels, "one network per level");
         let bufs = nets.iter().map(Mlp::single_buffer).collect();
         let input = vec![0.0; nets[0].n_inputs()];
-        Self { nets, bufs, input, stack: OptionStack::new(spec, cells), ended: Vec::new(), started: false }
+        let symmetric = vec![None; spec.levels];
+        Self { nets, bufs, input, symmetric, stack: OptionStack::new(spec, cells), ended: Vec::new(), started: false }
+    }
+
+    /// The same policy acting as `acting` says at every level it can ([`Acting::levels`]).
+    pub fn acting(mut self, acting: Acting) -> Self {
+        self.symmetric = acting.levels(self.stack.spec());
+        self
     }
 
     /// The networks, level 0 first.
@@ -43,18 +52,28 @@ struct Greedy<'a> {
     nets: &'a [Mlp],
     bufs: &'a mut [SingleBuffer],
     input: &'a mut [f32],
+    symmetric: &'a mut [Option<SymmetricValues>],
     env: &'a dyn Env,
+}
+
+impl Greedy<'_> {
+    /// The values level `level` acts on for `obs`.
+    fn values(&mut self, level: usize, obs: &Observation) -> &[f32] {
+        self.env.encode(obs, self.input);
+        match &mut self.symmetric[level] {
+            Some(s) => s.q_values(&self.nets[level], &mut self.bufs[level], self.input),
+            None => self.nets[level].forward_one(self.input, &mut self.bufs[level]),
+        }
+    }
 }
 
 impl Chooser for Greedy<'_> {
     fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
-        self.env.encode(obs, self.input);
-        argmax_masked(self.nets[level].forward_one(self.input, &mut self.bufs[level]), valid)
+        argmax_masked(self.values(level, obs), valid)
     }
 
     fn low_value(&mut self, obs: &Observation) -> f32 {
-        self.env.encode(obs, self.input);
-        let q = self.nets[0].forward_one(self.input, &mut self.bufs[0]);
+        let q = self.values(0, obs);
         q[argmax(q)]
     }
 }
@@ -85,19 +104,28 @@ impl Policy for HierPolicy {
             self.stack = OptionStack::new(spec, grid.len());
             self.stack.begin();
         }
-        let mut greedy = Greedy { nets: &self.nets, bufs: &mut self.bufs, input: &mut self.input, env };
+        let mut greedy = Greedy {
+            nets: &self.nets,
+            bufs: &mut self.bufs,
+            input: &mut self.input,
+            symmetric: &mut self.symmetric,
+            env,
+        };
         let target = self.stack.target(grid, obs, &mut greedy, &mut self.ended);
-        env.encode(&obs.with_goal(target), &mut self.input);
-        argmax(self.nets[0].forward_one(&self.input, &mut self.bufs[0]))
+        argmax(greedy.values(0, &obs.with_goal(target)))
     }
 }
 
-/// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`: a plain
-/// [`QPolicy`] for one level, a [`HierPolicy`] for more.
-pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize) -> Box<dyn Policy> {
+/// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`, acting as
+/// `acting` says: a [`QPolicy`] for one level, a [`HierPolicy`] for more.
+pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize, acting: Acting) -> Box<dyn Policy> {
     if spec.levels == 1 {
-        return Box::new(QPolicy::new(low.clone()));
+        let policy = QPolicy::new(low.clone());
+        return Box::new(match acting {
+            Acting::Symmetric { window } => policy.symmetric(window),
+            Acting::Plain => policy,
+        });
     }
     let nets = std::iter::once(low).chain(high).cloned().collect();
-    Box::new(HierPolicy::new(spec.clone(), nets, cells))
+    Box::new(HierPolicy::new(spec.clone(), nets, cells).acting(acting))
 }

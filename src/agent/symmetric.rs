@@ -1,0 +1,253 @@
+//! A local network's values averaged over the grid's eight symmetries.
+//!
+//! A local observation turned by a [`Symmetry`] is the observation of the turned field, and the action
+//! that is best there is the turned best action. A network trained on a few hundred fields still
+//! prefers some directions to others by chance; averaging `Q(T·s, T·a)` over the eight `T` gives values
+//! that have no preferred direction, whatever the network learned. The cost is eight forward passes a
+//! decision.
+
+use rand::{Rng, RngExt};
+
+use super::dqn::Batch;
+use super::hierarchy::{HierSpec, SubgoalSpace};
+use super::nn::{Mlp, SingleBuffer};
+use crate::world::Move;
+use crate::world::env::ObsEncoding;
+use crate::world::sensing::SensingConfig;
+use crate::world::symmetry::Symmetry;
+
+/// How a greedy policy turns its networks' values into a choice.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Acting {
+    /// The argmax of the network's values (every map-bound policy).
+    #[default]
+    Plain,
+    /// The argmax of the values averaged over the eight symmetries ([`SymmetricValues`]), for local
+    /// inputs of window radius `window`.
+    Symmetric {
+        /// The local window's radius.
+        window: u16,
+    },
+}
+
+impl Acting {
+    /// How a policy of observation `obs` trained with `sensing` acts: symmetric for a local policy
+    /// with `sensing.symmetric_acting`, plain otherwise.
+    pub fn of(obs: ObsEncoding, sensing: &SensingConfig) -> Self {
+        if obs == ObsEncoding::Local && sensing.symmetric_acting {
+            Acting::Symmetric { window: sensing.window }
+        } else {
+            Acting::Plain
+        }
+    }
+
+    /// The symmetrised values of each level of `spec` (level 0 first); `None` for a level acting
+    /// plainly (every level of a plain policy, and a high level whose subgoals are map cells, which have
+    /// no frame to turn).
+    pub fn levels(self, spec: &HierSpec) -> Vec<Option<SymmetricValues>> {
+        let Acting::Symmetric { window } = self else { return vec![None; spec.levels] };
+        let high = spec.spaces.iter().map(|s| match *s {
+            SubgoalSpace::Window { radius, .. } => Some(SymmetricValues::new(window, ActionFrame::Window { radius })),
+            SubgoalSpace::Map { .. } => None,
+        });
+        std::iter::once(Some(SymmetricValues::new(window, ActionFrame::Moves))).chain(high).collect()
+    }
+}
+
+/// How a network's outputs name directions, so that they turn with its input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActionFrame {
+    /// The four moves, in [`Move`] order.
+    Moves,
+    /// The cells of a square window of radius `radius` around the agent, row-major from the
+    /// south-west (a high level's window subgoals).
+    Window {
+        /// Half the window's side.
+        radius: u16,
+    },
+}
+
+impl ActionFrame {
+    /// The action `a` becomes under `s`.
+    pub fn apply(self, s: Symmetry, a: usize) -> usize {
+        match self {
+            ActionFrame::Moves => s.apply_move(Move::ALL[a]) as usize,
+            ActionFrame::Window { radius } => s.window_index(radius, a),
+        }
+    }
+
+    /// Number of actions.
+    pub fn n_actions(self) -> usize {
+        match self {
+            ActionFrame::Moves => Move::ALL.len(),
+            ActionFrame::Window { radius } => (2 * radius as usize + 1).pow(2),
+        }
+    }
+}
+
+/// Scratch space for the symmetrised values of one network.
+#[derive(Clone, Debug)]
+pub struct SymmetricValues {
+    window: u16,
+    actions: ActionFrame,
+    turned: Vec<f32>,
+    mean: Vec<f32>,
+}
+
+impl SymmetricValues {
+    /// For a network of local inputs of window radius `window` whose outputs are `actions`.
+    pub fn new(window: u16, actions: ActionFrame) -> Self {
+        Self { window, actions, turned: Vec::new(), mean: vec![0.0; actions.n_actions()] }
+    }
+
+    /// The mean over the eight symmetries `T` of `net`'s value of `T·a` at `T·input`, for every action
+    /// `a` (in `input`'s frame).
+    pub fn q_values(&mut self, net: &Mlp, buf: &mut SingleBuffer, input: &[f32]) -> &[f32] {
+        debug_assert_eq!(net.n_outputs(), self.actions.n_actions());
+        self.turned.resize(input.len(), 0.0);
+        self.mean.fill(0.0);
+        for s in Symmetry::ALL {
+            s.apply_local(self.window, input, &mut self.turned);
+            let q = net.forward_one(&self.turned, buf);
+            for (a, m) in self.mean.iter_mut().enumerate() {
+                *m += q[self.actions.apply(s, a)];
+            }
+        }
+        self.mean.iter_mut().for_each(|m| *m /= Symmetry::ALL.len() as f32);
+        &self.mean
+    }
+}
+
+/// Turns every transition of `batch` (local inputs of window radius `window`, actions named as
+/// `actions` says) by a symmetry drawn from `rng`: its inputs before and after the move, its action
+/// and the actions valid after it. A turned transition is one the turned field would have given, so
+/// the learner sees each of its experiences in all eight orientations over training.
+pub fn turn_batch(batch: &mut Batch, window: u16, actions: ActionFrame, rng: &mut impl Rng, scratch: &mut Vec<f32>) {
+    let n = batch.len();
+    if n == 0 {
+        return;
+    }
+    let dim = batch.obs.len() / n;
+    let n_actions = actions.n_actions();
+    scratch.resize(dim.max(n_actions), 0.0);
+    for i in 0..n {
+        let s = Symmetry::from_index(rng.random_range(0..Symmetry::ALL.len()));
+        if s == Symmetry::IDENTITY {
+            continue;
+        }
+        for rows in [&mut batch.obs, &mut batch.next_obs] {
+            let row = &mut rows[i * dim..(i + 1) * dim];
+            s.apply_local(window, row, &mut scratch[..dim]);
+            row.copy_from_slice(&scratch[..dim]);
+        }
+        batch.actions[i] = actions.apply(s, batch.actions[i]);
+        if !batch.next_valid.is_empty() {
+            let row = &mut batch.next_valid[i * n_actions..(i + 1) * n_actions];
+            for (a, v) in row.iter().enumerate() {
+                scratch[a] = *v as u8 as f32;
+            }
+            for a in 0..n_actions {
+                row[actions.apply(s, a)] = scratch[a] > 0.5;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::world::sensing::local_dim;
+
+    /// The averaged values turn with the observation: `Q̄(T·s)[T·a] = Q̄(s)[a]` for every symmetry,
+    /// whatever the weights, while the network's own values do not.
+    fn check_equivariant(frame: ActionFrame) {
+        let r = 2;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let net = Mlp::new(&[local_dim(r), 16, frame.n_actions()], &mut rng);
+        let mut buf = net.single_buffer();
+        let x: Vec<f32> = (0..local_dim(r)).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let mut sym = SymmetricValues::new(r, frame);
+        let base = sym.q_values(&net, &mut buf, &x).to_vec();
+        let mut turned = vec![0.0; x.len()];
+        let mut plain_differs = false;
+        for s in Symmetry::ALL {
+            s.apply_local(r, &x, &mut turned);
+            let q = sym.q_values(&net, &mut buf, &turned).to_vec();
+            for (a, want) in base.iter().enumerate() {
+                let got = q[frame.apply(s, a)];
+                assert!((got - want).abs() < 1e-5, "{s:?}, action {a}: {got} against {want}");
+            }
+            let raw = net.forward_one(&turned, &mut buf).to_vec();
+            plain_differs |= raw.iter().zip(&q).any(|(a, b)| (a - b).abs() > 1e-4);
+        }
+        assert!(plain_differs, "a random network has preferred directions of its own");
+    }
+
+    #[test]
+    fn averaged_move_values_turn_with_the_observation() {
+        check_equivariant(ActionFrame::Moves);
+    }
+
+    #[test]
+    fn averaged_subgoal_values_turn_with_the_observation() {
+        check_equivariant(ActionFrame::Window { radius: 3 });
+    }
+
+    /// Each turned transition is the transition turned by one symmetry: both inputs, the action and
+    /// the actions valid after it, consistently; over many draws every symmetry occurs.
+    #[test]
+    fn a_turned_batch_turns_each_transition_as_a_whole() {
+        let (r, frame) = (2, ActionFrame::Window { radius: 2 });
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let dim = local_dim(r);
+        let n = 64;
+        let mut batch = Batch::default();
+        for i in 0..n {
+            batch.obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
+            batch.next_obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
+            batch.actions.push(i % frame.n_actions());
+            batch.rewards.push(0.0);
+            batch.terminated.push(false);
+            batch.next_valid.extend((0..frame.n_actions()).map(|a| (a + i) % 3 == 0));
+        }
+        let before = batch.clone();
+        turn_batch(&mut batch, r, frame, &mut rng, &mut Vec::new());
+        let mut seen = std::collections::HashSet::new();
+        let mut turned = vec![0.0; dim];
+        for i in 0..n {
+            let row = |v: &[f32]| v[i * dim..(i + 1) * dim].to_vec();
+            let s = Symmetry::ALL
+                .into_iter()
+                .find(|s| {
+                    s.apply_local(r, &row(&before.obs), &mut turned);
+                    turned == row(&batch.obs)
+                })
+                .expect("the inputs before the move are turned by a symmetry");
+            seen.insert(s);
+            s.apply_local(r, &row(&before.next_obs), &mut turned);
+            assert_eq!(turned, row(&batch.next_obs), "the inputs after the move by the same one");
+            assert_eq!(batch.actions[i], frame.apply(s, before.actions[i]));
+            let k = frame.n_actions();
+            for a in 0..k {
+                assert_eq!(batch.next_valid[i * k + frame.apply(s, a)], before.next_valid[i * k + a]);
+            }
+        }
+        assert_eq!(seen.len(), 8, "every symmetry is drawn");
+        assert_eq!((batch.rewards, batch.terminated), (before.rewards, before.terminated));
+    }
+
+    #[test]
+    fn only_a_local_policy_acts_symmetrically() {
+        let sensing = SensingConfig::default();
+        assert_eq!(Acting::of(ObsEncoding::Local, &sensing), Acting::Symmetric { window: sensing.window });
+        assert_eq!(Acting::of(ObsEncoding::OneHot, &sensing), Acting::Plain);
+        let off = SensingConfig { symmetric_acting: false, ..sensing };
+        assert_eq!(Acting::of(ObsEncoding::Local, &off), Acting::Plain);
+        let map = HierSpec { levels: 2, spaces: vec![SubgoalSpace::Map { width: 5, height: 5 }], ..HierSpec::flat() };
+        let levels = Acting::Symmetric { window: 2 }.levels(&map);
+        assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");
+    }
+}

@@ -1,0 +1,175 @@
+//! The eight symmetries of the square grid (the dihedral group of the square): the four rotations by
+//! quarter turns, each with or without a mirror.
+//!
+//! The grid task has no preferred direction: turning or mirroring a field, the rover's window of it
+//! and the goal together turns or mirrors the best move the same way. A local observation (a window
+//! around the rover and the goal relative to it) and the actions that name directions (the four moves,
+//! a high level's window subgoals) therefore map onto each other under each symmetry, which training
+//! uses to see every transition in all eight orientations and acting uses to average a network's
+//! values over them (see [`crate::agent::symmetric`]).
+
+use super::Move;
+use super::sensing::GOAL_FEATURES;
+
+/// One symmetry of the square grid: `turns` quarter turns anticlockwise, then a mirror across the
+/// vertical axis (x → −x) when `mirror`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Symmetry {
+    turns: u8,
+    mirror: bool,
+}
+
+impl Symmetry {
+    /// All eight, the identity first.
+    pub const ALL: [Symmetry; 8] = {
+        let mut all = [Symmetry { turns: 0, mirror: false }; 8];
+        let mut i = 0;
+        while i < 8 {
+            all[i] = Symmetry { turns: (i % 4) as u8, mirror: i >= 4 };
+            i += 1;
+        }
+        all
+    };
+
+    /// The identity.
+    pub const IDENTITY: Symmetry = Symmetry { turns: 0, mirror: false };
+
+    /// The symmetry of index `i` (0–7) in [`Symmetry::ALL`].
+    pub fn from_index(i: usize) -> Self {
+        Self::ALL[i % 8]
+    }
+
+    /// Where the offset `(dx, dy)` goes.
+    pub fn apply(self, dx: i32, dy: i32) -> (i32, i32) {
+        let (x, y) = self.apply_f32(dx as f32, dy as f32);
+        (x as i32, y as i32)
+    }
+
+    /// Where the vector `(x, y)` goes.
+    pub fn apply_f32(self, x: f32, y: f32) -> (f32, f32) {
+        let (mut x, mut y) = (x, y);
+        for _ in 0..self.turns {
+            (x, y) = (-y, x);
+        }
+        if self.mirror { (-x, y) } else { (x, y) }
+    }
+
+    /// The move `m` becomes.
+    pub fn apply_move(self, m: Move) -> Move {
+        let d = self.apply(m.delta().0, m.delta().1);
+        Move::ALL.into_iter().find(|n| n.delta() == d).expect("a symmetry maps moves onto moves")
+    }
+
+    /// The symmetry that undoes this one.
+    pub fn inverse(self) -> Self {
+        Self::ALL
+            .into_iter()
+            .find(|s| {
+                let back = |x, y| {
+                    let (a, b) = self.apply(x, y);
+                    s.apply(a, b)
+                };
+                back(1, 0) == (1, 0) && back(0, 1) == (0, 1)
+            })
+            .expect("the group is closed")
+    }
+
+    /// Where cell `i` (row-major from the south-west corner) of a square window of radius `r` goes.
+    pub fn window_index(self, r: u16, i: usize) -> usize {
+        let (r, side) = (r as i32, 2 * r as i32 + 1);
+        let (dx, dy) = ((i as i32 % side) - r, (i as i32 / side) - r);
+        let (x, y) = self.apply(dx, dy);
+        ((y + r) * side + x + r) as usize
+    }
+
+    /// Writes into `out` the local observation `input` (window radius `r`: blocked and unknown per
+    /// window cell, then the goal features, as [`write_local`](super::sensing::write_local) writes
+    /// them) seen under this symmetry: the window's cells moved, the goal's offset and direction turned,
+    /// its distance kept. Exactly the observation the turned field would give.
+    pub fn apply_local(self, r: u16, input: &[f32], out: &mut [f32]) {
+        let n = (2 * r as usize + 1).pow(2);
+        assert_eq!(input.len(), 2 * n + GOAL_FEATURES, "a local observation of window radius {r}");
+        for i in 0..n {
+            let j = self.window_index(r, i);
+            out[j] = input[i];
+            out[n + j] = input[n + i];
+        }
+        let (g, o) = (&input[2 * n..], &mut out[2 * n..2 * n + GOAL_FEATURES]);
+        (o[0], o[1]) = self.apply_f32(g[0], g[1]);
+        (o[2], o[3]) = self.apply_f32(g[2], g[3]);
+        o[4] = g[4];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::Cell;
+    use crate::world::sensing::{Belief, GoalDistance, Knowledge, View, local_dim, write_local};
+
+    #[test]
+    fn the_eight_are_distinct_and_each_has_an_inverse() {
+        let images: std::collections::HashSet<_> =
+            Symmetry::ALL.iter().map(|s| (s.apply(1, 0), s.apply(0, 1))).collect();
+        assert_eq!(images.len(), 8);
+        for s in Symmetry::ALL {
+            let t = s.inverse();
+            for (x, y) in [(1, 2), (-3, 1), (0, -4)] {
+                let (a, b) = s.apply(x, y);
+                assert_eq!(t.apply(a, b), (x, y));
+            }
+            // Moves are permuted, opposites stay opposite.
+            let img: std::collections::HashSet<_> = Move::ALL.iter().map(|&m| s.apply_move(m)).collect();
+            assert_eq!(img.len(), 4);
+            assert_eq!(s.apply_move(Move::Up).delta(), s.apply(0, 1));
+        }
+        assert_eq!(Symmetry::IDENTITY, Symmetry::ALL[0]);
+        assert_eq!(Symmetry::ALL[1].apply(1, 0), (0, 1), "a quarter turn anticlockwise takes east to north");
+        assert_eq!(Symmetry::ALL[4].apply(1, 2), (-1, 2), "the mirror flips x");
+    }
+
+    /// Turning a field, the rover and the goal together gives exactly the turned observation.
+    #[test]
+    fn a_turned_observation_is_the_turned_fields_observation() {
+        let (size, r) = (11u16, 3u16);
+        let c = size as i32 / 2;
+        let rocks = [(6, 5), (5, 8), (2, 3), (7, 7), (9, 5)];
+        let unknown = [(4, 4), (8, 6)];
+        let (agent, goal) = (Cell::new(5, 5), Cell::new(10, 7));
+        let belief_of = |s: Symmetry| {
+            let mut b = Belief::new(size, size);
+            let at = |x: i32, y: i32| {
+                let (a, b) = s.apply(x - c, y - c);
+                Cell::new((a + c) as u16, (b + c) as u16)
+            };
+            for x in 0..size as i32 {
+                for y in 0..size as i32 {
+                    let k = if rocks.contains(&(x, y)) {
+                        Knowledge::Blocked
+                    } else if unknown.contains(&(x, y)) {
+                        continue;
+                    } else {
+                        Knowledge::Free
+                    };
+                    b.mark(at(x, y), k);
+                }
+            }
+            (b, at(agent.x as i32, agent.y as i32), at(goal.x as i32, goal.y as i32))
+        };
+        let encode = |s| {
+            let (b, a, g) = belief_of(s);
+            let mut x = vec![0.0; local_dim(r)];
+            write_local(&View::capture(&b, a, r), a, g, GoalDistance::Growing, &mut x);
+            x
+        };
+        let plain = encode(Symmetry::IDENTITY);
+        for s in Symmetry::ALL {
+            let mut turned = vec![0.0; plain.len()];
+            s.apply_local(r, &plain, &mut turned);
+            let want = encode(s);
+            for (i, (a, b)) in turned.iter().zip(&want).enumerate() {
+                assert!((a - b).abs() < 1e-6, "{s:?}: input {i} is {a}, the turned field gives {b}");
+            }
+        }
+    }
+}
