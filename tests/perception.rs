@@ -166,7 +166,7 @@ fn a_local_policy_drives_fields_and_maps_it_never_saw_and_a_map_bound_one_refuse
     let (big, _) = usecase::eval_fields(&Agent::Policy(out.clone()), &spec).unwrap();
     assert_eq!(big.pooled.goals, 100);
     eprintln!("held out 10×10 {:?}\nlarger 20×20 {:?}", summary.pooled, big.pooled);
-    assert!(big.pooled.success_rate >= 0.5 && big.pooled.collision_rate <= 0.05, "a larger map: {:?}", big.pooled);
+    assert!(big.pooled.success_rate >= 0.75 && big.pooled.collision_rate <= 0.05, "a larger map: {:?}", big.pooled);
     // D* Lite over the same goals, the same seed: the same goal count; a one-hot policy refuses the map.
     let planner = Agent::Planner(Planner::DstarLite, SensingConfig::default());
     let (d, _) = usecase::eval_fields(&planner, &spec).unwrap();
