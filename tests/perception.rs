@@ -207,3 +207,45 @@ fn bad_perception_inputs_are_refused_with_their_reason() {
     let err = "bfs".parse::<Planner>().unwrap_err().to_string();
     assert!(err.contains("astar, dstar-lite"), "{err}");
 }
+
+/// A flat policy that masks repeats leaves the moves it already took from a cell and never turns a
+/// masked choice into a rock it sees: where a network that always prefers north, then south, drives
+/// straight into the rock row, the masked policy keeps off it and out of a two-cell loop.
+#[test]
+fn a_flat_policy_that_masks_repeats_leaves_loops_without_driving_into_rocks() {
+    use marsnav::agent::nn::Mlp;
+    use marsnav::agent::{Acting, QPolicy};
+    let field = "#########\n.........\nS........\n";
+    let sensing = SensingConfig::default();
+    let mut net = Mlp::new(&[local_dim(sensing.window), 8, 4], &mut rand_chacha::ChaCha8Rng::seed_from_u64(0));
+    net.params_mut().fill(0.0);
+    net.layer_mut(1).1.copy_from_slice(&[1.0, 0.9, 0.2, 0.1]); // up, down, left, right, whatever it sees
+    let run = |acting: Acting| {
+        let mut env = local_env(field, sensing);
+        let mut policy = QPolicy::new(net.clone()).acting(acting);
+        policy.reset();
+        let mut obs = env.reset(ResetOptions::goal(Cell::new(8, 1))).unwrap();
+        let (mut cells, mut taken) = (vec![obs.agent], std::collections::HashSet::new());
+        loop {
+            let a = policy.act(&env, &obs);
+            let fresh = taken.insert((obs.agent, a));
+            let s = env.step(a);
+            if s.info.collision.is_some() || s.terminated || s.truncated {
+                return (s.info.collision.is_some(), cells);
+            }
+            let open_untaken = Move::ALL.iter().enumerate().any(|(m, mv)| {
+                let (dx, dy) = mv.delta();
+                !taken.contains(&(obs.agent, m)) && obs.view.at(dx, dy) != Knowledge::Blocked
+            });
+            assert!(fresh || acting == Acting::PLAIN || !open_untaken, "a repeat while other moves were open");
+            obs = s.obs;
+            cells.push(obs.agent);
+        }
+    };
+    let (collided, _) = run(Acting::PLAIN);
+    assert!(collided, "the plain greedy policy drives north into the rocks");
+    let (collided, cells) = run(Acting { symmetric: None, mask_repeats: true });
+    assert!(!collided, "masking never picks a move into a rock it sees: {cells:?}");
+    let distinct: std::collections::HashSet<_> = cells.iter().collect();
+    assert!(distinct.len() >= 4, "it leaves the first two cells' loop: {cells:?}");
+}

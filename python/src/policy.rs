@@ -9,11 +9,12 @@ use pyo3::prelude::*;
 
 use crate::value_error;
 use crate::world::{WorldCore, observation_of};
-use marsnav::agent::symmetric::{Acting, ActionFrame, SymmetricValues};
-use marsnav::agent::{Checkpoint, Policy};
+use marsnav::agent::symmetric::{ActionFrame, SymmetricValues};
+use marsnav::agent::{Checkpoint, Policy, PolicyMeta};
 use marsnav::train::EnvKind;
 use marsnav::usecase::{make_env, policy_terrain};
-use marsnav::world::env::Env;
+use marsnav::world::env::{Env, ObsEncoding};
+use marsnav::world::sensing::GoalDistance;
 
 /// A policy folder (or a run folder holding `policy/`), loaded.
 #[pyclass(module = "marsnav._native", unsendable)]
@@ -61,6 +62,7 @@ impl PolicyCore {
             Some(w) => {
                 let env = w.world.env();
                 self.ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), &self.dir).map_err(value_error)?;
+                check_encodes_alike(m, env)?;
                 env
             }
             None => self.home.as_ref(),
@@ -87,11 +89,9 @@ impl PolicyCore {
             return Err(value_error(format!("the network takes {} inputs, not {}", net.n_inputs(), x.len())));
         }
         let mut buf = net.single_buffer();
-        let q = match self.ckpt.meta.acting() {
-            Acting::Symmetric { window } => {
-                SymmetricValues::new(window, ActionFrame::Moves).q_values(net, &mut buf, x).to_vec()
-            }
-            Acting::Plain => net.forward_one(x, &mut buf).to_vec(),
+        let q = match self.ckpt.meta.acting().symmetric {
+            Some(window) => SymmetricValues::new(window, ActionFrame::Moves).q_values(net, &mut buf, x).to_vec(),
+            None => net.forward_one(x, &mut buf).to_vec(),
         };
         Ok(Array1::from_vec(q).into_pyarray(py))
     }
@@ -138,4 +138,25 @@ impl PolicyCore {
     fn terrain(&self) -> String {
         self.ckpt.meta.terrain.clone()
     }
+}
+
+/// A local policy's inputs are what the env encodes: the env must encode the goal's distance (and the
+/// window) as the policy was trained to read them, or the policy acts on inputs it never saw.
+fn check_encodes_alike(m: &PolicyMeta, env: &dyn Env) -> PyResult<()> {
+    let (Some(env_sensing), ObsEncoding::Local) = (env.sensing(), m.obs) else { return Ok(()) };
+    let clipped_when_auto = |d| if d == GoalDistance::Auto { GoalDistance::Clipped } else { d };
+    let (want, got) = (m.sensing(), *env_sensing);
+    let (wd, gd) = (clipped_when_auto(want.goal_distance), clipped_when_auto(got.goal_distance));
+    let name = |d: GoalDistance| format!("{d:?}").to_lowercase();
+    if (want.window, wd) != (got.window, gd) {
+        return Err(value_error(format!(
+            "the env encodes a window of radius {} and the goal distance as {}; the policy was trained on \
+             radius {} and {}: make the env with sensing=policy.meta[\"sensing\"]",
+            got.window,
+            name(gd),
+            want.window,
+            name(wd)
+        )));
+    }
+    Ok(())
 }

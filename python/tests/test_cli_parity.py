@@ -136,7 +136,12 @@ def test_a_local_policy_acts_on_its_values_averaged_over_the_eight_symmetries(cl
     r, side = 2, 5
     n = side * side
     moves = [(0, 1), (0, -1), (-1, 0), (1, 0)]
-    env = gymnasium.make("marsnav/Grid-v0", terrain="gen:gusev:12x12:0", obs="local", sensing={"window": 2})
+    # The env must encode as the policy was trained: the defaults' goal distance is not a flat policy's.
+    plain = gymnasium.make("marsnav/Grid-v0", terrain="gen:gusev:12x12:0", obs="local", sensing={"window": 2})
+    obs, _ = plain.reset(seed=1)
+    with pytest.raises(ValueError, match="sensing=policy.meta"):
+        policy.act(obs, env=plain.unwrapped)
+    env = gymnasium.make("marsnav/Grid-v0", terrain="gen:gusev:12x12:0", obs="local", sensing=policy.meta["sensing"])
     obs, _ = env.reset(seed=1)
     for _ in range(12):
         x = env.unwrapped.core.network_input()
@@ -156,7 +161,7 @@ def test_a_local_policy_acts_on_its_values_averaged_over_the_eight_symmetries(cl
                 mean += [q[moves.index(tuple(int(v) for v in _turn(k, mirror, *m)))] for m in moves]
         mean /= 8
         assert np.allclose(policy.q_values(x), mean, atol=1e-4)
-        action = policy.act(obs)
+        action = policy.act(obs, env=env.unwrapped)
         # A goal on a diagonal of the window ties two moves exactly; rounding picks one.
         assert mean[action] >= mean.max() - 1e-5
         obs, _, term, trunc, _ = env.step(action)

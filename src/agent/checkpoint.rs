@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::hierarchy::{HierSpec, greedy_policy};
 use super::nn::{Mlp, load_safetensors, save_safetensors};
+use super::policy::Acting;
 use super::policy::Policy;
-use super::symmetric::Acting;
 use crate::error::{Error, io_error};
 use crate::world::Cell;
 use crate::world::env::{ObsEncoding, Task};
@@ -95,12 +95,14 @@ impl PolicyMeta {
         let meta_path = meta_path.to_path_buf();
         let mut meta: PolicyMeta = serde_json::from_str(text)
             .map_err(|e| Error::Checkpoint { path: meta_path.clone(), reason: format!("unreadable metadata: {e}") })?;
-        if let Some(s) = meta.sensing.as_mut()
-            && !text.contains("\"symmetric_acting\"")
-        {
-            // Saved before the symmetries existed: it trained without turned replay and acted plainly,
-            // and keeps acting as it did.
-            (s.turned_replay, s.symmetric_acting) = (false, false);
+        if let Some(s) = meta.sensing.as_mut() {
+            // A setting a policy's file does not name did not exist when it was saved: it trained and
+            // acts as it did then, without it.
+            let raw: serde_json::Value = serde_json::from_str(text).unwrap_or_default();
+            let named = |key: &str| raw["sensing"].get(key).is_some();
+            s.turned_replay &= named("turned_replay");
+            s.symmetric_acting &= named("symmetric_acting");
+            s.mask_repeats &= named("mask_repeats");
         }
         if meta.format != CHECKPOINT_FORMAT {
             return Err(Error::Checkpoint {
@@ -255,24 +257,27 @@ mod tests {
     }
 
     #[test]
-    fn a_local_policy_acts_symmetrically_unless_saved_before_the_symmetries() {
+    fn a_local_policy_acts_on_its_symmetries_unless_saved_before_they_existed() {
         let path = Path::new("policy.json");
         let json = serde_json::to_string_pretty(&local_meta()).unwrap();
-        assert_eq!(PolicyMeta::from_json(&json, path).unwrap().acting(), Acting::Symmetric { window: 4 });
+        let acting = Acting { symmetric: Some(4), mask_repeats: true };
+        assert_eq!(PolicyMeta::from_json(&json, path).unwrap().acting(), acting);
         let off = serde_json::to_string(&PolicyMeta {
-            sensing: Some(SensingConfig { symmetric_acting: false, ..SensingConfig::default() }),
+            sensing: Some(SensingConfig { symmetric_acting: false, mask_repeats: false, ..SensingConfig::default() }),
             ..local_meta()
         })
         .unwrap();
-        assert_eq!(PolicyMeta::from_json(&off, path).unwrap().acting(), Acting::Plain);
+        assert_eq!(PolicyMeta::from_json(&off, path).unwrap().acting(), Acting::PLAIN);
         // A policy.json written before the settings existed names neither: it acts as it did, plainly.
         let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
         let sensing = old["sensing"].as_object_mut().unwrap();
         sensing.remove("turned_replay");
         sensing.remove("symmetric_acting");
+        sensing.remove("mask_repeats");
         let old = old.to_string();
         let meta = PolicyMeta::from_json(&old, path).unwrap();
         let s = meta.sensing.unwrap();
-        assert_eq!((s.turned_replay, s.symmetric_acting, meta.acting()), (false, false, Acting::Plain));
+        assert_eq!((s.turned_replay, s.symmetric_acting, s.mask_repeats), (false, false, false));
+        assert_eq!(meta.acting(), Acting::PLAIN);
     }
 }

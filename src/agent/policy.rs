@@ -1,8 +1,53 @@
 //! Greedy policies: what evaluation runs and what a checkpoint holds.
 
-use super::nn::{Mlp, SingleBuffer, argmax};
+use std::collections::HashSet;
+
+use super::hierarchy::{HierSpec, SubgoalSpace};
+use super::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use super::symmetric::{ActionFrame, SymmetricValues};
-use crate::world::env::{Action, Env, Observation};
+use crate::world::env::{Action, Env, ObsEncoding, Observation};
+use crate::world::sensing::Knowledge;
+use crate::world::sensing::SensingConfig;
+use crate::world::{Cell, Move};
+
+/// How a greedy policy turns its networks' values into choices (a map-bound policy: plainly).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Acting {
+    /// The window radius of local inputs whose values are averaged over the grid's eight symmetries
+    /// ([`SymmetricValues`]); `None`: the network's own values.
+    pub symmetric: Option<u16>,
+    /// Whether a flat policy leaves out the moves it already took from the rover's cell in the
+    /// episode, and never turns a left-out choice into a cell its window shows blocked: it picks the
+    /// best move neither taken from here nor into a seen rock, else the best not into a seen rock,
+    /// else its plain choice (a hierarchy's high levels mask repeats by `hier.mask_repeats`).
+    pub mask_repeats: bool,
+}
+
+impl Acting {
+    /// The network's values, argmax, every move open.
+    pub const PLAIN: Acting = Acting { symmetric: None, mask_repeats: false };
+
+    /// How a policy of observation `obs` trained with `sensing` acts: a local policy as its
+    /// `sensing.symmetric_acting` and `sensing.mask_repeats` say, any other plainly.
+    pub fn of(obs: ObsEncoding, sensing: &SensingConfig) -> Self {
+        if obs != ObsEncoding::Local {
+            return Self::PLAIN;
+        }
+        Acting { symmetric: sensing.symmetric_acting.then_some(sensing.window), mask_repeats: sensing.mask_repeats }
+    }
+
+    /// The symmetrised values of each level of `spec` (level 0 first); `None` for a level acting on its
+    /// network's own values (every level without [`Acting::symmetric`], and a high level whose subgoals
+    /// are map cells, which have no frame to turn).
+    pub fn levels(self, spec: &HierSpec) -> Vec<Option<SymmetricValues>> {
+        let Some(window) = self.symmetric else { return vec![None; spec.levels] };
+        let high = spec.spaces.iter().map(|s| match *s {
+            SubgoalSpace::Window { radius, .. } => Some(SymmetricValues::new(window, ActionFrame::Window { radius })),
+            SubgoalSpace::Map { .. } => None,
+        });
+        std::iter::once(Some(SymmetricValues::new(window, ActionFrame::Moves))).chain(high).collect()
+    }
+}
 
 /// Something that picks an action for an observation in an environment.
 pub trait Policy {
@@ -29,6 +74,9 @@ pub struct QPolicy {
     buf: SingleBuffer,
     input: Vec<f32>,
     symmetric: Option<SymmetricValues>,
+    /// The (cell, move) pairs taken in the episode, when repeats are masked.
+    taken: Option<HashSet<(Cell, Action)>>,
+    valid: Vec<bool>,
 }
 
 impl QPolicy {
@@ -36,13 +84,13 @@ impl QPolicy {
     pub fn new(net: Mlp) -> Self {
         let buf = net.single_buffer();
         let input = vec![0.0; net.n_inputs()];
-        Self { net, buf, input, symmetric: None }
+        Self { net, buf, input, symmetric: None, taken: None, valid: Vec::new() }
     }
 
-    /// The same policy acting on its values averaged over the grid's eight symmetries, for local
-    /// inputs of window radius `window` ([`crate::agent::symmetric`]).
-    pub fn symmetric(mut self, window: u16) -> Self {
-        self.symmetric = Some(SymmetricValues::new(window, ActionFrame::Moves));
+    /// The same policy acting as `acting` says.
+    pub fn acting(mut self, acting: Acting) -> Self {
+        self.symmetric = acting.symmetric.map(|w| SymmetricValues::new(w, ActionFrame::Moves));
+        self.taken = acting.mask_repeats.then(HashSet::new);
         self
     }
 
@@ -64,6 +112,51 @@ impl QPolicy {
 
 impl Policy for QPolicy {
     fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action {
-        argmax(self.q_values(env, obs))
+        let Some(mut taken) = self.taken.take() else { return argmax(self.q_values(env, obs)) };
+        // A greedy flat policy whose window barely changes between two cells sends the rover back and
+        // forth between them until the time runs out; a move already taken from this cell leads where
+        // the rover has been.
+        let at = obs.agent;
+        let mut valid = std::mem::take(&mut self.valid);
+        let q = self.q_values(env, obs);
+        // Never into a cell the window shows blocked: masking must not drive the rover into a rock.
+        let open = |a: usize| {
+            let (dx, dy) = Move::ALL[a].delta();
+            obs.view.radius() == 0 || obs.view.at(dx, dy) != Knowledge::Blocked
+        };
+        valid.clear();
+        valid.extend((0..q.len()).map(|a| open(a) && !taken.contains(&(at, a))));
+        if !valid.contains(&true) {
+            // Every open move taken already: the best open one again.
+            valid.iter_mut().enumerate().for_each(|(a, v)| *v = open(a));
+        }
+        let a = if valid.contains(&true) { argmax_masked(q, &valid) } else { argmax(q) };
+        taken.insert((at, a));
+        (self.taken, self.valid) = (Some(taken), valid);
+        a
+    }
+
+    fn reset(&mut self) {
+        if let Some(t) = &mut self.taken {
+            t.clear();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_local_policy_acts_on_its_symmetries_and_masks_repeats() {
+        let sensing = SensingConfig::default();
+        let local = Acting::of(ObsEncoding::Local, &sensing);
+        assert_eq!(local, Acting { symmetric: Some(sensing.window), mask_repeats: true });
+        assert_eq!(Acting::of(ObsEncoding::OneHot, &sensing), Acting::PLAIN);
+        let off = SensingConfig { symmetric_acting: false, mask_repeats: false, ..sensing };
+        assert_eq!(Acting::of(ObsEncoding::Local, &off), Acting::PLAIN);
+        let map = HierSpec { levels: 2, spaces: vec![SubgoalSpace::Map { width: 5, height: 5 }], ..HierSpec::flat() };
+        let levels = local.levels(&map);
+        assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");
     }
 }

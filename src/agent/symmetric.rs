@@ -9,50 +9,9 @@
 use rand::{Rng, RngExt};
 
 use super::dqn::Batch;
-use super::hierarchy::{HierSpec, SubgoalSpace};
 use super::nn::{Mlp, SingleBuffer};
 use crate::world::Move;
-use crate::world::env::ObsEncoding;
-use crate::world::sensing::SensingConfig;
 use crate::world::symmetry::Symmetry;
-
-/// How a greedy policy turns its networks' values into a choice.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Acting {
-    /// The argmax of the network's values (every map-bound policy).
-    #[default]
-    Plain,
-    /// The argmax of the values averaged over the eight symmetries ([`SymmetricValues`]), for local
-    /// inputs of window radius `window`.
-    Symmetric {
-        /// The local window's radius.
-        window: u16,
-    },
-}
-
-impl Acting {
-    /// How a policy of observation `obs` trained with `sensing` acts: symmetric for a local policy
-    /// with `sensing.symmetric_acting`, plain otherwise.
-    pub fn of(obs: ObsEncoding, sensing: &SensingConfig) -> Self {
-        if obs == ObsEncoding::Local && sensing.symmetric_acting {
-            Acting::Symmetric { window: sensing.window }
-        } else {
-            Acting::Plain
-        }
-    }
-
-    /// The symmetrised values of each level of `spec` (level 0 first); `None` for a level acting
-    /// plainly (every level of a plain policy, and a high level whose subgoals are map cells, which have
-    /// no frame to turn).
-    pub fn levels(self, spec: &HierSpec) -> Vec<Option<SymmetricValues>> {
-        let Acting::Symmetric { window } = self else { return vec![None; spec.levels] };
-        let high = spec.spaces.iter().map(|s| match *s {
-            SubgoalSpace::Window { radius, .. } => Some(SymmetricValues::new(window, ActionFrame::Window { radius })),
-            SubgoalSpace::Map { .. } => None,
-        });
-        std::iter::once(Some(SymmetricValues::new(window, ActionFrame::Moves))).chain(high).collect()
-    }
-}
 
 /// How a network's outputs name directions, so that they turn with its input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -237,17 +196,5 @@ mod tests {
         }
         assert_eq!(seen.len(), 8, "every symmetry is drawn");
         assert_eq!((batch.rewards, batch.terminated), (before.rewards, before.terminated));
-    }
-
-    #[test]
-    fn only_a_local_policy_acts_symmetrically() {
-        let sensing = SensingConfig::default();
-        assert_eq!(Acting::of(ObsEncoding::Local, &sensing), Acting::Symmetric { window: sensing.window });
-        assert_eq!(Acting::of(ObsEncoding::OneHot, &sensing), Acting::Plain);
-        let off = SensingConfig { symmetric_acting: false, ..sensing };
-        assert_eq!(Acting::of(ObsEncoding::Local, &off), Acting::Plain);
-        let map = HierSpec { levels: 2, spaces: vec![SubgoalSpace::Map { width: 5, height: 5 }], ..HierSpec::flat() };
-        let levels = Acting::Symmetric { window: 2 }.levels(&map);
-        assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");
     }
 }

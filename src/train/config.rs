@@ -432,7 +432,7 @@ mod tests {
         // The goal distance resolves by learner.
         use crate::world::sensing::GoalDistance;
         let flat = TrainConfig { algo: Algo::DqnHer, ..cfg.clone() };
-        assert_eq!(flat.sensing_resolved().goal_distance, GoalDistance::Growing);
+        assert_eq!(flat.sensing_resolved().goal_distance, GoalDistance::Capped);
         assert_eq!(cfg.sensing_resolved().goal_distance, GoalDistance::Clipped);
     }
 

@@ -9,13 +9,14 @@ use super::curve::{SubgoalCount, WindowAcc, WindowStats};
 use super::eval::{EpisodeSink, EvalReport, evaluate_with, report_sensed};
 use super::observer::{Progress, TrainObserver};
 use super::state::{RunLog, TrainState};
+use crate::agent::Acting;
 use crate::agent::hierarchy::{
     Chooser, Discount, EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep,
     SubgoalSpace, blocked_for, greedy_policy, sample_options, sample_virtual_options,
 };
 use crate::agent::nn::Mlp;
 use crate::agent::replay::{HerConfig, ReplayBuffer, Sample, Transition, sample_her};
-use crate::agent::symmetric::{Acting, ActionFrame, turn_batch};
+use crate::agent::symmetric::{ActionFrame, turn_batch};
 use crate::agent::{Batch, Dqn, ShapeConfig};
 use crate::error::Error;
 use crate::world::env::{Env, ObsEncoding, Observation, Outcome, ResetOptions, Step, StepInfo, Task};

@@ -3,8 +3,8 @@
 use super::options::{Chooser, EndedOption, Frame, OptionStack};
 use super::spec::HierSpec;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
-use crate::agent::symmetric::{Acting, SymmetricValues};
-use crate::agent::{Policy, QPolicy};
+use crate::agent::symmetric::SymmetricValues;
+use crate::agent::{Acting, Policy, QPolicy};
 use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
 
@@ -120,11 +120,7 @@ impl Policy for HierPolicy {
 /// `acting` says: a [`QPolicy`] for one level, a [`HierPolicy`] for more.
 pub fn greedy_policy(spec: &HierSpec, low: &Mlp, high: &[Mlp], cells: usize, acting: Acting) -> Box<dyn Policy> {
     if spec.levels == 1 {
-        let policy = QPolicy::new(low.clone());
-        return Box::new(match acting {
-            Acting::Symmetric { window } => policy.symmetric(window),
-            Acting::Plain => policy,
-        });
+        return Box::new(QPolicy::new(low.clone()).acting(acting));
     }
     let nets = std::iter::once(low).chain(high).cloned().collect();
     Box::new(HierPolicy::new(spec.clone(), nets, cells).acting(acting))

@@ -12,7 +12,7 @@ pub const MAX_WINDOW: u16 = 7;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum GoalDistance {
-    /// `clipped` for the hierarchical learners, `growing` for the flat ones (resolved when a run starts;
+    /// `clipped` for the hierarchical learners, `capped` for the flat ones (resolved when a run starts;
     /// a policy records the resolved one).
     #[default]
     Auto,
@@ -20,10 +20,18 @@ pub enum GoalDistance {
     /// nothing is new on a larger map. Suits a hierarchy, whose low level only ever heads for subgoals
     /// inside the window.
     Clipped,
-    /// `d / (d + r + 1)`: far goals stay apart. A flat learner needs it: with every far goal alike its
-    /// values alias (docs/perception.md measures both).
+    /// `d / (d + r + 1)`: far goals stay apart, but a larger map than the training fields' gives values
+    /// the network never saw (docs/perception.md measures it).
     Growing,
+    /// `min(d, C) / C` with `C` = [`DISTANCE_CAP`] cells: far goals stay apart as far as the training
+    /// fields reach, and nothing is new beyond. A flat learner needs far goals apart (with every goal
+    /// beyond the window alike its values alias) and nothing new on a larger map.
+    Capped,
 }
+
+/// The distance at which [`GoalDistance::Capped`] stops growing, in cells: the farthest goal of a 30×30
+/// field from its corner is 41 cells away.
+pub const DISTANCE_CAP: f32 = 40.0;
 
 /// The sensor and the local window (`[sensing]` in a configuration file).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,6 +58,12 @@ pub struct SensingConfig {
     /// ([`crate::agent::symmetric::SymmetricValues`]): its greedy choices then have no preferred
     /// direction. Acting only (evaluation, and what a saved policy does); exploration is unchanged.
     pub symmetric_acting: bool,
+    /// Whether a flat local policy leaves out, at each move, the moves it already took from the
+    /// rover's cell in the episode, while another is left that does not lead into a cell its window
+    /// shows blocked: a greedy policy whose window barely changes between two cells would otherwise
+    /// drive back and forth between them. Acting only; the hierarchies' high levels do the same by
+    /// `hier.mask_repeats`.
+    pub mask_repeats: bool,
 }
 
 impl Default for SensingConfig {
@@ -63,6 +77,7 @@ impl Default for SensingConfig {
             goal_distance: GoalDistance::Auto,
             turned_replay: true,
             symmetric_acting: true,
+            mask_repeats: true,
         }
     }
 }
@@ -72,7 +87,7 @@ impl SensingConfig {
     pub fn resolved(self, hierarchical: bool) -> Self {
         let goal_distance = match self.goal_distance {
             GoalDistance::Auto if hierarchical => GoalDistance::Clipped,
-            GoalDistance::Auto => GoalDistance::Growing,
+            GoalDistance::Auto => GoalDistance::Capped,
             chosen => chosen,
         };
         Self { goal_distance, ..self }

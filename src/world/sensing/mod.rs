@@ -18,7 +18,7 @@ mod ray_sensor;
 mod view;
 
 pub use belief::{Belief, Knowledge};
-pub use config::{GoalDistance, MAX_WINDOW, SensingConfig};
+pub use config::{DISTANCE_CAP, GoalDistance, MAX_WINDOW, SensingConfig};
 pub use grid_sensor::sense_grid;
 pub use ray_sensor::sense_rays;
 pub use view::{GOAL_FEATURES, View, local_dim, write_local};

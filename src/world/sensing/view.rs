@@ -3,11 +3,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::belief::{Belief, Knowledge};
-use super::config::GoalDistance;
+use super::config::{DISTANCE_CAP, GoalDistance};
 use crate::world::Cell;
 
 /// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
-/// (x, y), its direction (a unit vector) and its distance, clipped there too or growing without bound
+/// (x, y), its direction (a unit vector) and its distance, clipped there too, capped further out or
+/// growing without bound
 /// ([`GoalDistance`]).
 pub const GOAL_FEATURES: usize = 5;
 
@@ -120,6 +121,7 @@ pub fn write_local(view: &View, agent: Cell, goal: Cell, distance: GoalDistance,
     (g[2], g[3]) = if d > 0.0 { (dx / d, dy / d) } else { (0.0, 0.0) };
     g[4] = match distance {
         GoalDistance::Growing => d / (d + reach),
+        GoalDistance::Capped => d.min(DISTANCE_CAP) / DISTANCE_CAP,
         GoalDistance::Clipped | GoalDistance::Auto => d.min(reach) / reach,
     };
 }
@@ -161,5 +163,9 @@ mod tests {
         assert_eq!(&x[2 * n..], &[1.0, 0.0, 1.0, 0.0, 1.0]);
         write_local(&v, Cell::new(0, 0), Cell::new(30, 0), GoalDistance::Growing, &mut x);
         assert_eq!(x[2 * n + 4], 30.0 / 38.0, "a growing distance keeps far goals apart");
+        write_local(&v, Cell::new(0, 0), Cell::new(30, 0), GoalDistance::Capped, &mut x);
+        assert_eq!(x[2 * n + 4], 30.0 / DISTANCE_CAP, "a capped one too, as far as the cap");
+        write_local(&v, Cell::new(0, 0), Cell::new(60, 0), GoalDistance::Capped, &mut x);
+        assert_eq!(x[2 * n + 4], 1.0, "and no farther");
     }
 }
