@@ -26,5 +26,5 @@ pub mod symmetric;
 pub use checkpoint::{BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR, PolicyMeta, checkpoint_dir};
 pub use config::DqnConfig;
 pub use dqn::{Batch, Dqn, DqnState};
-pub use policy::{Acting, Policy, QPolicy};
+pub use policy::{Acting, Policy, QPolicy, RepeatMask};
 pub use shaping::ShapeConfig;

@@ -16,10 +16,9 @@ pub struct Acting {
     /// The window radius of local inputs whose values are averaged over the grid's eight symmetries
     /// ([`SymmetricValues`]); `None`: the network's own values.
     pub symmetric: Option<u16>,
-    /// Whether a flat policy leaves out the moves it already took from the rover's cell in the
-    /// episode, and never turns a left-out choice into a cell its window shows blocked: it picks the
-    /// best move neither taken from here nor into a seen rock, else the best not into a seen rock,
-    /// else its plain choice (a hierarchy's high levels mask repeats by `hier.mask_repeats`).
+    /// Whether a flat policy leaves out the moves already taken from the rover's cell in the episode
+    /// ([`RepeatMask`]; a hierarchy's high levels mask their subgoals by `hier.mask_repeats`, and its low
+    /// level, which heads for subgoals, does not mask).
     pub mask_repeats: bool,
 }
 
@@ -67,6 +66,41 @@ pub trait Policy {
     }
 }
 
+/// The moves a policy took from each cell in the episode, and the choice that leaves them out
+/// ([`Acting::mask_repeats`]).
+#[derive(Clone, Debug, Default)]
+pub struct RepeatMask {
+    taken: HashSet<(Cell, Action)>,
+    valid: Vec<bool>,
+}
+
+impl RepeatMask {
+    /// The move for `obs` by the values `q`: the best neither taken from the rover's cell in the
+    /// episode nor into a cell its window shows blocked, else the best not into a seen rock, else the
+    /// best. A greedy policy whose window barely changes between two cells would otherwise send the
+    /// rover back and forth between them; a move taken again from a cell leads where it has been.
+    pub fn choose(&mut self, obs: &Observation, q: &[f32]) -> Action {
+        let at = obs.agent;
+        let open = |a: usize| {
+            let (dx, dy) = Move::ALL[a].delta();
+            obs.view.radius() == 0 || obs.view.at(dx, dy) != Knowledge::Blocked
+        };
+        self.valid.clear();
+        self.valid.extend((0..q.len()).map(|a| open(a) && !self.taken.contains(&(at, a))));
+        if !self.valid.contains(&true) {
+            self.valid.iter_mut().enumerate().for_each(|(a, v)| *v = open(a));
+        }
+        let a = if self.valid.contains(&true) { argmax_masked(q, &self.valid) } else { argmax(q) };
+        self.taken.insert((at, a));
+        a
+    }
+
+    /// Forgets the episode.
+    pub fn clear(&mut self) {
+        self.taken.clear();
+    }
+}
+
 /// The greedy policy of a Q-network: argmax over its outputs.
 #[derive(Clone, Debug)]
 pub struct QPolicy {
@@ -74,9 +108,7 @@ pub struct QPolicy {
     buf: SingleBuffer,
     input: Vec<f32>,
     symmetric: Option<SymmetricValues>,
-    /// The (cell, move) pairs taken in the episode, when repeats are masked.
-    taken: Option<HashSet<(Cell, Action)>>,
-    valid: Vec<bool>,
+    repeats: Option<RepeatMask>,
 }
 
 impl QPolicy {
@@ -84,13 +116,13 @@ impl QPolicy {
     pub fn new(net: Mlp) -> Self {
         let buf = net.single_buffer();
         let input = vec![0.0; net.n_inputs()];
-        Self { net, buf, input, symmetric: None, taken: None, valid: Vec::new() }
+        Self { net, buf, input, symmetric: None, repeats: None }
     }
 
     /// The same policy acting as `acting` says.
     pub fn acting(mut self, acting: Acting) -> Self {
         self.symmetric = acting.symmetric.map(|w| SymmetricValues::new(w, ActionFrame::Moves));
-        self.taken = acting.mask_repeats.then(HashSet::new);
+        self.repeats = acting.mask_repeats.then(RepeatMask::default);
         self
     }
 
@@ -112,33 +144,15 @@ impl QPolicy {
 
 impl Policy for QPolicy {
     fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action {
-        let Some(mut taken) = self.taken.take() else { return argmax(self.q_values(env, obs)) };
-        // A greedy flat policy whose window barely changes between two cells sends the rover back and
-        // forth between them until the time runs out; a move already taken from this cell leads where
-        // the rover has been.
-        let at = obs.agent;
-        let mut valid = std::mem::take(&mut self.valid);
-        let q = self.q_values(env, obs);
-        // Never into a cell the window shows blocked: masking must not drive the rover into a rock.
-        let open = |a: usize| {
-            let (dx, dy) = Move::ALL[a].delta();
-            obs.view.radius() == 0 || obs.view.at(dx, dy) != Knowledge::Blocked
-        };
-        valid.clear();
-        valid.extend((0..q.len()).map(|a| open(a) && !taken.contains(&(at, a))));
-        if !valid.contains(&true) {
-            // Every open move taken already: the best open one again.
-            valid.iter_mut().enumerate().for_each(|(a, v)| *v = open(a));
-        }
-        let a = if valid.contains(&true) { argmax_masked(q, &valid) } else { argmax(q) };
-        taken.insert((at, a));
-        (self.taken, self.valid) = (Some(taken), valid);
+        let Some(mut repeats) = self.repeats.take() else { return argmax(self.q_values(env, obs)) };
+        let a = repeats.choose(obs, self.q_values(env, obs));
+        self.repeats = Some(repeats);
         a
     }
 
     fn reset(&mut self) {
-        if let Some(t) = &mut self.taken {
-            t.clear();
+        if let Some(r) = &mut self.repeats {
+            r.clear();
         }
     }
 }
