@@ -41,8 +41,11 @@ impl Symmetry {
 
     /// Where the offset `(dx, dy)` goes.
     pub fn apply(self, dx: i32, dy: i32) -> (i32, i32) {
-        let (x, y) = self.apply_f32(dx as f32, dy as f32);
-        (x as i32, y as i32)
+        let (mut x, mut y) = (dx, dy);
+        for _ in 0..self.turns {
+            (x, y) = (-y, x);
+        }
+        if self.mirror { (-x, y) } else { (x, y) }
     }
 
     /// Where the vector `(x, y)` goes.
