@@ -29,8 +29,10 @@ fn main() -> Result<(), marsnav::Error> {
 
     // Held out: ten fields of seeds the pool never had, and one field twice as large.
     for fields in ["gen:gusev:12x12:500-509", "gen:gusev:24x24:900"] {
-        let set =
-            FieldSetSpec { fields: usecase::field_set(&[fields.into()], &cfg.physics.raster)?, ..Default::default() };
+        let set = FieldSetSpec {
+            fields: usecase::field_set(&[fields.into()], &cfg.physics.raster)?.fields,
+            ..Default::default()
+        };
         for agent in [Agent::Policy(out.clone()), Agent::Planner(Planner::DstarLite, cfg.sensing)] {
             let (s, _) = usecase::eval_fields(&agent, &set)?;
             println!("{fields:<24} {:<10} {}", s.algo, eval_figures(&s.pooled));

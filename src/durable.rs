@@ -60,6 +60,22 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     result.map_err(|e| io_error(path, e))
 }
 
+/// Writes the file `path` through a writer that needs a path of its own (a recording stream), whole or
+/// not at all: `fill` writes a temporary sibling, which replaces `path` once `fill` has succeeded.
+pub fn write_via(path: &Path, fill: impl FnOnce(&Path) -> Result<(), Error>) -> Result<(), Error> {
+    let tmp = temp_path(path, "tmp");
+    if let Err(e) = fill(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    let synced = std::fs::File::open(&tmp).and_then(|f| f.sync_all());
+    let result = synced.and_then(|()| std::fs::rename(&tmp, path)).and_then(|()| sync_parent(path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|e| io_error(path, e))
+}
+
 /// Replaces the folder `dir` by one that `fill` writes (into an empty folder beside it), whole or not
 /// at all: readers see the old folder's files or the new one's, never a mix. A crash can leave the
 /// hidden build folder behind; the next replacement clears it.

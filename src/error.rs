@@ -64,16 +64,52 @@ pub enum Error {
         /// The folder.
         path: PathBuf,
     },
-    /// Training whose numbers went non-finite: it stops, keeping its last good checkpoint.
+    /// Training whose numbers went non-finite: it stops, keeping its last good checkpoint if it saved one.
     #[error(
         "training diverged at episode {episode}: level {level}'s loss is not finite \
-         (lower the learning rate or clip harder); the last good checkpoint is kept"
+         (lower the learning rate or clip harder); {}",
+        match kept {
+            Some(e) => format!("the checkpoint of episode {e} is kept"),
+            None => "no checkpoint was saved before it (eval_every sets how often one is)".to_string(),
+        }
     )]
     Diverged {
         /// The level (0: the moves).
         level: usize,
         /// The episode under way.
         episode: u64,
+        /// The episode of the last checkpoint saved before it, if any.
+        kept: Option<u64>,
+    },
+    /// A field whose start reaches no other free cell: it holds no task.
+    #[error("terrain {name}: no free cell can be reached from the start: the goal set is empty")]
+    NoGoals {
+        /// The field's name.
+        name: String,
+    },
+    /// An output that exists, named without leave to replace it.
+    #[error("{path} exists: pass --force to replace it, or name another file")]
+    Exists {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An output whose name the writer cannot honour (a picture not named `.png`, a field file not `.json`).
+    #[error("{path}: {what} is written as {expected}; name a file ending in {expected}")]
+    Extension {
+        /// The file.
+        path: PathBuf,
+        /// What was to be written there (`a picture`).
+        what: &'static str,
+        /// The extension it needs (`.png`).
+        expected: &'static str,
+    },
+    /// A folder that marsnav was to write a run into, which holds something else.
+    #[error("{path} {reason}")]
+    NotOurs {
+        /// The folder.
+        path: PathBuf,
+        /// What it holds and what to do instead.
+        reason: String,
     },
     /// A size whose memory this machine does not have, refused before allocating it.
     #[error("{what}: about {needed} needed, more than the {available} this machine has")]

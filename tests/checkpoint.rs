@@ -185,9 +185,36 @@ fn stopping_several_seeds_keeps_what_ran() {
         Box::new(StopAt(150, &stop))
     };
     let s = marsnav::usecase::train_seeds(&spec, &[7, 8, 9], 1, &observer, &stop).unwrap();
-    assert_eq!(s.seeds, vec![7], "one job: the first seed is stopped, the others never begin");
+    assert_eq!(s.seeds, vec![7, 8, 9], "the seeds planned");
+    assert_eq!(s.per_seed.len(), 1, "one job: the first seed is stopped, the others never begin");
     assert!(s.interrupted);
     assert_eq!(s.per_seed[0].episodes, 150);
     assert!(d.path().join("seed-7/state.bin").is_file() && !d.path().join("seed-8").exists());
     assert!(d.path().join("curve.png").is_file());
+    // The folder resumes as a whole: the stopped seed continues, the two never begun train, and the
+    // aggregate is written again over all three.
+    let quiet =
+        |_: &marsnav::usecase::RunSpec| -> Box<dyn marsnav::train::TrainObserver + Send + '_> { Box::new(Quiet) };
+    let go = AtomicBool::new(false);
+    let done = marsnav::usecase::resume_seeds(d.path(), None, 2, &quiet, &go).unwrap();
+    assert!(!done.interrupted);
+    assert_eq!(done.per_seed.iter().map(|r| (r.seed, r.episodes)).collect::<Vec<_>>(), [(7, 400), (8, 400), (9, 400)]);
+    let written: marsnav::output::SeedsSummary =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("summary.json")).unwrap()).unwrap();
+    assert_eq!(written, done);
+    // Seed 7 ended as a run never stopped would have.
+    let single = tempfile::tempdir().unwrap();
+    let one = RunSpec {
+        config: TrainConfig { seed: 7, ..spec.config.clone() },
+        out: single.path().to_path_buf(),
+        ..spec.clone()
+    };
+    marsnav::usecase::train_to_dir(&one, &mut Quiet, &go).unwrap();
+    let curve = |dir: &std::path::Path| std::fs::read_to_string(dir.join("curve.csv")).unwrap();
+    assert_eq!(curve(&d.path().join("seed-7")), curve(single.path()));
+    // Again: nothing left to run, every seed kept as it is.
+    let before = std::fs::read(d.path().join("seed-8/policy/model.safetensors")).unwrap();
+    let again = marsnav::usecase::resume_seeds(d.path(), None, 2, &quiet, &go).unwrap();
+    assert_eq!(again.per_seed, done.per_seed);
+    assert_eq!(std::fs::read(d.path().join("seed-8/policy/model.safetensors")).unwrap(), before);
 }

@@ -257,7 +257,8 @@ fn human_output_is_a_table() {
     let o = marsnav(&["train", "--episodes", "100", "--algo", "dqn", "--out", "r"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("dqn on paper-10x10") && out.contains("highest success") && out.contains("SPL"), "{out}");
+    let head = "dqn, one-hot observation, on paper-10x10 in the grid world, seed 0";
+    assert!(out.starts_with(head) && out.contains("highest success") && out.contains("SPL"), "{out}");
 }
 
 #[test]
@@ -485,7 +486,7 @@ fn terrain_generate_and_show() {
     };
     assert!(generate(&["--out", "a.json"]).status.success());
     let a = std::fs::read(d.path().join("a.json")).unwrap();
-    assert!(generate(&["--out", "a.json"]).status.success());
+    assert!(generate(&["--out", "a.json", "--force"]).status.success());
     assert!(a == std::fs::read(d.path().join("a.json")).unwrap(), "same seed, same bytes");
     let f: serde_json::Value = serde_json::from_slice(&a).unwrap();
     assert_eq!(

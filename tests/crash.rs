@@ -162,7 +162,10 @@ fn a_diverging_run_stops_with_the_level_and_episode_and_keeps_its_last_good_chec
     let stderr = String::from_utf8_lossy(&o.stderr);
     let e = stderr.trim_end().lines().last().unwrap_or_default();
     assert!(e.starts_with("error:") && stderr.matches("error:").count() == 1, "one error line: {stderr}");
-    assert!(e.contains("diverged at episode") && e.contains("level 0") && e.contains("last good checkpoint"), "{e}");
+    assert!(
+        e.contains("diverged at episode") && e.contains("level 0") && e.contains("the checkpoint of episode"),
+        "{e}"
+    );
     let ckpt = marsnav::agent::Checkpoint::load(&d.path().join("run")).expect("the last good checkpoint loads");
     assert!(ckpt.net.params().iter().all(|v| v.is_finite()));
     let ev = marsnav(&["eval", "--policy", "run", "--json"], d.path());
@@ -221,5 +224,5 @@ fn a_kill_between_a_policy_and_its_state_goes_back_to_the_evaluation_before() {
     assert_eq!(figures(serde_json::from_slice(&o.stdout).unwrap()), finished, "and comes to the same run");
     // A folder that is not a run says so.
     let o = marsnav(&["train", "--resume", "nowhere"], d.path());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not a run folder to resume: no such folder"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere: no such folder to resume"));
 }

@@ -98,7 +98,7 @@ fn a_pool_draws_a_new_field_per_batch_and_keeps_it_for_evaluations() {
     let mut fields = Vec::new();
     for _ in 0..60 {
         env.reset(ResetOptions::default()).unwrap();
-        fields.push(env.current());
+        fields.push(env.field());
     }
     for batch in fields.chunks(5) {
         assert!(batch.iter().all(|&f| f == batch[0]), "one field per batch: {fields:?}");
@@ -107,10 +107,10 @@ fn a_pool_draws_a_new_field_per_batch_and_keeps_it_for_evaluations() {
     seen.sort();
     seen.dedup();
     assert_eq!(seen.len(), 4, "every field drawn: {fields:?}");
-    let current = env.current();
+    let current = env.field();
     let goal = env.task().goals[0];
     env.reset(ResetOptions::goal(goal)).unwrap();
-    assert_eq!(env.current(), current, "an evaluation stays on the field");
+    assert_eq!(env.field(), current, "an evaluation stays on the field");
     let other = GenSpec::parse("gen:gusev:12x10:0").unwrap().unwrap().terrain(&RasterConfig::default()).unwrap();
     let first = GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap().terrain(&RasterConfig::default()).unwrap();
     let err = PoolEnv::new(vec![grid(first), grid(other)], 5, 1).err().unwrap().to_string();

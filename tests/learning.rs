@@ -3,10 +3,10 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::output::Summary;
+use marsnav::output::{Summary, TrainedOn};
 use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainRun, train};
-use marsnav::world::env::GridEnv;
+use marsnav::world::env::{EnvKind, GridEnv};
 use marsnav::world::terrain::Terrain;
 
 fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
@@ -40,7 +40,7 @@ fn dqn_her_solves_the_10x10_map_within_10000_episodes() {
 fn same_seed_same_results() {
     let cfg = paper_net(TrainConfig { episodes: 1_000, eval_every: 500, seed: 5, ..TrainConfig::default() });
     let strip = |r: &TrainRun| {
-        let mut s = Summary::of(r, "t", "grid");
+        let mut s = Summary::of(r, &TrainedOn::single("t", EnvKind::Grid));
         (s.wall_s, s.env_steps_per_s) = (0.0, 0.0);
         s
     };
@@ -110,7 +110,7 @@ fn practice_episodes_draw_hard_goals_and_stay_out_of_the_training_figures() {
     assert!((100..=200).contains(&r.practice_episodes), "{} practice episodes of 600", r.practice_episodes);
     let counted: u64 = r.windows.iter().map(|w| w.episodes).sum();
     assert_eq!(counted, r.episodes - r.practice_episodes);
-    let s = Summary::of(&r, "paper-10x10", "grid");
+    let s = Summary::of(&r, &TrainedOn::single("paper-10x10", EnvKind::Grid));
     assert_eq!(s.practice_episodes, r.practice_episodes);
     assert!((s.train.average_success_rate - r.successes as f64 / counted as f64).abs() < 1e-12);
     assert!(cfg.set("practice.fraction=1").unwrap_err().to_string().contains("practice.fraction"));

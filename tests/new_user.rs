@@ -25,7 +25,7 @@ fn one_line_error(o: &Output, needles: &[&str], absent: &[&str]) -> String {
 #[test]
 fn argument_errors_keep_what_clap_names() {
     let d = tempfile::tempdir().unwrap();
-    one_line_error(&marsnav(&["eval"], d.path()), &["required arguments were not provided", "--policy"], &[]);
+    one_line_error(&marsnav(&["eval"], d.path()), &["--policy", "--planner astar|dstar-lite"], &[]);
     one_line_error(&marsnav(&["terrain", "generate", "--preset", "gusev"], d.path()), &["--out"], &[]);
     one_line_error(&marsnav(&["trian"], d.path()), &["'trian'", "similar subcommand", "'train'"], &[]);
     one_line_error(&marsnav(&["train", "--episode", "5"], d.path()), &["'--episode'", "'--episodes'"], &[]);
@@ -54,7 +54,7 @@ fn an_existing_run_folder_is_refused_unless_overwritten() {
     // The default folder still takes the next free name.
     assert!(marsnav(&["train", "--algo", "dqn", "--episodes", "30", "--no-record"], d.path()).status.success());
     assert!(marsnav(&["train", "--algo", "dqn", "--episodes", "30", "--no-record"], d.path()).status.success());
-    assert!(d.path().join("runs/dqn-paper-10x10-s0-2").exists());
+    assert!(d.path().join("runs/dqn-one-hot-paper-10x10-s0-2").exists());
 }
 
 #[test]

@@ -154,14 +154,14 @@ fn a_local_policy_drives_fields_and_maps_it_never_saw_and_a_map_bound_one_refuse
     let spec = RunSpec { terrain, config: cfg.clone(), out: out.clone() };
     usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
     let raster = cfg.physics.raster;
-    let held_out = usecase::field_set(&["gen:gusev:10x10:500-509".into()], &raster).unwrap();
+    let held_out = usecase::field_set(&["gen:gusev:10x10:500-509".into()], &raster).unwrap().fields;
     let fields = FieldSetSpec { fields: held_out, ..FieldSetSpec::default() };
     let (summary, reports) = usecase::eval_fields(&Agent::Policy(out.clone()), &fields).unwrap();
     assert_eq!(summary.fields.len(), 10);
     assert_eq!(reports.iter().map(|r| r.episodes.len()).sum::<usize>(), summary.pooled.goals);
     assert!(summary.pooled.success_rate >= 0.9, "held-out 10×10 fields: {:?}", summary.pooled);
     // A 20×20 field: four times the cells, the same network.
-    let larger = usecase::field_set(&["gen:gusev:20x20:900".into()], &raster).unwrap();
+    let larger = usecase::field_set(&["gen:gusev:20x20:900".into()], &raster).unwrap().fields;
     let spec = FieldSetSpec { fields: larger.clone(), goals: Some(100), seed: 3, ..FieldSetSpec::default() };
     let (big, _) = usecase::eval_fields(&Agent::Policy(out.clone()), &spec).unwrap();
     assert_eq!(big.pooled.goals, 100);
@@ -201,7 +201,7 @@ fn bad_perception_inputs_are_refused_with_their_reason() {
     let err = usecase::field_set(&["gen:gusev:10x10:5-3".into()], &Default::default()).unwrap_err().to_string();
     assert!(err.contains("A ≤ B"), "{err}");
     let planner = Agent::Planner(Planner::Astar, SensingConfig::default());
-    let fields = usecase::field_set(&["paper-10x10".into()], &Default::default()).unwrap();
+    let fields = usecase::field_set(&["paper-10x10".into()], &Default::default()).unwrap().fields;
     let spec = FieldSetSpec { fields, goals: Some(0), ..FieldSetSpec::default() };
     assert!(usecase::eval_fields(&planner, &spec).unwrap_err().to_string().contains("--goals"));
     let err = "bfs".parse::<Planner>().unwrap_err().to_string();

@@ -13,7 +13,7 @@ use super::policy::Acting;
 use super::policy::Policy;
 use crate::error::{Error, io_error};
 use crate::world::Cell;
-use crate::world::env::{ObsEncoding, Task};
+use crate::world::env::{EnvKind, EvalSet, ObsEncoding, Task};
 use crate::world::sensing::SensingConfig;
 
 /// Version of the checkpoint layout written by this build.
@@ -40,8 +40,19 @@ pub struct PolicyMeta {
     pub sizes: Vec<usize>,
     /// How observations become its inputs.
     pub obs: ObsEncoding,
-    /// Name of the terrain it was trained on.
+    /// The terrain it was trained on, as given: a file, a bundled name, or a generator spec (with a seed
+    /// range: a pool, whose first field the folder's `terrain.txt` holds).
     pub terrain: String,
+    /// Fields trained on: 1, or the pool's (absent before it was recorded: 1).
+    #[serde(default = "one")]
+    pub fields: usize,
+    /// The world it was trained in (absent before it was recorded: the grid).
+    #[serde(default)]
+    pub env: EnvKind,
+    /// The fields and goals of its training's evaluations, which `marsnav eval` runs when given no
+    /// terrain (absent before it was recorded: every goal of the terrain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eval_set: Option<EvalSet>,
     /// Columns of that terrain.
     pub width: u16,
     /// Rows of that terrain.
@@ -125,6 +136,10 @@ impl PolicyMeta {
     }
 }
 
+fn one() -> usize {
+    1
+}
+
 /// A policy on disk: metadata and network.
 #[derive(Clone, Debug)]
 pub struct Checkpoint {
@@ -163,10 +178,22 @@ impl Checkpoint {
     pub fn load(dir: &Path) -> Result<Self, Error> {
         let meta = PolicyMeta::load(dir)?;
         let dir = checkpoint_dir(dir);
-        let net = load_safetensors(&dir.join(WEIGHTS_FILE), &meta.sizes)?;
-        let high = (meta.high_sizes.iter().enumerate())
-            .map(|(i, sizes)| load_safetensors(&dir.join(weights_file(i + 1)), sizes))
-            .collect::<Result<_, _>>()?;
+        let levels = meta.high_sizes.len() + 1;
+        let load = |level: usize, sizes: &[usize]| {
+            let path = dir.join(weights_file(level));
+            if !path.exists() {
+                return Err(Error::Checkpoint {
+                    path: path.clone(),
+                    reason: format!(
+                        "missing: {META_FILE} names {levels} level(s), and this is level {level}'s weights"
+                    ),
+                });
+            }
+            load_safetensors(&path, sizes)
+        };
+        let net = load(0, &meta.sizes)?;
+        let high =
+            (meta.high_sizes.iter().enumerate()).map(|(i, sizes)| load(i + 1, sizes)).collect::<Result<_, _>>()?;
         Ok(Self { meta, net, high })
     }
 
@@ -245,6 +272,9 @@ mod tests {
             sizes: vec![crate::world::sensing::local_dim(4), 8, 4],
             obs: ObsEncoding::Local,
             terrain: "gusev-30x30-s0".into(),
+            fields: 1,
+            env: EnvKind::Grid,
+            eval_set: None,
             width: 30,
             height: 30,
             start: Cell::new(0, 0),

@@ -135,7 +135,7 @@ impl DqnConfig {
             return bad(format!("dqn.gamma must lie in [0, 1], got {}", self.gamma));
         }
         if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
-            return bad(format!("dqn.adam.lr must be positive, got {}", self.adam.lr));
+            return bad(format!("dqn.adam.lr must be a positive finite number, got {}", self.adam.lr));
         }
         if self.hidden.iter().any(|&w| w > MAX_WIDTH) || self.batch_size > MAX_BATCH || self.buffer_size > MAX_BUFFER {
             return bad(format!(

@@ -117,7 +117,23 @@ pub(super) struct SettingsArgs {
 }
 
 impl SettingsArgs {
-    pub(super) fn config(&self) -> Result<TrainConfig> {
+    /// The settings `command` runs with: a file's (whole, as any run folder's `config.toml`), with
+    /// `--set` assignments of the sections it reads: `physics` always, `sensing` for a planner (a policy
+    /// senses as it was trained to). Any other `--set` is refused rather than ignored.
+    pub(super) fn config_for(&self, command: &str, planner: bool) -> Result<TrainConfig> {
+        let reads: &[&str] = if planner { &["physics", "sensing"] } else { &["physics"] };
+        for s in &self.set {
+            let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k).trim();
+            let section = key.split('.').next().unwrap_or_default();
+            if !reads.contains(&section) {
+                let why = if section == "sensing" {
+                    "a policy senses as it was trained to (its policy.json)".to_string()
+                } else {
+                    format!("it reads only the {} settings", reads.join(" and "))
+                };
+                anyhow::bail!("--set {key}: {command} does not use this setting ({why})");
+            }
+        }
         base_config(self.config.as_deref(), &self.set)
     }
 }
@@ -134,12 +150,28 @@ pub(super) struct ViewerArgs {
     pub(super) connect: Option<String>,
 }
 
+impl ViewerArgs {
+    /// The viewer these arguments ask for; an address that is not a viewer's is refused.
+    #[cfg(feature = "rerun")]
+    pub(super) fn viewer(&self) -> Result<marsnav::output::recording::Viewer> {
+        use marsnav::output::recording::{Viewer, check_viewer_url};
+        Ok(match (&self.connect, self.spawn) {
+            (Some(url), _) => {
+                check_viewer_url(url)?;
+                Viewer::Connect(url.clone())
+            }
+            (None, true) => Viewer::Spawn,
+            (None, false) => Viewer::None,
+        })
+    }
+}
+
 /// The saved policy a command runs, and where: shared by `eval` and `record`.
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub(super) struct PolicyArgs {
-    /// Policy folder, or a run folder holding policy/
-    #[arg(long, required_unless_present = "planner", conflicts_with = "planner")]
+    /// Policy folder, or a run folder holding policy/ (or --planner)
+    #[arg(long, conflicts_with = "planner")]
     pub(super) policy: Option<PathBuf>,
     /// Run a classical planner instead (astar or dstar-lite; needs --terrain)
     #[arg(long)]
@@ -172,9 +204,13 @@ pub(super) struct RecordArgs {
     /// Seed of the goal draw of --episodes
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,
-    /// The recording to write [default: record-ENV.rrd in the run folder]
+    /// The recording to write, FILE.rrd [default: record-ENV.rrd in the run folder, record-ENV-TERRAIN.rrd
+    /// for another terrain]
     #[arg(long)]
     pub(super) out: Option<PathBuf>,
+    /// Replace the recording named by --out if it exists
+    #[arg(long)]
+    pub(super) force: bool,
     #[command(flatten)]
     pub(super) settings: SettingsArgs,
     #[command(flatten)]
@@ -184,8 +220,8 @@ pub(super) struct RecordArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub(super) struct EvalArgs {
-    /// Policy folder, or a run folder holding policy/
-    #[arg(long, required_unless_present = "planner", conflicts_with = "planner")]
+    /// Policy folder, or a run folder holding policy/ (or --planner)
+    #[arg(long, conflicts_with = "planner")]
     pub(super) policy: Option<PathBuf>,
     /// Evaluate a classical planner instead: astar (the true map) or dstar-lite (the belief map, the
     /// [sensing] settings' sensor)
@@ -237,16 +273,19 @@ pub(super) struct GenerateArgs {
     /// Seed of the generator
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,
-    /// The field file to write
+    /// The field file to write, FILE.json (a file that exists is replaced only with --force)
     #[arg(long)]
     pub(super) out: PathBuf,
+    /// Replace the file named by --out if it exists
+    #[arg(long)]
+    pub(super) force: bool,
     /// TOML file of generator settings, over the preset's (docs/generated-fields.md lists every key)
     #[arg(long)]
     pub(super) config: Option<PathBuf>,
     /// Override one generator setting, e.g. --set rocks.placement=clustered (repeatable)
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub(super) set: Vec<String>,
-    /// Rasterisation margin the start cell is kept free under, m
+    /// Rasterisation margin the start cell is kept free under, m, in [0, 3) as physics.raster.margin
     #[arg(long, default_value_t = RasterConfig::default().margin)]
     pub(super) margin: f32,
 }
@@ -256,9 +295,12 @@ pub(super) struct GenerateArgs {
 pub(super) struct ShowArgs {
     /// Terrain file, gen:PRESET[:WxH][:SEED] or bundled name
     pub(super) terrain: String,
-    /// Draw it into this PNG
+    /// Draw it into this PNG (a file that exists is replaced only with --force)
     #[arg(long)]
     pub(super) png: Option<PathBuf>,
+    /// Replace the picture named by --png if it exists
+    #[arg(long, requires = "png")]
+    pub(super) force: bool,
     #[command(flatten)]
     pub(super) settings: SettingsArgs,
     /// Print the summary as JSON on stdout
@@ -285,9 +327,13 @@ pub(super) struct TransferArgs {
     /// Seed of the goal draw of --episodes
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,
-    /// Output folder for transfer.json and transfer.png [default: TRANSFER next to the policy folder]
+    /// Output folder for transfer.json, transfer.png and transfer.rrd [default: transfer/ in the run
+    /// folder, transfer-TERRAIN/ for another terrain]
     #[arg(long)]
     pub(super) out: Option<PathBuf>,
+    /// Replace the transfer report already in --out
+    #[arg(long)]
+    pub(super) force: bool,
     #[command(flatten)]
     pub(super) settings: SettingsArgs,
     /// Print the report as JSON on stdout

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use marsnav::output::{eval_figures, eval_table, plot_field, runs_markdown, runs_table};
+use marsnav::output::{FileKind, claim_file, eval_figures, eval_table, plot_field, runs_markdown, runs_table};
 use marsnav::train::{TrainObserver, merge_toml, set_key};
-use marsnav::usecase::{self, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
+use marsnav::usecase::{self, FieldEval, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
 use marsnav::world::terrain::{
     GenSpec, GeneratorConfig, LARGE_FIELD_CELLS, RasterConfig, Terrain, check_cells, generate, parse_cells, survey,
 };
@@ -47,11 +47,11 @@ pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
 }
 
 pub(super) fn eval(a: EvalArgs) -> Result<()> {
-    let cfg = a.settings.config()?;
+    let cfg = a.settings.config_for("eval", a.planner.is_some())?;
     let agent = match (&a.policy, &a.planner) {
         (_, Some(p)) => usecase::Agent::Planner(p.parse()?, cfg.sensing),
         (Some(dir), None) => usecase::Agent::Policy(dir.clone()),
-        (None, None) => anyhow::bail!("name a --policy or a --planner"),
+        (None, None) => anyhow::bail!("{NAME_AN_AGENT}"),
     };
     let fields = load_fields(&a.terrain, &cfg.physics.raster)?;
     let spec = FieldSetSpec {
@@ -63,11 +63,30 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         per_episode: a.per_episode,
     };
     let (summary, _) = usecase::eval_fields(&agent, &spec)?;
+    if let Some(n) = a.goals {
+        let fewer: Vec<&FieldEval> = summary.fields.iter().filter(|f| f.stats.goals < n).collect();
+        if let Some(f) = fewer.first() {
+            eprintln!(
+                "note: --goals {n}: {} of {} fields have fewer reachable goals, and run each of theirs once \
+                 (e.g. {}: {})",
+                fewer.len(),
+                summary.fields.len(),
+                f.terrain,
+                f.stats.goals
+            );
+        }
+    }
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
-    outln!("{} {} ({} world)", summary.algo, summary.policy, summary.env);
+    match &agent {
+        usecase::Agent::Planner(..) => outln!("{} planner ({} world)", summary.algo, summary.env),
+        usecase::Agent::Policy(_) => outln!("{} policy {} ({} world)", summary.algo, summary.policy, summary.env),
+    }
+    if let Some(set) = &summary.eval_set {
+        outln!("  on its training's evaluation set: {}", set.describe());
+    }
     if summary.fields.len() == 1 {
         outln!("  on {}", summary.fields[0].terrain);
         out!("{}", eval_table(&summary.pooled));
@@ -81,30 +100,41 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
     Ok(())
 }
 
-/// Where a command writes by default for `policy` (a run folder or a policy folder in one): `stem` and
-/// `ext` in the run folder, with the policy folder's name after `stem` for any policy but the last (so
-/// that `policy-best/` does not overwrite what `policy/` wrote).
-fn beside_policy(policy: &Path, stem: &str, ext: &str) -> PathBuf {
+/// What `eval` and `record` say when given neither a policy nor a planner.
+const NAME_AN_AGENT: &str =
+    "name what to run: --policy DIR (a saved policy, or a run folder) or --planner astar|dstar-lite";
+
+/// Where a command writes by default for `policy` (a run folder or a policy folder in one): `name` in
+/// the run folder, with the policy folder's name after its stem for any policy but the last (so that
+/// what `policy-best/` gives does not replace what `policy/` gave), and `-TERRAIN` when it runs on
+/// another terrain than its own.
+fn beside_policy(policy: &Path, stem: &str, ext: &str, terrain: Option<&str>) -> PathBuf {
+    let on = terrain.map_or(String::new(), |t| format!("-{}", usecase::slug(t)));
     if policy.join(marsnav::agent::POLICY_DIR).is_dir() {
-        return policy.join(format!("{stem}{ext}"));
+        return policy.join(format!("{stem}{on}{ext}"));
     }
     let name = policy.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let suffix = if name.is_empty() || name == marsnav::agent::POLICY_DIR { String::new() } else { format!("-{name}") };
-    policy.join("..").join(format!("{stem}{suffix}{ext}"))
+    let run = policy.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    run.join(format!("{stem}{suffix}{on}{ext}"))
 }
 
 pub(super) fn transfer(a: TransferArgs) -> Result<()> {
-    let cfg = a.settings.config()?;
+    let cfg = a.settings.config_for("transfer", false)?;
     let goals = match a.episodes {
         Some(n) => Goals::Sample { n: n as usize, seed: a.seed },
         None => Goals::All,
     };
     let fields = load_fields(&a.terrain, &cfg.physics.raster)?;
     let spec = TransferSpec { policy: a.policy.clone(), terrain: fields.first().cloned(), goals, physics: cfg.physics };
+    let named = (!a.terrain.is_empty()).then(|| a.terrain.join("+"));
+    let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", "", named.as_deref()));
+    // A report at its default place is this policy's on these fields: a rerun replaces it.
+    usecase::check_report_dir(&out, a.force || a.out.is_none())?;
     if fields.len() > 1 {
         let report = usecase::transfer_fields(&spec, &fields)?;
-        let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", ""));
-        usecase::write_transfer_set(&out, &report, &fields).with_context(|| format!("writing {}", out.display()))?;
+        marsnav::durable::replace_dir(&out, |at| usecase::write_transfer_set(at, &report, &fields))
+            .with_context(|| format!("writing {}", out.display()))?;
         if a.json {
             outln!("{}", serde_json::to_string_pretty(&report)?);
         } else {
@@ -114,23 +144,26 @@ pub(super) fn transfer(a: TransferArgs) -> Result<()> {
         return Ok(());
     }
     let report = usecase::transfer(&spec)?;
-    let out = a.out.clone().unwrap_or_else(|| beside_policy(&a.policy, "transfer", ""));
     let shown = match &spec.terrain {
         Some(t) => t.clone(),
         None => usecase::policy_terrain(&a.policy)?,
     };
-    usecase::write_transfer(&out, &report, &shown).with_context(|| format!("writing {}", out.display()))?;
-    #[cfg(feature = "rerun")]
-    if !a.no_record {
-        let file = out.join("transfer.rrd");
-        let rec = marsnav::output::recording::open(
-            &file,
-            &marsnav::output::recording::Viewer::None,
-            marsnav::output::recording::Layout::Episodes,
-        )?;
-        let n = usecase::record_disagreements(&spec, &report, &rec)?;
-        let _ = rec.flush_blocking();
-        eprintln!("{n} episode(s) where the worlds disagree recorded in {}", file.display());
+    let mut recorded = None;
+    marsnav::durable::replace_dir(&out, |at| {
+        usecase::write_transfer(at, &report, &shown)?;
+        #[cfg(feature = "rerun")]
+        if !a.no_record {
+            use marsnav::output::recording::{Layout, Viewer, open};
+            let rec = open(&at.join("transfer.rrd"), &Viewer::None, Layout::Episodes)?;
+            recorded = Some(usecase::record_disagreements(&spec, &report, &rec)?);
+            let _ = rec.flush_blocking();
+        }
+        Ok(())
+    })
+    .with_context(|| format!("writing {}", out.display()))?;
+    if let Some(n) = recorded {
+        eprintln!("{n} episode(s) where the worlds disagree recorded in {}", out.join("transfer.rrd").display());
+        eprintln!("  open it with: rerun {}", out.join("transfer.rrd").display());
     }
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
@@ -142,6 +175,7 @@ pub(super) fn transfer(a: TransferArgs) -> Result<()> {
 }
 
 pub(super) fn terrain_generate(a: GenerateArgs) -> Result<()> {
+    claim_file(&a.out, FileKind::Field, a.force)?;
     let mut cfg = GeneratorConfig::preset(&a.preset)?;
     if let Some(path) = &a.config {
         let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
@@ -157,6 +191,9 @@ pub(super) fn terrain_generate(a: GenerateArgs) -> Result<()> {
         cfg.rocks.abundance = k;
     }
     let raster = RasterConfig { margin: a.margin, ..RasterConfig::default() };
+    raster.validate(cfg.cell_size).map_err(|e| {
+        anyhow::anyhow!("--margin: {}", e.to_string().replace("configuration: physics.raster.margin", "the margin"))
+    })?;
     let name = a.out.file_stem().map_or_else(|| a.preset.clone(), |s| s.to_string_lossy().into_owned());
     let [w, h] = cfg.cells;
     check_cells(w as u64, h as u64)?;
@@ -181,7 +218,10 @@ pub(super) fn terrain_generate(a: GenerateArgs) -> Result<()> {
 }
 
 pub(super) fn terrain_show(a: ShowArgs) -> Result<()> {
-    let cfg = a.settings.config()?;
+    if let Some(png) = &a.png {
+        claim_file(png, FileKind::Picture, a.force)?;
+    }
+    let cfg = a.settings.config_for("terrain show", false)?;
     let raster = cfg.physics.raster;
     let working = match GenSpec::parse(&a.terrain) {
         Ok(Some(g)) if g.cells[0] as u64 * g.cells[1] as u64 >= LARGE_FIELD_CELLS => {
@@ -206,7 +246,8 @@ pub(super) fn terrain_show(a: ShowArgs) -> Result<()> {
         s.rocks,
         s.hazard_rocks,
         raster.hazard_height,
-        100.0 * s.rock_area_fraction,
+        // `+ 0.0` turns a negative zero (a field without rocks) into 0.
+        100.0 * s.rock_area_fraction + 0.0,
         s.estimated_abundance.map_or(String::new(), |k| format!(
             ", rock abundance k ≈ {k:.3} (Golombek–Rapp, from the cover of rocks ≥ {:.2} m)",
             s.smallest_rock_m
@@ -228,31 +269,35 @@ pub(super) fn terrain_show(a: ShowArgs) -> Result<()> {
 
 #[cfg(feature = "rerun")]
 pub(super) fn record(a: RecordArgs) -> Result<()> {
-    use marsnav::output::recording::{Viewer, open};
+    use marsnav::output::recording::{Layout, open};
     use marsnav::usecase::{RecordSpec, record_planner, record_policy};
-    let cfg = a.settings.config()?;
+    let cfg = a.settings.config_for("record", a.target.planner.is_some())?;
     let spec = RecordSpec { eval: a.target.eval_spec(&cfg)?, episodes: a.episodes.map(|n| n as usize), seed: a.seed };
     let env = spec.eval.env;
     let out = match (&a.out, &a.target.policy, &a.target.planner) {
         (Some(out), _, _) => out.clone(),
-        (None, Some(policy), _) => beside_policy(policy, &format!("record-{env}"), ".rrd"),
+        (None, Some(policy), _) => beside_policy(policy, &format!("record-{env}"), ".rrd", a.target.terrain.as_deref()),
         (None, None, Some(p)) => PathBuf::from(format!("record-{p}-{env}.rrd")),
-        (None, None, None) => anyhow::bail!("name a --policy or a --planner"),
+        (None, None, None) => anyhow::bail!("{NAME_AN_AGENT}"),
     };
-    let viewer = match (&a.viewer.connect, a.viewer.spawn) {
-        (Some(url), _) => Viewer::Connect(url.clone()),
-        (None, true) => Viewer::Spawn,
-        (None, false) => Viewer::None,
-    };
-    let rec = open(&out, &viewer, marsnav::output::recording::Layout::Episodes)?;
-    let report = match (&a.target.policy, &a.target.planner) {
-        (_, Some(p)) => record_planner(p.parse()?, &cfg.sensing, &spec, &rec)?,
-        (Some(policy), None) => record_policy(policy, &spec, &rec)?,
-        (None, None) => anyhow::bail!("name a --policy or a --planner"),
-    };
-    let _ = rec.flush_blocking();
+    // A recording at its default place in a run folder is that policy's: a rerun replaces it.
+    claim_file(&out, FileKind::Recording, a.force || (a.out.is_none() && a.target.policy.is_some()))?;
+    let viewer = a.viewer.viewer()?;
+    let mut report = None;
+    marsnav::durable::write_via(&out, |at| {
+        let rec = open(at, &viewer, Layout::Episodes)?;
+        report = Some(match (&a.target.policy, &a.target.planner) {
+            (_, Some(p)) => record_planner(p.parse()?, &cfg.sensing, &spec, &rec)?,
+            (Some(policy), None) => record_policy(policy, &spec, &rec)?,
+            (None, None) => unreachable!("refused above"),
+        });
+        let _ = rec.flush_blocking();
+        Ok(())
+    })?;
+    let report = report.expect("recorded");
     outln!("{} greedy episodes ({} world) recorded in {}", report.stats.goals, env, out.display());
     out!("{}", eval_table(&report.stats));
+    eprintln!("open it with: rerun {}", out.display());
     Ok(())
 }
 

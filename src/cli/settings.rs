@@ -30,17 +30,20 @@ pub(super) fn load_terrain(spec: &str, raster: &RasterConfig) -> Result<Terrain>
     Ok(terrain)
 }
 
-/// The fields `specs` name (seed ranges expanded); a single field gets the note on unreachable cells that
-/// `load_terrain` prints.
+/// The fields `specs` name (seed ranges expanded), those without a reachable goal left out with a note;
+/// a single field gets the note on unreachable cells that `load_terrain` prints.
 pub(super) fn load_fields(specs: &[String], raster: &RasterConfig) -> Result<Vec<Terrain>> {
     if specs.is_empty() {
         return Ok(Vec::new());
     }
-    let fields = marsnav::usecase::field_set(specs, raster)?;
-    if let [one] = fields.as_slice() {
+    let set = marsnav::usecase::field_set(specs, raster)?;
+    if let Some(note) = set.note() {
+        eprintln!("note: {note}");
+    }
+    if let [one] = set.fields.as_slice() {
         note_unreachable(one)?;
     }
-    Ok(fields)
+    Ok(set.fields)
 }
 
 /// Says on stderr which free cells of `terrain` cannot be reached from its start (they are not goals).

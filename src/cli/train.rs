@@ -1,12 +1,13 @@
 //! `marsnav train`: one run, several seeds, or a resumed run, with progress and recordings.
 
+use std::io::IsTerminal;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use marsnav::output::{seeds_table, summary_table};
+use marsnav::output::{SeedsSummary, run_header, seeds_table, summary_table};
 use marsnav::train::{Algo, TrainConfig, TrainObserver};
 use marsnav::usecase::TrainRequest;
-use marsnav::usecase::{self, RunSpec};
+use marsnav::usecase::{self, FolderKind, Found, RunSpec};
 
 use super::args::{TrainArgs, ViewerArgs};
 use super::progress::{ProgressDisplay, interrupt_flag};
@@ -14,6 +15,9 @@ use super::settings::{default_jobs, note_unreachable};
 
 pub(super) fn train(a: TrainArgs) -> Result<()> {
     if let Some(dir) = &a.resume {
+        if let Found::Ours(FolderKind::Seeds { seeds }) = usecase::inspect_folder(dir)? {
+            return resume_several(dir, &seeds, a.episodes, default_jobs(a.jobs), a.json);
+        }
         return resume(dir, a.episodes, a.json);
     }
     let request = TrainRequest {
@@ -31,9 +35,22 @@ pub(super) fn train(a: TrainArgs) -> Result<()> {
         out: a.out.clone(),
         overwrite: a.overwrite,
     };
-    let spec = request.start(Path::new("runs"))?;
+    let spec = request.spec(Path::new("runs"))?;
+    // Checked before the folder is cleared or made: a run that cannot start leaves nothing behind.
+    for note in usecase::check_run(&spec)? {
+        eprintln!("note: {note}");
+    }
     if spec.config.pool.fields.is_empty() {
         note_unreachable(&spec.terrain)?;
+    }
+    let spec = request.start(Path::new("runs"))?;
+    if std::io::stderr().is_terminal() {
+        // Above the progress bar: what runs, and where (the summary repeats it on stdout at the end).
+        let on = usecase::trained_on(&spec)?;
+        let s = spec.config.seed;
+        let seeds = if a.seeds > 1 { format!("seeds {s}–{}", s + a.seeds - 1) } else { format!("seed {s}") };
+        let header = run_header(spec.config.algo, Some(spec.config.obs), &on.terrain, on.fields, on.env);
+        eprintln!("training {header}, {seeds}, into {}", spec.out.display());
     }
     if a.seeds > 1 {
         return train_several(&spec, a.seeds, default_jobs(a.jobs), a.json, &a.viewer);
@@ -74,15 +91,9 @@ fn recorder<O: TrainObserver>(spec: &RunSpec, viewer: &ViewerArgs, inner: O) -> 
     }
     #[cfg(feature = "rerun")]
     {
-        use marsnav::output::recording::{Layout, RecordSetup, RunRecorder, Viewer, open};
-        // A run that cannot start must leave nothing behind: check it before making its folder.
-        usecase::check_run(spec)?;
+        use marsnav::output::recording::{Layout, RecordSetup, RunRecorder, open};
+        let viewer = viewer.viewer()?;
         std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
-        let viewer = match (&viewer.connect, viewer.spawn) {
-            (Some(url), _) => Viewer::Connect(url.clone()),
-            (None, true) => Viewer::Spawn,
-            (None, false) => Viewer::None,
-        };
         let rec = open(&spec.out.join("recording.rrd"), &viewer, Layout::Training)?;
         let c = &spec.config;
         let setup =
@@ -156,9 +167,49 @@ fn train_several(spec: &RunSpec, n: u64, jobs: usize, json: bool, viewer: &Viewe
         out!("{}", seeds_table(&summary));
         outln!("  results in {}", spec.out.display());
     }
-    if summary.interrupted {
-        eprintln!("interrupted: the checkpoints and results of what ran are in {}", spec.out.display());
+    say_interrupted_seeds(&summary, &spec.out);
+    Ok(())
+}
+
+/// For an interrupted multi-seed run: which seeds did not finish, and the command that finishes them.
+fn say_interrupted_seeds(summary: &SeedsSummary, out: &Path) {
+    if !summary.interrupted {
+        return;
     }
+    let unfinished: Vec<String> = summary
+        .seeds
+        .iter()
+        .filter(|&&seed| summary.per_seed.iter().find(|r| r.seed == seed).is_none_or(|r| r.interrupted))
+        .map(u64::to_string)
+        .collect();
+    eprintln!(
+        "interrupted: seed(s) {} did not finish; what ran is in {}; `marsnav train --resume {}` continues every \
+         unfinished seed and writes the aggregate again",
+        unfinished.join(", "),
+        out.display(),
+        out.display()
+    );
+}
+
+/// `train --resume DIR` on a folder of several seeds: every unfinished seed continued, `jobs` at a time,
+/// a progress bar each, then the aggregate again.
+fn resume_several(dir: &Path, seeds: &[u64], episodes: Option<u64>, jobs: usize, json: bool) -> Result<()> {
+    let stop = interrupt_flag();
+    let bars = indicatif::MultiProgress::new();
+    let observer = |one: &RunSpec| -> Box<dyn TrainObserver + Send> {
+        Box::new(ProgressDisplay::labelled(one.config.episodes, &format!("seed {}", one.config.seed), &bars))
+    };
+    eprintln!("resuming {} seeds in {}", seeds.len(), dir.display());
+    let summary = usecase::resume_seeds(dir, episodes, jobs, &observer, &stop)
+        .with_context(|| format!("resuming {}", dir.display()))?;
+    let _ = bars.clear();
+    if json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        out!("{}", seeds_table(&summary));
+        outln!("  results in {}", dir.display());
+    }
+    say_interrupted_seeds(&summary, dir);
     Ok(())
 }
 
@@ -182,6 +233,10 @@ fn report_single(summary: &marsnav::output::Summary, out: &Path, json: bool) -> 
             out.display(),
             out.display()
         );
+    }
+    #[cfg(feature = "rerun")]
+    if out.join("recording.rrd").exists() {
+        eprintln!("  open the recording with: rerun {}", out.join("recording.rrd").display());
     }
     Ok(())
 }

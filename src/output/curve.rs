@@ -85,6 +85,36 @@ pub fn eval_csv(evals: &[(u64, EvalStats)]) -> String {
     s
 }
 
+/// Reads what [`eval_csv`] wrote (`source` names it in errors): each evaluation's episode and figures,
+/// to the digits of the file.
+pub fn parse_eval_csv(text: &str, source: &str) -> Result<Vec<(u64, EvalStats)>, Error> {
+    let bad = |line: usize, why: String| Error::Config(format!("{source}: line {line}: {why}"));
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.starts_with("episode,success_rate,collision_rate") => {}
+        _ => return Err(bad(1, "not an evaluation table: the header is missing".into())),
+    }
+    let mut out = Vec::new();
+    for (i, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 7 {
+            return Err(bad(i + 1, format!("expected 7 fields, got {}", f.len())));
+        }
+        let num = |k: usize| f[k].parse::<f64>().map_err(|e| bad(i + 1, format!("field {}: {e}", k + 1)));
+        let int = |k: usize| f[k].parse::<u64>().map_err(|e| bad(i + 1, format!("field {}: {e}", k + 1)));
+        let stats = EvalStats {
+            success_rate: num(1)?,
+            collision_rate: num(2)?,
+            timeout_rate: num(3)?,
+            mean_steps: num(4)?,
+            spl: num(5)?,
+            goals: int(6)? as usize,
+        };
+        out.push((int(0)?, stats));
+    }
+    Ok(out)
+}
+
 /// A window of `episodes` episodes ending at `episode` with success rate `success`, the rest collisions
 /// (for the tests of the files that read curves).
 #[cfg(test)]

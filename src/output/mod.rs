@@ -2,6 +2,7 @@
 //! and `eval.csv`, the multi-seed bands, the plots, and the recordings for the Rerun viewer. These are
 //! the formats; the [use cases](crate::usecase) decide what goes where.
 
+mod claim;
 mod curve;
 mod file;
 mod plot;
@@ -11,9 +12,12 @@ mod runs;
 mod seeds;
 mod summary;
 
-pub use curve::{curve_csv, eval_csv, parse_curve_csv};
+pub use claim::{FileKind, claim_file};
+pub use curve::{curve_csv, eval_csv, parse_curve_csv, parse_eval_csv};
 pub use file::{write_json, write_text};
 pub use plot::{Series, plot_bands, plot_comparison, plot_curve, plot_field, plot_transfer};
 pub use runs::{RunRow, runs_markdown, runs_table};
 pub use seeds::{Band, SeedsSummary, WindowBand, aggregate_windows, band_csv, seeds_table};
-pub use summary::{BestEval, Summary, TrainFigures, eval_figures, eval_table, machine, summary_table};
+pub use summary::{
+    BestEval, Summary, TrainFigures, TrainedOn, eval_figures, eval_table, machine, run_header, summary_table,
+};

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::seeds::SeedsSummary;
 use super::summary::{Summary, TrainFigures};
-use crate::train::EvalStats;
+use crate::train::{Algo, EvalStats};
+use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// One run folder's figures, a single seed or the mean over several.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -15,11 +16,17 @@ pub struct RunRow {
     /// The folder, as given.
     pub run: String,
     /// The algorithm.
-    pub algo: String,
-    /// The terrain trained on.
+    pub algo: Algo,
+    /// The observation (`None` for a summary written before it was recorded).
+    pub obs: Option<ObsEncoding>,
+    /// The terrain trained on, as given.
     pub terrain: String,
+    /// Fields trained on (a pool's count, or 1).
+    pub fields: usize,
     /// The world trained in.
-    pub env: String,
+    pub env: EnvKind,
+    /// The fields and goals of its evaluations, when the summary says.
+    pub eval_set: Option<EvalSet>,
     /// The seeds (one for a single run).
     pub seeds: Vec<u64>,
     /// Episodes planned per seed.
@@ -45,9 +52,12 @@ impl RunRow {
     pub fn of_summary(run: &str, s: &Summary) -> Self {
         Self {
             run: run.to_string(),
-            algo: s.algo.clone(),
+            algo: s.algo,
+            obs: s.obs,
             terrain: s.terrain.clone(),
-            env: s.env.clone(),
+            fields: s.fields,
+            env: s.env,
+            eval_set: s.eval_set.clone(),
             seeds: vec![s.seed],
             episodes: s.episodes_planned,
             train: s.train,
@@ -64,9 +74,12 @@ impl RunRow {
     pub fn of_seeds(run: &str, s: &SeedsSummary) -> Self {
         Self {
             run: run.to_string(),
-            algo: s.algo.clone(),
+            algo: s.algo,
+            obs: s.obs,
             terrain: s.terrain.clone(),
-            env: s.env.clone(),
+            fields: s.fields,
+            env: s.env,
+            eval_set: s.eval_set.clone(),
             seeds: s.seeds.clone(),
             episodes: s.episodes_planned,
             train: s.train,
@@ -85,16 +98,18 @@ impl RunRow {
 pub fn runs_markdown(rows: &[RunRow], command: &str) -> String {
     let pct = |v: f64| format!("{:.1} %", 100.0 * v);
     let mut s = String::from(
-        "| run | algorithm | terrain | world | seeds | episodes | highest | average | collision / timeout at best | greedy success | SPL | best eval | wall time |\n\
-         |---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| run | algorithm | observation | terrain | fields | world | seeds | episodes | highest | average | collision / timeout at best | greedy success | evaluated on | SPL | best eval | wall time |\n\
+         |---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} | {:.3} | {} | {:.0} s{} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} | {} | {:.3} | {} | {:.0} s{} |",
             r.run,
             r.algo,
+            r.obs.map_or("—", |o| o.name()),
             r.terrain,
+            r.fields,
             r.env,
             r.seeds.len(),
             r.episodes,
@@ -103,6 +118,7 @@ pub fn runs_markdown(rows: &[RunRow], command: &str) -> String {
             pct(r.train.collision_rate_at_best),
             pct(r.train.timeout_rate_at_best),
             pct(r.eval.success_rate),
+            r.eval_set.as_ref().map_or("every goal of the terrain".to_string(), EvalSet::describe),
             r.eval.spl,
             r.best_eval.map_or("—".to_string(), |b| pct(b.success_rate)),
             r.wall_s,
@@ -127,14 +143,29 @@ pub fn runs_markdown(rows: &[RunRow], command: &str) -> String {
 /// The rows as an aligned table for a terminal.
 pub fn runs_table(rows: &[RunRow]) -> String {
     let pct = |v: f64| format!("{:.1} %", 100.0 * v);
-    let head = ["run", "algorithm", "terrain", "seeds", "episodes", "highest", "average", "greedy", "SPL", "wall"];
-    let cells: Vec<[String; 10]> = rows
+    let head = [
+        "run",
+        "algorithm",
+        "obs",
+        "terrain",
+        "world",
+        "seeds",
+        "episodes",
+        "highest",
+        "average",
+        "greedy",
+        "SPL",
+        "wall",
+    ];
+    let cells: Vec<[String; 12]> = rows
         .iter()
         .map(|r| {
             [
                 r.run.clone(),
-                r.algo.clone(),
-                format!("{} ({})", r.terrain, r.env),
+                r.algo.to_string(),
+                r.obs.map_or("—", |o| o.name()).to_string(),
+                if r.fields > 1 { format!("{} ({} fields)", r.terrain, r.fields) } else { r.terrain.clone() },
+                r.env.to_string(),
                 r.seeds.len().to_string(),
                 r.episodes.to_string(),
                 pct(r.train.highest_success_rate),
@@ -151,7 +182,7 @@ pub fn runs_table(rows: &[RunRow]) -> String {
         let mut s = String::new();
         for (i, (v, w)) in c.iter().zip(&widths).enumerate() {
             // Names left, figures right.
-            let _ = if i < 3 { write!(s, "{v:<w$}  ") } else { write!(s, "{v:>w$}  ") };
+            let _ = if i < 5 { write!(s, "{v:<w$}  ") } else { write!(s, "{v:>w$}  ") };
         }
         s.trim_end().to_string() + "\n"
     };

@@ -4,8 +4,9 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::summary::{Summary, TrainFigures};
-use crate::train::{EvalStats, WindowStats};
+use super::summary::{Summary, TrainFigures, run_header};
+use crate::train::{Algo, EvalStats, WindowStats};
+use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// Mean, minimum and maximum of one figure over seeds.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -100,12 +101,21 @@ pub struct SeedsSummary {
     /// Version of marsnav that wrote it.
     pub marsnav_version: String,
     /// The algorithm.
-    pub algo: String,
-    /// The terrain's name.
+    pub algo: Algo,
+    /// The terrain as given ([`Summary::terrain`]).
     pub terrain: String,
+    /// Fields trained on ([`Summary::fields`]).
+    #[serde(default = "one")]
+    pub fields: usize,
+    /// The observation (absent before it was recorded).
+    #[serde(default)]
+    pub obs: Option<ObsEncoding>,
     /// The world trained in.
-    pub env: String,
-    /// The seeds, in order.
+    pub env: EnvKind,
+    /// The fields and goals of the evaluations ([`Summary::eval_set`]).
+    #[serde(default)]
+    pub eval_set: Option<EvalSet>,
+    /// The seeds planned, in order (those without a summary in `per_seed` have not run yet).
     pub seeds: Vec<u64>,
     /// Episodes planned per seed.
     pub episodes_planned: u64,
@@ -113,7 +123,7 @@ pub struct SeedsSummary {
     pub env_steps: u64,
     /// Wall-clock seconds of the whole multi-seed run.
     pub wall_s: f64,
-    /// Whether any seed was stopped early.
+    /// Whether any seed was stopped early or has not run yet.
     pub interrupted: bool,
     /// Training figures, mean over seeds.
     pub train: TrainFigures,
@@ -127,8 +137,9 @@ pub struct SeedsSummary {
 }
 
 impl SeedsSummary {
-    /// The summary of the single-seed summaries `runs` (at least one), which took `wall_s` in all.
-    pub fn of(runs: Vec<Summary>, wall_s: f64) -> Self {
+    /// The summary of the single-seed summaries `runs` (at least one) of a run planned for `seeds`,
+    /// which took `wall_s` in all; it is interrupted when a seed was, or when a seed has no run yet.
+    pub fn of(seeds: &[u64], runs: Vec<Summary>, wall_s: f64) -> Self {
         let mean = |f: fn(&Summary) -> f64| Band::of(runs.iter().map(f)).mean;
         let first = &runs[0];
         let train = TrainFigures {
@@ -161,14 +172,17 @@ impl SeedsSummary {
         let best_eval = best.map(|b| mean_eval(&b));
         Self {
             marsnav_version: first.marsnav_version.clone(),
-            algo: first.algo.clone(),
+            algo: first.algo,
             terrain: first.terrain.clone(),
-            env: first.env.clone(),
-            seeds: runs.iter().map(|s| s.seed).collect(),
+            fields: first.fields,
+            obs: first.obs,
+            env: first.env,
+            eval_set: first.eval_set.clone(),
+            seeds: seeds.to_vec(),
             episodes_planned: first.episodes_planned,
             env_steps: runs.iter().map(|s| s.env_steps).sum(),
             wall_s,
-            interrupted: runs.iter().any(|s| s.interrupted),
+            interrupted: runs.iter().any(|s| s.interrupted) || runs.len() < seeds.len(),
             train,
             eval,
             best_eval,
@@ -181,7 +195,8 @@ impl SeedsSummary {
 pub fn seeds_table(s: &SeedsSummary) -> String {
     let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
     let mut t = String::new();
-    let _ = writeln!(t, "{} on {} ({} world), {} seeds, {:.1} s", s.algo, s.terrain, s.env, s.seeds.len(), s.wall_s);
+    let header = run_header(s.algo, s.obs, &s.terrain, s.fields, s.env);
+    let _ = writeln!(t, "{header}, {} seeds, {:.1} s", s.seeds.len(), s.wall_s);
     let _ = writeln!(
         t,
         "  {:<6}{:>9}{:>10}{:>12}{:>14}{:>15}{:>8}{:>12}",
@@ -202,9 +217,25 @@ pub fn seeds_table(s: &SeedsSummary) -> String {
     };
     for r in &s.per_seed {
         row(&mut t, r.seed.to_string(), &r.train, &r.eval, r.best_eval.as_ref().map(|b| &b.stats));
+        if r.interrupted {
+            let _ = writeln!(t, "        (interrupted at episode {} of {})", r.episodes, r.episodes_planned);
+        }
     }
-    row(&mut t, "mean".into(), &s.train, &s.eval, s.best_eval.as_ref());
+    let missing: Vec<String> =
+        s.seeds.iter().filter(|&&seed| s.per_seed.iter().all(|r| r.seed != seed)).map(u64::to_string).collect();
+    if !missing.is_empty() {
+        let _ = writeln!(t, "  {:<6}not run yet", missing.join(", "));
+    }
+    let label = if s.interrupted || !missing.is_empty() { "mean*" } else { "mean" };
+    row(&mut t, label.into(), &s.train, &s.eval, s.best_eval.as_ref());
+    if s.interrupted || !missing.is_empty() {
+        let _ = writeln!(t, "  * over the seeds that ran, not all of them to their end");
+    }
     t
+}
+
+fn one() -> usize {
+    1
 }
 
 #[cfg(test)]

@@ -4,7 +4,46 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use crate::train::{EvalStats, TrainRun, WindowStats};
+use crate::train::{Algo, EvalStats, TrainRun, WindowStats};
+use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
+
+/// What a run trained on, as its summary, its policy and its folder name say it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainedOn {
+    /// The terrain as given: a file, a bundled name, or a generator spec (with a seed range: a pool).
+    pub terrain: String,
+    /// Fields trained on: 1, or the pool's (those without a reachable goal left out).
+    pub fields: usize,
+    /// The world trained in.
+    pub env: EnvKind,
+    /// The fields and goals of its evaluations.
+    pub eval_set: EvalSet,
+}
+
+impl TrainedOn {
+    /// A single terrain named `name` in world `env`, evaluated on every reachable goal.
+    pub fn single(name: &str, env: EnvKind) -> Self {
+        let eval_set = EvalSet { terrain: name.to_string(), fields: 1, goals: None, seed: 0 };
+        Self { terrain: name.to_string(), fields: 1, env, eval_set }
+    }
+
+    /// `gen:gusev:30x30:0-199 (200 fields)`, or the terrain alone.
+    pub fn terrain_label(&self) -> String {
+        terrain_label(&self.terrain, self.fields)
+    }
+}
+
+/// A terrain with its count of fields when it is a pool.
+fn terrain_label(terrain: &str, fields: usize) -> String {
+    if fields > 1 { format!("{terrain} ({fields} fields)") } else { terrain.to_string() }
+}
+
+/// The line a run's results start with: `gdh-dqn, local observation, on gen:gusev:30x30:0-199 (200
+/// fields) in the grid world`.
+pub fn run_header(algo: Algo, obs: Option<ObsEncoding>, terrain: &str, fields: usize, env: EnvKind) -> String {
+    let obs = obs.map_or(String::new(), |o| format!(", {} observation", o.name()));
+    format!("{algo}{obs}, on {} in the {env} world", terrain_label(terrain, fields))
+}
 
 /// The training figures of the paper's tables, rates as fractions 0–1.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,11 +101,21 @@ pub struct Summary {
     /// Version of marsnav that wrote it.
     pub marsnav_version: String,
     /// The algorithm.
-    pub algo: String,
-    /// The terrain's name.
+    pub algo: Algo,
+    /// The terrain as given: a file, a bundled name, or a generator spec (with a seed range: a pool).
     pub terrain: String,
-    /// The world trained in: `grid` or `physics`.
-    pub env: String,
+    /// Fields trained on: 1, or the pool's (absent before it was recorded: 1).
+    #[serde(default = "one")]
+    pub fields: usize,
+    /// The observation (absent before it was recorded).
+    #[serde(default)]
+    pub obs: Option<ObsEncoding>,
+    /// The world trained in.
+    pub env: EnvKind,
+    /// The fields and goals of the evaluations (absent before it was recorded: every goal of the
+    /// terrain).
+    #[serde(default)]
+    pub eval_set: Option<EvalSet>,
     /// The seed.
     pub seed: u64,
     /// Episodes run.
@@ -114,13 +163,16 @@ pub struct BestEval {
 }
 
 impl Summary {
-    /// The summary of `run` on terrain `terrain` in world `env`.
-    pub fn of(run: &TrainRun, terrain: &str, env: &str) -> Self {
+    /// The summary of `run`, which trained on `on`.
+    pub fn of(run: &TrainRun, on: &TrainedOn) -> Self {
         Self {
             marsnav_version: env!("CARGO_PKG_VERSION").to_string(),
-            algo: run.config.algo.name().to_string(),
-            terrain: terrain.to_string(),
-            env: env.to_string(),
+            algo: run.config.algo,
+            terrain: on.terrain.clone(),
+            fields: on.fields,
+            obs: Some(run.config.obs),
+            env: on.env,
+            eval_set: Some(on.eval_set.clone()),
             seed: run.config.seed,
             episodes: run.episodes,
             episodes_planned: run.config.episodes,
@@ -145,6 +197,10 @@ impl Summary {
     }
 }
 
+fn one() -> usize {
+    1
+}
+
 /// This machine, as summaries record it: the processor's model name and the cores a run can use.
 pub fn machine() -> String {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -163,7 +219,7 @@ pub fn machine() -> String {
 pub fn summary_table(s: &Summary) -> String {
     let pct = |v: f64| format!("{:5.1} %", 100.0 * v);
     let mut t = String::new();
-    let _ = writeln!(t, "{} on {} ({} world), seed {}", s.algo, s.terrain, s.env, s.seed);
+    let _ = writeln!(t, "{}, seed {}", run_header(s.algo, s.obs, &s.terrain, s.fields, s.env), s.seed);
     let _ = writeln!(
         t,
         "  {} episodes{}, {} env steps in {:.1} s ({:.0} steps/s)",
@@ -187,7 +243,18 @@ pub fn summary_table(s: &Summary) -> String {
         pct(s.train.timeout_rate_at_best),
         s.train.subgoal_rate_at_best.map_or(String::new(), |r| format!("  subgoals reached {}", pct(r)))
     );
-    t.push_str(&eval_table(&s.eval));
+    match &s.eval_set {
+        Some(set) if set.fields > 1 || set.goals.is_some() => {
+            let _ = writeln!(
+                t,
+                "  greedy eval over {} goals of {}: {}",
+                s.eval.goals,
+                set.describe(),
+                eval_figures(&s.eval)
+            );
+        }
+        _ => t.push_str(&eval_table(&s.eval)),
+    }
     if let Some(b) = s.best_eval.filter(|b| b.episode != s.episodes) {
         let _ = writeln!(t, "  best eval, at episode {} (policy-best/): {}", b.episode, eval_figures(&b.stats));
     }

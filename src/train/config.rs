@@ -10,7 +10,7 @@ use crate::agent::hierarchy::HierConfig;
 use crate::agent::replay::HerConfig;
 use crate::agent::{DqnConfig, ShapeConfig};
 use crate::error::{Error, io_error};
-use crate::world::env::ObsEncoding;
+use crate::world::env::{EnvKind, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
 
@@ -73,47 +73,6 @@ impl std::str::FromStr for Algo {
     }
 }
 
-/// The world a policy trains or is evaluated in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EnvKind {
-    /// The paper's grid: moves between cells, collisions by lookup.
-    #[default]
-    Grid,
-    /// The rapier2d world: moves are drives of the rover body, collisions are contacts ([`PhysicsConfig`]).
-    Physics,
-}
-
-impl EnvKind {
-    /// Both worlds.
-    pub const ALL: [EnvKind; 2] = [EnvKind::Grid, EnvKind::Physics];
-
-    /// The name on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            EnvKind::Grid => "grid",
-            EnvKind::Physics => "physics",
-        }
-    }
-}
-
-impl std::fmt::Display for EnvKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for EnvKind {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self, Error> {
-        Self::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| Error::Unknown {
-            what: "env",
-            given: s.to_string(),
-            valid: Self::ALL.map(EnvKind::name).join(", "),
-        })
-    }
-}
-
 /// What a training run records for the Rerun viewer (`recording.rrd` in the run folder; see
 /// [`crate::output::recording`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -136,14 +95,38 @@ impl Default for RecordConfig {
     }
 }
 
-/// A pool of generated fields to train on (see [`crate::world::env::PoolEnv`]).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// A pool of generated fields to train on (see [`crate::world::env::PoolEnv`]), and the fields its
+/// evaluations run on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PoolConfig {
     /// A generator spec with a seed range, `gen:PRESET:WxH:A-B`; empty: train on the terrain alone.
     pub fields: String,
-    /// Training episodes on one field before the next is drawn (default 100).
+    /// Training episodes on one field before the next is drawn.
     pub episodes_per_field: u64,
+    /// Fields every evaluation runs on: the pool's first this many (0: every field of the pool).
+    pub eval_fields: u64,
+    /// Goals per field of an evaluation, drawn without repeats by seed 0 + the field's index (0: every
+    /// reachable goal).
+    pub eval_goals: u64,
+}
+
+impl Default for PoolConfig {
+    fn default() -> Self {
+        Self { fields: String::new(), episodes_per_field: 100, eval_fields: 20, eval_goals: 50 }
+    }
+}
+
+impl PoolConfig {
+    /// How many of a pool's `n` fields an evaluation runs on.
+    pub fn eval_field_count(&self, n: usize) -> usize {
+        if self.eval_fields == 0 { n } else { n.min(self.eval_fields as usize) }
+    }
+
+    /// Goals per field of an evaluation (`None`: every reachable goal).
+    pub fn eval_goal_count(&self) -> Option<usize> {
+        (self.eval_goals > 0).then_some(self.eval_goals as usize)
+    }
 }
 
 /// Training episodes of the local observation's defaults.
@@ -208,7 +191,7 @@ impl Default for TrainConfig {
             shape: ShapeConfig::default(),
             physics: PhysicsConfig::default(),
             env: EnvKind::default(),
-            pool: PoolConfig { fields: String::new(), episodes_per_field: 100 },
+            pool: PoolConfig::default(),
             practice: PracticeConfig::default(),
             record: RecordConfig::default(),
         }

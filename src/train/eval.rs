@@ -7,10 +7,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::config::PoolConfig;
 use crate::agent::Policy;
 use crate::error::Error;
 use crate::world::Cell;
-use crate::world::env::{Action, Env, Observation, Outcome, ResetOptions, Step};
+use crate::world::env::{Action, Env, EvalSet, Observation, Outcome, ResetOptions, Step};
 use crate::world::sensing::{Belief, SensingConfig};
 
 /// One evaluation episode.
@@ -119,6 +120,43 @@ pub(crate) fn report_sensed(sink: &mut dyn EpisodeSink, env: &dyn Env, agent: Ce
     }
 }
 
+/// The goals of an evaluation, field by field: a field's index among the env's
+/// [fields](crate::world::env::Env::fields) and its goals (every reachable goal when `None`).
+pub type EvalPlan = Vec<(usize, Option<Vec<Cell>>)>;
+
+/// What a run's evaluations cover on `env`: every reachable goal of a world; for a pool, its first
+/// [`eval_field_count`](PoolConfig::eval_field_count) fields with
+/// [`eval_goal_count`](PoolConfig::eval_goal_count) goals each, drawn as [`EvalSet`] draws them.
+pub fn eval_plan(env: &dyn Env, pool: &PoolConfig) -> Result<EvalPlan, Error> {
+    if env.fields() == 1 {
+        return Ok(vec![(env.field(), None)]);
+    }
+    let set = EvalSet { terrain: String::new(), fields: env.fields(), goals: pool.eval_goal_count(), seed: 0 };
+    (0..pool.eval_field_count(env.fields())).map(|i| Ok((i, set.goals_of(i, &env.field_task(i).goals)?))).collect()
+}
+
+/// Runs `policy` greedily over `plan`, field by field, and pools the episodes; the field in use is the
+/// same after as before.
+pub fn evaluate_plan(
+    env: &mut dyn Env,
+    policy: &mut dyn Policy,
+    plan: &EvalPlan,
+    mut sink: Option<&mut dyn EpisodeSink>,
+) -> Result<EvalReport, Error> {
+    let current = env.field();
+    let mut episodes = Vec::new();
+    for (field, goals) in plan {
+        env.select_field(*field);
+        let ran = run_goals(env, policy, goals.as_deref(), &mut sink, &mut episodes);
+        if ran.is_err() {
+            env.select_field(current);
+            ran?;
+        }
+    }
+    env.select_field(current);
+    Ok(EvalReport { stats: EvalStats::of(&episodes), episodes })
+}
+
 /// Runs `policy` greedily once towards each goal of `goals` (every reachable goal when `None`).
 pub fn evaluate(env: &mut dyn Env, policy: &mut dyn Policy, goals: Option<&[Cell]>) -> Result<EvalReport, Error> {
     evaluate_with(env, policy, goals, None)
@@ -131,8 +169,22 @@ pub fn evaluate_with(
     goals: Option<&[Cell]>,
     mut sink: Option<&mut dyn EpisodeSink>,
 ) -> Result<EvalReport, Error> {
+    let mut episodes = Vec::new();
+    run_goals(env, policy, goals, &mut sink, &mut episodes)?;
+    Ok(EvalReport { stats: EvalStats::of(&episodes), episodes })
+}
+
+/// Runs `policy` greedily once towards each goal of `goals` (every reachable goal when `None`) into
+/// `episodes`, reporting to `sink`.
+fn run_goals(
+    env: &mut dyn Env,
+    policy: &mut dyn Policy,
+    goals: Option<&[Cell]>,
+    sink: &mut Option<&mut dyn EpisodeSink>,
+    episodes: &mut Vec<EpisodeResult>,
+) -> Result<(), Error> {
     let goals = goals.map_or_else(|| env.task().goals.clone(), <[Cell]>::to_vec);
-    let mut episodes = Vec::with_capacity(goals.len());
+    episodes.reserve(goals.len());
     for goal in goals {
         let shortest = env.task().shortest_path(goal).unwrap_or(0);
         let mut obs = env.reset(ResetOptions::goal(goal))?;
@@ -158,7 +210,7 @@ pub fn evaluate_with(
         }
         episodes.push(EpisodeResult { goal, outcome, steps, shortest });
     }
-    Ok(EvalReport { stats: EvalStats::of(&episodes), episodes })
+    Ok(())
 }
 
 #[cfg(test)]

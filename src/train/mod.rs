@@ -24,15 +24,20 @@
 mod config;
 mod curve;
 mod eval;
+mod explore;
 mod observer;
 mod practice;
 mod state;
 mod trainer;
 mod training;
 
-pub use config::{Algo, EnvKind, PoolConfig, RecordConfig, TrainConfig, merge_toml, set_key};
+pub use crate::world::env::EnvKind;
+pub use config::{Algo, PoolConfig, RecordConfig, TrainConfig, merge_toml, set_key};
 pub use curve::WindowStats;
-pub use eval::{EpisodeResult, EpisodeSink, EvalReport, EvalStats, Sensed, evaluate, evaluate_with};
+pub use eval::{
+    EpisodeResult, EpisodeSink, EvalPlan, EvalReport, EvalStats, Sensed, eval_plan, evaluate, evaluate_plan,
+    evaluate_with,
+};
 pub use observer::{Progress, Quiet, TrainObserver};
 pub use practice::PracticeConfig;
 pub use state::{BestPolicy, RunLog, TrainState};

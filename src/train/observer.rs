@@ -21,6 +21,10 @@ pub struct Progress {
     pub window_success: f64,
     /// Seconds since training started.
     pub elapsed_s: f64,
+    /// Whether the episode just done reached its goal.
+    pub success: bool,
+    /// Whether it was a practice episode (not counted in the training figures).
+    pub practice: bool,
 }
 
 /// Receives training events: progress display, checkpointing, recording.

@@ -6,13 +6,14 @@ use rand_chacha::ChaCha8Rng;
 
 use super::config::{Algo, TrainConfig};
 use super::curve::{SubgoalCount, WindowAcc, WindowStats};
-use super::eval::{EpisodeSink, EvalReport, evaluate_with, report_sensed};
+use super::eval::{EpisodeSink, EvalPlan, EvalReport, eval_plan, evaluate_plan, report_sensed};
+use super::explore::Explore;
 use super::observer::{Progress, TrainObserver};
 use super::state::{RunLog, TrainState};
 use crate::agent::Acting;
 use crate::agent::hierarchy::{
-    Chooser, Discount, EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep,
-    SubgoalSpace, blocked_for, greedy_policy, sample_options, sample_virtual_options,
+    Discount, EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep, SubgoalSpace,
+    blocked_for, greedy_policy, sample_options, sample_virtual_options,
 };
 use crate::agent::nn::Mlp;
 use crate::agent::replay::{HerConfig, ReplayBuffer, Sample, Transition, sample_her};
@@ -21,45 +22,6 @@ use crate::agent::{Batch, Dqn, ShapeConfig};
 use crate::error::Error;
 use crate::world::env::{Env, ObsEncoding, Observation, Outcome, ResetOptions, Step, StepInfo, Task};
 use crate::world::{Cell, Grid};
-
-/// ε-greedy subgoals of the high levels during training.
-struct Explore<'a> {
-    agents: &'a mut [Dqn],
-    env: &'a dyn Env,
-    x: &'a mut [f32],
-    epsilon: f64,
-    rng: &'a mut ChaCha8Rng,
-    /// [`HierConfig::explore_novelty`](crate::agent::hierarchy::HierConfig::explore_novelty).
-    novelty: f64,
-    visits: &'a [u32],
-    /// Each high level's action space, level 1 first.
-    spaces: &'a [SubgoalSpace],
-    weight: &'a mut Vec<f64>,
-}
-
-impl Chooser for Explore<'_> {
-    fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize {
-        self.env.encode(obs, self.x);
-        if self.novelty == 0.0 {
-            // Uniform: the random stream of the releases before novelty weights.
-            return self.agents[level].act_masked(self.x, self.epsilon, valid, fresh, self.rng);
-        }
-        // The coin first, as in `act_weighted`: the weights are built only for an exploratory choice.
-        if !self.rng.random_bool(self.epsilon.clamp(0.0, 1.0)) {
-            return self.agents[level].greedy_masked(self.x, valid);
-        }
-        let pool = if fresh.contains(&true) { fresh } else { valid };
-        let grid = &self.env.task().terrain.grid;
-        self.spaces[level - 1].novelty_weights(grid, obs.agent, pool, self.visits, self.novelty, self.weight);
-        self.agents[level].explore_weighted(self.x, valid, self.weight, self.rng)
-    }
-
-    fn low_value(&mut self, obs: &Observation) -> f32 {
-        self.env.encode(obs, self.x);
-        let q = self.agents[0].q_values(self.x);
-        q.iter().copied().fold(f32::NEG_INFINITY, f32::max)
-    }
-}
 
 /// The learners of every level and what the loop keeps between moves.
 pub(super) struct Trainer<'c> {
@@ -100,6 +62,8 @@ pub(super) struct Trainer<'c> {
     grid: Grid,
     /// The first level whose loss went non-finite, if any: training stops at the episode's end.
     pub(super) diverged: Option<usize>,
+    /// The fields and goals every evaluation runs.
+    plan: EvalPlan,
 }
 
 /// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
@@ -116,7 +80,7 @@ fn low_value_range(cfg: &TrainConfig, task: &Task) -> (f32, f32) {
 }
 
 impl<'c> Trainer<'c> {
-    pub(super) fn new(cfg: &'c TrainConfig, spec: HierSpec, env: &dyn Env) -> Self {
+    pub(super) fn new(cfg: &'c TrainConfig, spec: HierSpec, env: &dyn Env) -> Result<Self, Error> {
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
         let obs_dim = env.obs_dim();
         let high = spec.levels - 1;
@@ -142,9 +106,10 @@ impl<'c> Trainer<'c> {
         let cells = env.task().terrain.grid.len();
         let virtual_options = cfg.algo == Algo::GdhDqn && high > 0 && cfg.hier.virtual_fraction > 0.0;
         let spaces = spec.spaces.clone();
-        Self {
+        Ok(Self {
             cfg,
             diverged: None,
+            plan: eval_plan(env, &cfg.pool)?,
             virtual_options,
             turned_replay: cfg.obs == ObsEncoding::Local && cfg.sensing.turned_replay,
             path: Vec::new(),
@@ -183,7 +148,7 @@ impl<'c> Trainer<'c> {
             weight: Vec::new(),
             subgoals: SubgoalCount::default(),
             grid: env.task().terrain.grid.clone(),
-        }
+        })
     }
 
     /// Continues the run saved in `s`: `cfg` must be the state's configuration, but for a larger
@@ -300,7 +265,7 @@ impl<'c> Trainer<'c> {
                 report_sensed(s, &*env, step.obs.agent, &[]);
             }
             self.stack.moved(step.reward);
-            self.record_path(&obs, &step);
+            self.record_path(&obs, &step, env.field());
             self.moves.push(Transition {
                 obs: low_obs,
                 action: action as u32,
@@ -359,8 +324,8 @@ impl<'c> Trainer<'c> {
         w
     }
 
-    /// Where the run stands after an episode at ε `epsilon`.
-    pub(super) fn progress(&self, epsilon: f64, elapsed_s: f64) -> Progress {
+    /// Where the run stands after an episode at ε `epsilon` that ended in `outcome`.
+    pub(super) fn progress(&self, epsilon: f64, elapsed_s: f64, outcome: Outcome, practice: bool) -> Progress {
         let st = &self.st;
         let task_episodes = (st.episodes - st.practice_episodes).max(1);
         let window_success = st.windows.last().map_or(st.successes as f64 / task_episodes as f64, |w| w.success_rate);
@@ -371,6 +336,8 @@ impl<'c> Trainer<'c> {
             epsilon,
             window_success,
             elapsed_s,
+            success: outcome == Outcome::Success,
+            practice,
         }
     }
 
@@ -402,7 +369,10 @@ impl<'c> Trainer<'c> {
                 self.subgoals.reached += (e.reached == e.frame.subgoal) as u64;
             }
             self.flush(level - 1);
-            let t = OptionTransition::of(&e, self.stack.spec().space(level));
+            let t = OptionTransition {
+                field: env.field() as u16,
+                ..OptionTransition::of(&e, self.stack.spec().space(level))
+            };
             for t in std::iter::once(t).chain(t.missed()) {
                 if self.learning[level - 1].keeps(&t) {
                     self.options[level - 1].push(t);
@@ -438,11 +408,12 @@ impl<'c> Trainer<'c> {
     }
 
     /// Records a move of the episode's path from `obs`.
-    fn record_path(&mut self, obs: &Observation, step: &Step) {
+    fn record_path(&mut self, obs: &Observation, step: &Step, field: usize) {
         if self.virtual_options {
             let collision = step.info.collision.is_some();
-            let (agent, view, goal) = (obs.agent, obs.view, obs.goal);
-            self.path.push(PathStep { agent, view, next: step.obs.agent, next_view: step.obs.view, goal, collision });
+            let (agent, view, goal, field) = (obs.agent, obs.view, obs.goal, field as u16);
+            let next_view = step.obs.view;
+            self.path.push(PathStep { agent, view, next: step.obs.agent, next_view, goal, collision, field });
         }
     }
 
@@ -483,7 +454,6 @@ impl<'c> Trainer<'c> {
         if n >= h.learning_starts && n.is_multiple_of(h.train_freq) && !buffer.is_empty() {
             let space = *self.stack.spec().space(level);
             let reach = self.stack.spec().reach(level - 1);
-            let grid = &env.task().terrain.grid;
             let top = level + 1 == self.agents.len();
             let n_virtual = if self.virtual_options {
                 (h.batch_size as f64 * self.cfg.hier.virtual_fraction).round() as usize
@@ -505,6 +475,8 @@ impl<'c> Trainer<'c> {
                 let spec = self.stack.spec();
                 for s in &self.samples {
                     self.batch.push(env, s, s.reward);
+                    // Judged on the field the option ran on, not the one in use now.
+                    let grid = &env.field_task(s.field as usize).terrain.grid;
                     space.valid(&blocked_for(spec, grid, &s.next), s.next.agent, reach, &mut self.valid);
                     self.batch.next_valid.extend_from_slice(&self.valid);
                     if per_move {
@@ -537,7 +509,7 @@ impl<'c> Trainer<'c> {
         let cells = env.task().terrain.grid.len();
         let acting = Acting::of(self.cfg.obs, &self.cfg.sensing);
         let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells, acting);
-        Ok((evaluate_with(env, policy.as_mut(), None, sink)?, nets))
+        Ok((evaluate_plan(env, policy.as_mut(), &self.plan, sink)?, nets))
     }
 
     /// The whole state of the run between two episodes.
@@ -566,7 +538,7 @@ mod tests {
         } else {
             HierSpec::flat()
         };
-        Trainer::new(cfg, spec, &env).agents.iter().map(Dqn::value_range).collect()
+        Trainer::new(cfg, spec, &env).unwrap().agents.iter().map(Dqn::value_range).collect()
     }
 
     #[test]

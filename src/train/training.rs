@@ -38,7 +38,7 @@ pub fn train_from(
 ) -> Result<TrainRun, Error> {
     cfg.validate()?;
     let started = Instant::now();
-    let mut t = Trainer::new(cfg, hierarchy_of(cfg, &*env)?, &*env);
+    let mut t = Trainer::new(cfg, hierarchy_of(cfg, &*env)?, &*env)?;
     let elapsed_before = match state {
         Some(s) => t.restore(s, env, observer)?,
         None => 0.0,
@@ -58,12 +58,13 @@ pub fn train_from(
         let (outcome, steps, goal) = t.episode(env, reset, epsilons, sink)?;
         if let Some(level) = t.diverged {
             // Nothing of this run is saved past its last evaluation: that checkpoint stays the good one.
-            return Err(Error::Diverged { level, episode: t.st.episodes });
+            let kept = t.st.evals.last().map(|&(episode, _)| episode);
+            return Err(Error::Diverged { level, episode: t.st.episodes, kept });
         }
         if let Some(window) = t.count(practice, outcome, steps, goal, epsilons.0) {
             observer.on_window(&window);
         }
-        observer.on_episode(&t.progress(epsilons.0, elapsed()));
+        observer.on_episode(&t.progress(epsilons.0, elapsed(), outcome, practice));
         let episodes = t.st.episodes;
         if cfg.eval_every > 0 && episodes.is_multiple_of(cfg.eval_every) && episodes < cfg.episodes {
             t.evaluate_and_note(env, observer)?;

@@ -2,22 +2,19 @@
 
 use std::path::{Path, PathBuf};
 
-use rand::SeedableRng;
-use rand::seq::SliceRandom;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::fields::field_set;
 use super::run::{make_env, read_terrain};
 use crate::agent::planner::Planner;
 use crate::agent::{Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
 use crate::train::{EpisodeResult, EvalReport, EvalStats, evaluate};
-use crate::world::Cell;
-use crate::world::env::{Env, ObsEncoding};
+use crate::world::env::{Env, EvalSet, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
-use crate::world::terrain::{GenSpec, RasterConfig, Terrain};
+use crate::world::terrain::Terrain;
 
 /// What `marsnav eval` reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -29,7 +26,7 @@ pub struct EvalSummary {
     /// The terrain evaluated on.
     pub terrain: String,
     /// The world evaluated in.
-    pub env: String,
+    pub env: EnvKind,
     /// The figures.
     pub eval: EvalStats,
 }
@@ -41,7 +38,14 @@ pub fn policy_terrain(policy: &Path) -> Result<Terrain, Error> {
 
 /// The terrain copy in a policy folder, under its name at training time.
 fn terrain_of(policy: &Path, name: String) -> Result<Terrain, Error> {
-    read_terrain(&checkpoint_dir(policy), name)
+    let dir = checkpoint_dir(policy);
+    if !dir.join("terrain.txt").exists() {
+        return Err(Error::Checkpoint {
+            path: dir.join("terrain.txt"),
+            reason: "missing: the copy of the terrain the policy trained on; name a terrain with --terrain".into(),
+        });
+    }
+    read_terrain(&dir, name)
 }
 
 /// Where and how [`eval_policy`] evaluates.
@@ -78,7 +82,7 @@ pub fn eval_policy(policy: &Path, spec: &EvalSpec) -> Result<(EvalSummary, EvalR
         policy: checkpoint_dir(policy),
         algo: ckpt.meta.algo,
         terrain: env.task().terrain.name.clone(),
-        env: env.kind().to_string(),
+        env: env.kind(),
         eval: report.stats,
     };
     Ok((summary, report))
@@ -91,27 +95,6 @@ pub enum Agent {
     Policy(PathBuf),
     /// A planner, sensing as `sensing` says (D* Lite plans on what it sensed; A* sees the whole map).
     Planner(Planner, SensingConfig),
-}
-
-/// Most episodes one draw of goals makes (per field): more would not run in any reasonable time, and a
-/// mistyped count must not take the machine's memory first.
-pub const MAX_EPISODES: usize = 10_000_000;
-
-/// `n` goals from `all`: shuffled by `seed`, repeated as often as `n` needs (`None`: `all` as it is);
-/// more than [`MAX_EPISODES`] are refused.
-pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Result<Vec<Cell>, Error> {
-    let Some(n) = n else { return Ok(all.to_vec()) };
-    if n > MAX_EPISODES {
-        return Err(Error::Config(format!("{n} episodes: at most {MAX_EPISODES} per field")));
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::with_capacity(n);
-    while out.len() < n && !all.is_empty() {
-        let mut round = all.to_vec();
-        round.shuffle(&mut rng);
-        out.extend(round.into_iter().take(n - out.len()));
-    }
-    Ok(out)
 }
 
 /// An [`Agent`] ready to run: a policy's checkpoint read from its folder, or a planner.
@@ -159,32 +142,20 @@ pub struct FieldSetSummary {
     /// The algorithm that trained the policy, or the planner's name.
     pub algo: String,
     /// The world evaluated in.
-    pub env: String,
+    pub env: EnvKind,
+    /// The fields and goals run, when they were the policy's own evaluation set (no terrain given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eval_set: Option<EvalSet>,
     /// The figures over every episode of every field.
     pub pooled: EvalStats,
     /// Each field's figures, in order.
     pub fields: Vec<FieldEval>,
 }
 
-/// The fields `specs` name, each a terrain file, a bundled name or a generator spec (a seed range
-/// `gen:PRESET:WxH:A-B` gives one field per seed), rasterised under `raster`; refused when they come to
-/// nothing.
-pub fn field_set(specs: &[String], raster: &RasterConfig) -> Result<Vec<Terrain>, Error> {
-    let mut fields = Vec::new();
-    for spec in specs {
-        match GenSpec::parse(spec)? {
-            Some(g) => fields.extend(g.pool(raster)?),
-            None => fields.push(Terrain::resolve(spec, raster)?),
-        }
-    }
-    if fields.is_empty() {
-        return Err(Error::Config("the field set is empty: name at least one terrain".into()));
-    }
-    Ok(fields)
-}
-
 /// Evaluates `agent` greedily on every field of `spec`, field by field (the same goals for any agent
-/// given the same seed), and pools the episodes.
+/// given the same seed), and pools the episodes. A policy given no fields runs on its training's
+/// evaluation set ([`PolicyMeta::eval_set`]: a pool's fields and goals, which its summary's figures
+/// came from), or else on the terrain it was trained on.
 pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummary, Vec<EvalReport>), Error> {
     if spec.goals == Some(0) {
         return Err(Error::Config("--goals must be at least 1".into()));
@@ -197,13 +168,23 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         Loaded::Policy(dir, c) => (checkpoint_dir(dir).display().to_string(), c.meta.algo.clone()),
         Loaded::Planner(p, _) => (p.name().to_string(), p.name().to_string()),
     };
-    let fields = match (&loaded, spec.fields.is_empty()) {
-        (_, false) => spec.fields.clone(),
-        (Loaded::Policy(dir, c), true) => vec![terrain_of(dir, c.meta.terrain.clone())?],
-        (Loaded::Planner(..), true) => return Err(Error::Config("a planner needs a terrain to run on".into())),
+    let own_set = match (&loaded, spec.fields.is_empty()) {
+        (Loaded::Policy(_, c), true) => c.meta.eval_set.clone().filter(|e| e.fields > 1 || e.goals.is_some()),
+        _ => None,
+    };
+    let fields = match (&loaded, &own_set, spec.fields.is_empty()) {
+        (_, _, false) => spec.fields.clone(),
+        (_, Some(set), true) => field_set(std::slice::from_ref(&set.terrain), &spec.physics.raster)?.fields,
+        (Loaded::Policy(dir, c), None, true) => vec![terrain_of(dir, c.meta.terrain.clone())?],
+        (Loaded::Planner(..), _, true) => return Err(Error::Config("a planner needs a terrain to run on".into())),
+    };
+    // The draw of goals: the one asked for, else the policy's own set's.
+    let draw = match (&own_set, spec.goals) {
+        (Some(set), None) => set.clone(),
+        _ => EvalSet { terrain: String::new(), fields: fields.len(), goals: spec.goals, seed: spec.seed },
     };
     let (mut reports, mut rows, mut all) = (Vec::new(), Vec::new(), Vec::<EpisodeResult>::new());
-    let mut kind = String::new();
+    let mut kind = spec.env;
     for (i, terrain) in fields.into_iter().enumerate() {
         let (mut env, mut policy): (Box<dyn Env>, Box<dyn Policy>) = match &loaded {
             Loaded::Policy(dir, c) => {
@@ -217,20 +198,15 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
                 (make_env(spec.env, terrain, &spec.physics, ObsEncoding::default(), sensing, 0)?, p.policy())
             }
         };
-        kind = env.kind().to_string();
-        let goals = spec
-            .goals
-            .map(|n| {
-                let all = &env.task().goals;
-                draw_goals(all, Some(n.min(all.len())), spec.seed.wrapping_add(i as u64))
-            })
-            .transpose()?;
+        kind = env.kind();
+        let goals = draw.goals_of(i, &env.task().goals)?;
         let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
         rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats, episodes });
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }
-    let summary = FieldSetSummary { policy: name, algo, env: kind, pooled: EvalStats::of(&all), fields: rows };
+    let pooled = EvalStats::of(&all);
+    let summary = FieldSetSummary { policy: name, algo, env: kind, eval_set: own_set, pooled, fields: rows };
     Ok((summary, reports))
 }

@@ -6,6 +6,8 @@
 //! its results with [`output`](crate::output).
 
 mod eval;
+mod fields;
+mod folder;
 #[cfg(feature = "rerun")]
 mod record;
 mod report;
@@ -15,20 +17,28 @@ mod run;
 mod seeds;
 mod transfer;
 
+pub use crate::world::env::{MAX_EPISODES, draw_goals};
 pub use eval::{
-    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, MAX_EPISODES, draw_goals, eval_fields,
-    eval_policy, field_set, policy_terrain,
+    Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, eval_fields, eval_policy, policy_terrain,
+};
+pub use fields::{FieldSet, field_set};
+pub use folder::{
+    FolderKind, Found, MARKER, check as check_folder, check_report_dir, claim as claim_folder,
+    inspect as inspect_folder,
 };
 #[cfg(feature = "rerun")]
 pub use record::{RecordSpec, record_planner, record_policy};
 pub use report::read_run;
 pub use reproduce::{PaperFigures, PaperTable, ReproduceSpec, Reproduction, Row, RowRuns, reproduce, tabulate};
-pub use request::{TrainRequest, holds_run};
+pub use request::TrainRequest;
 pub use run::{
-    ResumePoint, RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, resume_point, train_to_dir,
-    write_terrain,
+    ResumePoint, RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, resume_point, slug,
+    train_to_dir, trained_on, write_terrain,
 };
-pub use seeds::{ObserverFactory, SeedsRun, aggregate_runs, aggregate_seeds, seed_specs, train_jobs, train_seeds};
+pub use seeds::{
+    ObserverFactory, SeedRun, SeedsRun, aggregate_runs, aggregate_seeds, continue_run, resume_seeds, seed_specs,
+    seeds_of, train_jobs, train_seeds,
+};
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;
 pub use transfer::{

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use re_sdk::RecordingStream;
 
-use super::eval::{EvalSpec, draw_goals, load_for};
+use super::eval::{EvalSpec, load_for};
 use super::run::make_env;
 use crate::agent::planner::Planner;
 use crate::error::Error;
@@ -12,6 +12,7 @@ use crate::output::recording::{EpisodeLogger, log_terrain};
 use crate::train::{EvalReport, evaluate_with};
 use crate::world::env::ObsEncoding;
 use crate::world::env::Task;
+use crate::world::env::draw_goals;
 use crate::world::sensing::SensingConfig;
 
 /// Which goals [`record_policy`] runs.
@@ -33,7 +34,7 @@ pub fn record_policy(policy: &Path, spec: &RecordSpec, rec: &RecordingStream) ->
     let physics = &spec.eval.physics;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
     let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed)?;
-    let prefix = if env.kind() == "physics" { "physics" } else { "grid" };
+    let prefix = env.kind().name();
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover)
         .numbered()
         .with_values(Task::new(terrain.clone())?, ckpt.meta.obs);
@@ -55,7 +56,7 @@ pub fn record_planner(
     let mut env = make_env(spec.eval.env, terrain.clone(), physics, ObsEncoding::default(), sensing, 0)?;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
     let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed)?;
-    let prefix = if env.kind() == "physics" { "physics" } else { "grid" };
+    let prefix = env.kind().name();
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover).numbered();
     evaluate_with(&mut *env, planner.policy().as_mut(), Some(&goals), Some(&mut logger))
 }

@@ -18,7 +18,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::run::{RunSpec, check_run};
-use super::seeds::{ObserverFactory, aggregate_seeds, seed_specs, train_jobs};
+use super::seeds::{ObserverFactory, SeedRun, aggregate_seeds, continue_run, run_jobs, seed_specs};
 use crate::error::{Error, io_error};
 use crate::output::{self, SeedsSummary, Series};
 use crate::train::{Algo, TrainConfig};
@@ -229,7 +229,9 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
             jobs.extend(seeds);
         }
     }
-    let mut results: Vec<_> = train_jobs(&jobs, spec.jobs, observer, stop).into_iter().map(Some).collect();
+    // A rerun keeps the runs that ended and continues those that did not (continue_run).
+    let results = run_jobs(jobs.len(), spec.jobs, stop, |i| continue_run(&jobs[i], observer(&jobs[i]).as_mut(), stop));
+    let mut results: Vec<_> = results.into_iter().map(Some).collect();
     let wall_s = started.elapsed().as_secs_f64();
     let mut rows = Vec::new();
     for (group, range) in groups {
@@ -237,7 +239,7 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
         if mine.iter().all(Option::is_none) {
             continue; // stopped before this row began
         }
-        let agg = aggregate_seeds(&group, mine, wall_s)?;
+        let agg = aggregate_seeds(&group, &spec.seeds, mine, wall_s)?;
         rows.push((row(spec.table, &group, agg.summary, String::new()), agg.bands));
     }
     let stopped = stop.load(std::sync::atomic::Ordering::SeqCst);
@@ -332,13 +334,8 @@ pub fn tabulate(table: PaperTable, groups: &[RowRuns], out: &Path, wall_s: f64) 
             )));
         }
         let group = RunSpec { terrain, config: TrainConfig { seed: 0, ..config }, out: g.dir.clone() };
-        let mut results = Vec::new();
-        for (dir, summary) in runs {
-            let path = dir.join("curve.csv");
-            let text = std::fs::read_to_string(&path).map_err(|e| io_error(&path, e))?;
-            results.push((summary, output::parse_curve_csv(&text, &path.display().to_string())?));
-        }
-        let agg = super::seeds::aggregate_runs(&group, results, wall_s)?;
+        let results = runs.iter().map(|(dir, _)| SeedRun::read(dir)).collect::<Result<Vec<_>, _>>()?;
+        let agg = super::seeds::aggregate_runs(&group, &all_seeds, results, wall_s)?;
         rows.push((row(table, &group, agg.summary, g.settings.clone()), agg.bands));
     }
     if rows.is_empty() {

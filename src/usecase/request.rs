@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::fields::field_set;
 use super::run::{RunSpec, default_out_dir};
 use crate::agent::hierarchy::Levels;
 use crate::error::Error;
@@ -44,11 +45,6 @@ pub struct TrainRequest {
     pub overwrite: bool,
 }
 
-/// Whether `dir` holds a run (its configuration, state, summary or policy).
-pub fn holds_run(dir: &Path) -> bool {
-    ["config.toml", "state.bin", "summary.json", "policy"].iter().any(|f| dir.join(f).exists())
-}
-
 impl TrainRequest {
     /// The configuration the request asks for, checked.
     pub fn config(&self) -> Result<TrainConfig, Error> {
@@ -86,32 +82,34 @@ impl TrainRequest {
         Ok(cfg)
     }
 
-    /// The run: configuration, terrain (the first field of a pool) and folder, with run folders made
-    /// under `runs_root` when the request names none.
+    /// The run: configuration, terrain (the first field of a pool that has goals) and folder, with run
+    /// folders made under `runs_root` when the request names none. The folder is checked, not touched: it
+    /// must be new, empty, or a run of marsnav's to overwrite ([`super::folder::check`]).
     pub fn spec(&self, runs_root: &Path) -> Result<RunSpec, Error> {
         let mut config = self.config()?;
         let name = self.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
-        let terrain = match GenSpec::parse(name)? {
+        let (terrain, trained_on) = match GenSpec::parse(name)? {
             Some(g) if g.last_seed.is_some() => {
                 config.pool.fields = name.to_string();
-                g.terrain(&config.physics.raster)?
+                let first = field_set(&[name.to_string()], &config.physics.raster)?.fields.swap_remove(0);
+                (first, name.to_string())
             }
-            _ => Terrain::resolve(name, &config.physics.raster)?,
+            _ => {
+                let t = Terrain::resolve(name, &config.physics.raster)?;
+                let shown = t.name.clone();
+                (t, shown)
+            }
         };
-        let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &terrain));
-        if !self.overwrite && holds_run(&out) {
-            return Err(Error::RunExists { path: out });
-        }
+        let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &trained_on));
+        super::folder::check(&out, self.overwrite)?;
         Ok(RunSpec { terrain, config, out })
     }
 
-    /// [`TrainRequest::spec`], with the folder cleared when it holds a run to overwrite (so that nothing
-    /// of the old run, such as its recording, stays beside the new one).
+    /// [`TrainRequest::spec`], with the folder cleared when it holds a run of marsnav's to overwrite (so
+    /// that nothing of the old run, such as its recording, stays beside the new one).
     pub fn start(&self, runs_root: &Path) -> Result<RunSpec, Error> {
         let spec = self.spec(runs_root)?;
-        if self.overwrite && holds_run(&spec.out) {
-            std::fs::remove_dir_all(&spec.out).map_err(|e| crate::error::io_error(&spec.out, e))?;
-        }
+        super::folder::claim(&spec.out, self.overwrite)?;
         Ok(spec)
     }
 }
@@ -144,11 +142,20 @@ mod tests {
         let d = tempfile::tempdir().unwrap();
         let out = d.path().join("run");
         std::fs::create_dir_all(out.join("policy")).unwrap();
+        super::super::folder::mark(&out, super::super::folder::FolderKind::Run).unwrap();
         std::fs::write(out.join("recording.rrd"), b"old").unwrap();
         let again = TrainRequest { out: Some(out.clone()), ..TrainRequest::default() };
         assert!(matches!(again.spec(Path::new("runs")), Err(Error::RunExists { .. })));
         let replace = TrainRequest { overwrite: true, ..again };
         assert_eq!(replace.start(Path::new("runs")).unwrap().out, out);
-        assert!(!out.exists(), "the old run is gone, its recording with it");
+        assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "the old run is gone, its recording with it");
+        // The default folder names the learner, the observation and the pool.
+        let pool = TrainRequest {
+            obs: Some(ObsEncoding::Local),
+            terrain: Some("gen:gusev:10x10:0-3".into()),
+            ..TrainRequest::default()
+        };
+        let spec = pool.spec(d.path()).unwrap();
+        assert_eq!(spec.out, d.path().join("gdh-dqn-local-gusev-10x10-0-3-s0"));
     }
 }

@@ -11,11 +11,13 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use super::fields::{FieldSet, field_set};
+use super::folder::{FolderKind, Found};
 use crate::agent::hierarchy::HierSpec;
 use crate::agent::nn::Mlp;
 use crate::agent::{BEST_POLICY_DIR, Checkpoint, POLICY_DIR, PolicyMeta};
 use crate::error::{Error, io_error};
-use crate::output::{self, Summary};
+use crate::output::{self, Summary, TrainedOn};
 use crate::train::EvalReport;
 use crate::train::{BestPolicy, Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
 use crate::train::{EnvKind, TrainConfig};
@@ -44,9 +46,12 @@ pub struct RunSpec {
     pub out: PathBuf,
 }
 
-/// A fresh folder `root/ALGO-TERRAIN-sSEED`, with `-2`, `-3`, … appended when taken.
-pub fn default_out_dir(root: &Path, cfg: &TrainConfig, terrain: &Terrain) -> PathBuf {
-    let base = format!("{}-{}-s{}", cfg.algo, terrain.name, cfg.seed);
+/// A fresh folder `root/ALGO-OBS-TERRAIN[-physics]-sSEED` for a run of `cfg` on `trained_on` (a pool's
+/// spec or a terrain's name), with `-2`, `-3`, … appended when taken: e.g.
+/// `runs/gdh-dqn-local-gusev-30x30-0-199-s0`.
+pub fn default_out_dir(root: &Path, cfg: &TrainConfig, trained_on: &str) -> PathBuf {
+    let world = if cfg.env == EnvKind::Grid { String::new() } else { format!("-{}", cfg.env) };
+    let base = format!("{}-{}-{}{world}-s{}", cfg.algo, cfg.obs.name(), slug(trained_on), cfg.seed);
     let mut dir = root.join(&base);
     let mut n = 2;
     while dir.exists() {
@@ -54,6 +59,25 @@ pub fn default_out_dir(root: &Path, cfg: &TrainConfig, terrain: &Terrain) -> Pat
         n += 1;
     }
     dir
+}
+
+/// A terrain as a folder name: a generator spec without `gen:` and with its colons as dashes, a path
+/// by its file's stem, anything but letters, digits, `.`, `_` and `-` as a dash.
+pub fn slug(terrain: &str) -> String {
+    let t = terrain.strip_prefix("gen:").unwrap_or(terrain);
+    let t = if t.contains(['/', '\\']) {
+        Path::new(t).file_stem().map_or(t.into(), |s| s.to_string_lossy())
+    } else {
+        t.into()
+    };
+    let mut out = String::new();
+    for c in t.chars() {
+        let c = if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '-' };
+        if !(c == '-' && out.ends_with('-')) {
+            out.push(c);
+        }
+    }
+    out.trim_matches('-').to_string()
 }
 
 /// The world `kind` on `terrain`, observations encoded as `obs`, the rover sensing as `sensing`, its
@@ -74,29 +98,63 @@ pub fn make_env(
     })
 }
 
-/// The world `spec` trains in: its terrain's, or a pool of generated fields ([`crate::train::PoolConfig`]).
-fn env_of(spec: &RunSpec) -> Result<Box<dyn Env>, Error> {
-    let c = &spec.config;
-    if c.pool.fields.is_empty() {
-        return make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &c.sensing_resolved(), c.seed);
-    }
-    let pool = crate::world::terrain::GenSpec::parse(&c.pool.fields)?.ok_or_else(|| {
-        Error::Config(format!("pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B", c.pool.fields))
-    })?;
-    let envs = pool
-        .pool(&c.physics.raster)?
-        .into_iter()
-        .map(|t| make_env(c.env, t, &c.physics, c.obs, &c.sensing_resolved(), c.seed))
-        .collect::<Result<Vec<_>, Error>>()?;
-    Ok(Box::new(crate::world::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?))
+/// The world `spec` trains in, and the pool's fields when it trains on a pool.
+struct World {
+    env: Box<dyn Env>,
+    pool: Option<FieldSet>,
 }
 
-/// Checks that `spec` can run: a valid configuration, a terrain with goals, a world that can be built on
-/// it, a hierarchy that fits it.
-pub fn check_run(spec: &RunSpec) -> Result<(), Error> {
+/// The world `spec` trains in: its terrain's, or a pool of generated fields
+/// ([`crate::train::PoolConfig`]), those without a reachable goal left out.
+fn world_of(spec: &RunSpec) -> Result<World, Error> {
+    let c = &spec.config;
+    let sensing = c.sensing_resolved();
+    if c.pool.fields.is_empty() {
+        let env = make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &sensing, c.seed)?;
+        return Ok(World { env, pool: None });
+    }
+    if crate::world::terrain::GenSpec::parse(&c.pool.fields)?.is_none() {
+        return Err(Error::Config(format!(
+            "pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B",
+            c.pool.fields
+        )));
+    }
+    let set = field_set(std::slice::from_ref(&c.pool.fields), &c.physics.raster)?;
+    let envs = set
+        .fields
+        .iter()
+        .map(|t| make_env(c.env, t.clone(), &c.physics, c.obs, &sensing, c.seed))
+        .collect::<Result<Vec<_>, Error>>()?;
+    let env = Box::new(crate::world::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?);
+    Ok(World { env, pool: Some(set) })
+}
+
+/// What a run of `spec` trains on, `pool` its pool's fields when it has one.
+fn describe(spec: &RunSpec, pool: Option<&FieldSet>) -> TrainedOn {
+    let env = spec.config.env;
+    match pool {
+        Some(set) => {
+            let p = &spec.config.pool;
+            let eval_set = set.eval_set(p.eval_fields as usize, p.eval_goal_count());
+            TrainedOn { terrain: set.named_as(), fields: set.fields.len(), env, eval_set }
+        }
+        None => TrainedOn::single(&spec.terrain.name, env),
+    }
+}
+
+/// Checks that `spec` can run: a valid configuration, a terrain with goals (a pool with at least one
+/// field that has them), a world that can be built on it, a hierarchy that fits it. Returns the notes a
+/// user should see before it starts: the fields of a pool left out.
+pub fn check_run(spec: &RunSpec) -> Result<Vec<String>, Error> {
     spec.config.validate()?;
-    let env = env_of(spec)?;
-    hierarchy_of(&spec.config, &*env).map(|_| ())
+    let world = world_of(spec)?;
+    hierarchy_of(&spec.config, &*world.env)?;
+    Ok(world.pool.and_then(|p| p.note()).into_iter().collect())
+}
+
+/// What a run of `spec` trains on ([`TrainedOn`]): the header, folder name and summary say it.
+pub fn trained_on(spec: &RunSpec) -> Result<TrainedOn, Error> {
+    Ok(describe(spec, world_of(spec)?.pool.as_ref()))
 }
 
 /// Writes `terrain` into `dir`: its grid as `terrain.txt` and, when it was made from a continuous field,
@@ -129,6 +187,7 @@ struct Checkpointing<'a> {
     dir: PathBuf,
     best_dir: PathBuf,
     spec: &'a RunSpec,
+    on: TrainedOn,
     hierarchy: HierSpec,
     inner: &'a mut dyn TrainObserver,
 }
@@ -142,7 +201,10 @@ impl Checkpointing<'_> {
             algo: self.spec.config.algo.name().to_string(),
             sizes: net.sizes().to_vec(),
             obs: self.spec.config.obs,
-            terrain: t.name.clone(),
+            terrain: self.on.terrain.clone(),
+            fields: self.on.fields,
+            env: self.on.env,
+            eval_set: Some(self.on.eval_set.clone()),
             width: t.grid.width(),
             height: t.grid.height(),
             start: t.start,
@@ -197,13 +259,21 @@ pub fn train_to_dir(
     run_in_dir(spec, None, observer, stop)
 }
 
-/// Refuses a folder without the configuration and terrain every run folder begins with.
+/// Refuses what is not a single run's folder to continue: no folder, a file, a folder of another kind.
 fn check_run_dir(dir: &Path) -> Result<(), Error> {
+    let bad = |reason: String| Err(Error::Checkpoint { path: dir.into(), reason });
+    match super::folder::inspect(dir)? {
+        Found::NotAFolder => return bad("not a folder: --resume takes a run folder".into()),
+        Found::Free if !dir.exists() => return bad("no such folder to resume".into()),
+        Found::Ours(FolderKind::Seeds { .. }) => {
+            return bad("a folder of several seeds: resume it as a whole (resume_seeds)".into());
+        }
+        _ => {}
+    }
     if dir.join("config.toml").exists() && dir.join(TERRAIN_FILE).exists() {
         return Ok(());
     }
-    let what = if dir.is_dir() { "it holds no config.toml and terrain.txt" } else { "no such folder" };
-    Err(Error::Checkpoint { path: dir.into(), reason: format!("not a run folder to resume: {what}") })
+    bad("not a run folder to resume: it holds no config.toml and terrain.txt".into())
 }
 
 /// Where [`resume_dir`] continues a run folder from.
@@ -216,12 +286,36 @@ pub struct ResumePoint {
     pub policy_episode: Option<u64>,
 }
 
-/// Where the run in `dir` would continue from, read without resuming it.
+/// Where the run in `dir` would continue from, read without resuming it. A run whose state is gone
+/// although it saved results (it finished, or evaluated at least once) is refused: starting it over would
+/// replace them.
 pub fn resume_point(dir: &Path) -> Result<ResumePoint, Error> {
     check_run_dir(dir)?;
     let state_path = dir.join(STATE_FILE);
     let state_episode = if state_path.exists() { Some(TrainState::load(&state_path)?.run.episodes) } else { None };
     let policy_episode = PolicyMeta::load(&dir.join(POLICY_DIR)).ok().map(|m| m.episodes);
+    if state_episode.is_none() {
+        let finished = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .is_some_and(|v| v.get("interrupted") == Some(&serde_json::Value::Bool(false)));
+        let saved = match (finished, policy_episode) {
+            (true, _) => Some("the run finished".to_string()),
+            (false, Some(e)) => Some(format!("the run saved its policy at episode {e}")),
+            (false, None) if dir.join("summary.json").exists() => Some("the run wrote its summary".to_string()),
+            _ => None,
+        };
+        if let Some(saved) = saved {
+            return Err(Error::Checkpoint {
+                path: dir.into(),
+                reason: format!(
+                    "{saved} but its training state ({STATE_FILE}) is gone, so it cannot continue; starting over \
+                     would replace its results: pass --overwrite with --out to train it again from episode 0, \
+                     or train into a new --out"
+                ),
+            });
+        }
+    }
     Ok(ResumePoint { state_episode, policy_episode })
 }
 
@@ -235,7 +329,7 @@ pub fn resume_dir(
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
-    check_run_dir(dir)?;
+    resume_point(dir)?;
     let state_path = dir.join(STATE_FILE);
     let config_path = dir.join("config.toml");
     let state = if state_path.exists() { Some(TrainState::load(&state_path)?) } else { None };
@@ -258,25 +352,29 @@ fn run_in_dir(
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
     spec.config.validate()?;
-    let mut env = env_of(spec)?;
+    let World { mut env, pool } = world_of(spec)?;
+    let on = describe(spec, pool.as_ref());
     let hierarchy = hierarchy_of(&spec.config, &*env)?;
     let out = &spec.out;
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    // The mark first: a run killed at any moment after this is known as marsnav's.
+    super::folder::mark(out, FolderKind::Run)?;
     output::write_text(&out.join("config.toml"), &spec.config.to_toml())?;
     write_terrain(out, &spec.terrain)?;
     let mut checkpointing = Checkpointing {
         dir: out.join(POLICY_DIR),
         best_dir: out.join(BEST_POLICY_DIR),
         spec,
+        on: on.clone(),
         hierarchy,
         inner: observer,
     };
     let run = train_from(&mut *env, &spec.config, state, &mut checkpointing, stop)?;
-    let summary = Summary::of(&run, &spec.terrain.name, env.kind());
+    let summary = Summary::of(&run, &on);
     output::write_json(&out.join("summary.json"), &summary)?;
     output::write_text(&out.join("curve.csv"), &output::curve_csv(&run.windows))?;
     output::write_text(&out.join("eval.csv"), &output::eval_csv(&run.evals))?;
-    let title = format!("{} on {} (seed {})", run.config.algo, spec.terrain.name, run.config.seed);
+    let title = format!("{} on {} (seed {})", run.config.algo, on.terrain_label(), run.config.seed);
     output::plot_curve(&out.join("curve.png"), &title, &run.windows, &run.evals)?;
     Ok((summary, run))
 }

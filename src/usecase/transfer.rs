@@ -11,12 +11,13 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::eval::{EvalSpec, draw_goals, load_for};
+use super::eval::{EvalSpec, load_for};
 use crate::error::{Error, io_error};
 use crate::output::{plot_transfer, write_json};
 use crate::train::{EnvKind, EpisodeResult, EvalStats, evaluate};
 use crate::world::Cell;
 use crate::world::env::Outcome;
+use crate::world::env::draw_goals;
 use crate::world::physics::PhysicsConfig;
 use crate::world::terrain::Terrain;
 

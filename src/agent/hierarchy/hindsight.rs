@@ -65,6 +65,8 @@ pub struct OptionTransition {
     pub moves: u32,
     /// This copy teaches the missed chosen subgoal, not the hindsight action.
     pub missed: bool,
+    /// The field of a pool the option ran on (0 in a single world): its subgoals are judged on it.
+    pub field: u16,
 }
 
 impl OptionTransition {
@@ -84,6 +86,7 @@ impl OptionTransition {
             revisit: ended.revisit,
             moves: f.moves,
             missed: false,
+            field: 0,
         }
     }
 
@@ -183,6 +186,8 @@ pub struct PathStep {
     pub goal: Cell,
     /// The move ended in a collision.
     pub collision: bool,
+    /// The field of a pool the move was made on (0 in a single world).
+    pub field: u16,
 }
 
 /// Draws up to `n` virtual options into `out` (cleared first) for a level acting in `space` whose level
@@ -232,6 +237,7 @@ pub fn sample_virtual_options(
             terminated: reached_goal,
             relabelled: goal != start.goal,
             moves: k as u32,
+            field: start.field,
         });
     }
 }
@@ -268,6 +274,7 @@ pub fn sample_options(
             terminated,
             relabelled,
             moves: t.moves.max(1),
+            field: t.field,
         });
     }
 }
@@ -297,7 +304,7 @@ mod tests {
     }
 
     fn step(agent: Cell, next: Cell, goal: Cell, collision: bool) -> PathStep {
-        PathStep { agent, view: View::default(), next, next_view: View::default(), goal, collision }
+        PathStep { agent, view: View::default(), next, next_view: View::default(), goal, collision, field: 0 }
     }
 
     /// An option from (0, 0) towards the level's goal (9, 9): subgoal (4, 0) chosen, (2, 0) reached.
@@ -316,6 +323,7 @@ mod tests {
             revisit: false,
             moves: 8,
             missed: false,
+            field: 0,
         }
     }
 

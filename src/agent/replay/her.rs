@@ -82,6 +82,8 @@ pub struct Sample {
     /// Moves from `obs` to `next`: 1 for a move, the option's moves for a high level (the bootstrap's
     /// discount is γ per decision, or γ per move for a high level with `hier.discount = "per-move"`).
     pub moves: u32,
+    /// The field of a pool it was made on (0 in a single world).
+    pub field: u16,
 }
 
 /// The absolute index of the transition whose achieved goal replaces the goal of the transition at
@@ -128,6 +130,7 @@ pub fn sample_her(
             terminated: reward.compute_terminated(t.next, goal, &t.info),
             relabelled,
             moves: 1,
+            field: 0,
         });
     }
 }

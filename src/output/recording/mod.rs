@@ -34,5 +34,5 @@ mod terrain;
 
 pub use episode::EpisodeLogger;
 pub use run::{RecordSetup, RunRecorder};
-pub use stream::{APP_ID, Layout, Viewer, open};
+pub use stream::{APP_ID, Layout, Viewer, check_viewer_url, open};
 pub use terrain::log_terrain;

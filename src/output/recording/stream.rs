@@ -84,6 +84,7 @@ pub fn open(file: &Path, viewer: &Viewer, layout: Layout) -> Result<RecordingStr
             }
         },
         Viewer::Connect(url) => {
+            check_viewer_url(url)?;
             if reachable(url) {
                 Some(url.clone())
             } else {
@@ -102,6 +103,13 @@ pub fn open(file: &Path, viewer: &Viewer, layout: Layout) -> Result<RecordingStr
     }
     .map_err(|e| rr_error(file, e))?;
     Ok(rec)
+}
+
+/// Checks that `url` is a viewer's address (`rerun+http://HOST:PORT/proxy`), before anything is opened.
+pub fn check_viewer_url(url: &str) -> Result<(), Error> {
+    url.parse::<re_sdk::external::re_uri::ProxyUri>().map(|_| ()).map_err(|e| {
+        Error::Config(format!("--connect {url}: not a viewer's address ({e}); expected rerun+http://HOST:PORT/proxy"))
+    })
 }
 
 /// Whether a TCP connection to the host and port of `url` opens within a second.

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::kind::EnvKind;
 use super::task::{Observation, Task};
 use crate::error::Error;
 use crate::world::Cell;
@@ -140,8 +141,8 @@ pub fn sparse_reward(achieved: Cell, desired: Cell, info: &StepInfo) -> f32 {
 
 /// A navigation environment. Object safe, so that a learner can run in any world.
 pub trait Env: GoalReward {
-    /// The world's name in reports: `"grid"` or `"physics"`.
-    fn kind(&self) -> &'static str;
+    /// Which world this is.
+    fn kind(&self) -> EnvKind;
     /// The task: terrain, goal set and shortest paths from the start.
     fn task(&self) -> &Task;
     /// Number of discrete actions.
@@ -159,6 +160,23 @@ pub trait Env: GoalReward {
     /// The sensor's settings; `None` for a world without a sensor.
     fn sensing(&self) -> Option<&SensingConfig> {
         None
+    }
+    /// Fields behind this env: one for a world, a [pool](super::PoolEnv)'s count for a pool.
+    fn fields(&self) -> usize {
+        1
+    }
+    /// The field in use (its index among [`Env::fields`]).
+    fn field(&self) -> usize {
+        0
+    }
+    /// The task of field `i` (`i` < [`Env::fields`]).
+    fn field_task(&self, i: usize) -> &Task {
+        debug_assert_eq!(i, 0, "a world has one field");
+        self.task()
+    }
+    /// Makes field `i` the one in use (an evaluation over a pool's fields); a world has field 0 only.
+    fn select_field(&mut self, i: usize) {
+        debug_assert_eq!(i, 0, "a world has one field");
     }
     /// Starts an episode.
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error>;

@@ -5,6 +5,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::contract::{Action, Collision, Env, GoalReward, ResetOptions, Step, StepInfo};
+use super::kind::EnvKind;
 use super::task::{ObsEncoding, Observation, Task};
 use crate::error::Error;
 use crate::world::sensing::{Belief, SensingConfig, View, sense_grid};
@@ -83,8 +84,8 @@ impl GridEnv {
 impl GoalReward for GridEnv {}
 
 impl Env for GridEnv {
-    fn kind(&self) -> &'static str {
-        "grid"
+    fn kind(&self) -> EnvKind {
+        EnvKind::Grid
     }
 
     fn task(&self) -> &Task {

@@ -16,7 +16,9 @@
 
 mod continuous;
 mod contract;
+mod goals;
 mod grid;
+mod kind;
 mod physics;
 mod pool;
 mod task;
@@ -25,7 +27,9 @@ pub use continuous::{ContinuousConfig, ContinuousEnv, ContinuousStep, continuous
 pub use contract::{
     Action, Collision, Env, GoalReward, Outcome, PhysicsInfo, ResetOptions, Step, StepInfo, sparse_reward,
 };
+pub use goals::{EvalSet, MAX_EPISODES, draw_goals};
 pub use grid::GridEnv;
+pub use kind::EnvKind;
 pub use physics::PhysicsEnv;
 pub use pool::PoolEnv;
 pub use task::{ObsEncoding, Observation, Task};

@@ -12,6 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::contract::{Action, Collision, Env, GoalReward, PhysicsInfo, ResetOptions, Step, StepInfo};
+use super::kind::EnvKind;
 use super::task::{ObsEncoding, Observation, Task};
 use crate::error::Error;
 use crate::world::physics::{MoveEnd, PhysicsConfig, Pose2d, RoverSim, drive_to};
@@ -131,8 +132,8 @@ impl PhysicsEnv {
 impl GoalReward for PhysicsEnv {}
 
 impl Env for PhysicsEnv {
-    fn kind(&self) -> &'static str {
-        "physics"
+    fn kind(&self) -> EnvKind {
+        EnvKind::Physics
     }
 
     fn task(&self) -> &Task {

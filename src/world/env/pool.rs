@@ -12,6 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::contract::{Action, Env, GoalReward, ResetOptions, Step, StepInfo};
+use super::kind::EnvKind;
 use super::task::{Observation, Task};
 use crate::error::Error;
 use crate::world::Cell;
@@ -58,11 +59,6 @@ impl PoolEnv {
         Ok(Self { envs, current: 0, episodes_per_field, episodes: 0, rng })
     }
 
-    /// The field in use.
-    pub fn current(&self) -> usize {
-        self.current
-    }
-
     /// Fields in the pool.
     pub fn len(&self) -> usize {
         self.envs.len()
@@ -85,7 +81,7 @@ impl GoalReward for PoolEnv {
 }
 
 impl Env for PoolEnv {
-    fn kind(&self) -> &'static str {
+    fn kind(&self) -> EnvKind {
         self.envs[self.current].kind()
     }
 
@@ -111,6 +107,23 @@ impl Env for PoolEnv {
 
     fn sensing(&self) -> Option<&SensingConfig> {
         self.envs[self.current].sensing()
+    }
+
+    fn fields(&self) -> usize {
+        self.envs.len()
+    }
+
+    fn field(&self) -> usize {
+        self.current
+    }
+
+    fn field_task(&self, i: usize) -> &Task {
+        self.envs[i].task()
+    }
+
+    fn select_field(&mut self, i: usize) {
+        assert!(i < self.envs.len(), "field {i} of a pool of {}", self.envs.len());
+        self.current = i;
     }
 
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {

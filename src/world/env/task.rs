@@ -103,10 +103,7 @@ impl Task {
         let unreachable =
             (0..g.len()).map(|i| g.cell(i)).filter(|&c| !g.is_blocked(c) && from_start.get(c).is_none()).collect();
         if goals.is_empty() {
-            return Err(Error::Terrain {
-                name: terrain.name.clone(),
-                reason: "no free cell can be reached from the start: the goal set is empty".into(),
-            });
+            return Err(Error::NoGoals { name: terrain.name.clone() });
         }
         let step_limit = terrain.step_limit();
         Ok(Self { terrain, goals, unreachable, step_limit, from_start })

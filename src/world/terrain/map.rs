@@ -73,6 +73,11 @@ impl Terrain {
         }
     }
 
+    /// Whether a free cell besides the start can be reached from it: a field without one holds no task.
+    pub fn has_goals(&self) -> bool {
+        self.grid.distances_from(self.start).reachable().any(|c| c != self.start)
+    }
+
     /// The step limit of an episode: length + width of the map, as in the paper.
     pub fn step_limit(&self) -> u32 {
         self.grid.width() as u32 + self.grid.height() as u32

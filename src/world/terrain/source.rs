@@ -113,6 +113,9 @@ impl GenSpec {
         }
         if let Some(seed) = parts.next() {
             let number = |t: &str| t.parse::<u64>().map_err(|_| bad(format!("seed '{t}' is not a whole number")));
+            if seed.starts_with('-') {
+                return Err(bad(format!("seed '{seed}' is negative: seeds are whole numbers from 0")));
+            }
             match seed.split_once('-') {
                 Some((a, b)) => {
                     let (a, b) = (number(a)?, number(b)?);
