@@ -36,6 +36,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(world::eval_goals, m)?)?;
     m.add_function(wrap_pyfunction!(continuous::continuous_rewards, m)?)?;
     m.add_function(wrap_pyfunction!(run::train, m)?)?;
+    m.add_function(wrap_pyfunction!(run::continue_training, m)?)?;
+    m.add_function(wrap_pyfunction!(run::resume, m)?)?;
     m.add_function(wrap_pyfunction!(run::tabulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::bundled_terrains, m)?)?;
     Ok(())

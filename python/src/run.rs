@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use crate::value_error;
 use marsnav::train::Quiet;
-use marsnav::usecase::{PaperTable, RowRuns, TrainRequest, tabulate as tabulate_runs, train_to_dir};
+use marsnav::usecase::{PaperTable, RowRuns, TrainRequest, continue_run, tabulate as tabulate_runs, train_to_dir};
 
 /// The keys of a training request that are `marsnav train`'s flags; every other key is a setting.
 const FLAGS: [&str; 13] = [
@@ -111,9 +111,48 @@ pub fn train(py: Python<'_>, config: &str) -> PyResult<String> {
     // Wrapped recordings cannot be made here: the wheel is built without them.
     let request = TrainRequest { record: Some(false), ..request };
     let spec = request.start(Path::new("runs")).map_err(value_error)?;
+    in_thread(py, move |stop| train_to_dir(&spec, &mut Quiet, stop).map(|(s, _)| s))
+}
+
+/// Brings the run the JSON object `config` names (as [`train`] takes it) to its end, whatever its folder
+/// holds ([`continue_run`]): trained when new, continued from its state when it stopped early, kept when
+/// it ended. Returns `summary.json`'s text.
+#[pyfunction]
+pub fn continue_training(py: Python<'_>, config: &str) -> PyResult<String> {
+    let request = request(config).map_err(value_error)?;
+    let request = TrainRequest { record: Some(false), ..request };
+    let spec = request.plan(Path::new("runs")).map_err(value_error)?;
+    in_thread(py, move |stop| continue_run(&spec, &mut Quiet, stop).map(|r| r.summary))
+}
+
+/// Continues the run in `dir` (a single run, or a folder of several seeds) as `marsnav train --resume
+/// DIR` does, up to `episodes` (by default the number planned); returns `summary.json`'s text.
+#[pyfunction]
+#[pyo3(signature = (dir, episodes=None))]
+pub fn resume(py: Python<'_>, dir: PathBuf, episodes: Option<u64>) -> PyResult<String> {
+    use marsnav::usecase::{FolderKind, Found, inspect_folder, resume_dir, resume_seeds};
+    let several = matches!(inspect_folder(&dir).map_err(value_error)?, Found::Ours(FolderKind::Seeds { .. }));
+    if several {
+        let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+        return in_thread(py, move |stop| {
+            let quiet =
+                |_: &marsnav::usecase::RunSpec| -> Box<dyn marsnav::train::TrainObserver + Send> { Box::new(Quiet) };
+            resume_seeds(&dir, episodes, jobs, &quiet, stop)
+        });
+    }
+    in_thread(py, move |stop| resume_dir(&dir, episodes, &mut Quiet, stop).map(|(s, _)| s))
+}
+
+/// Runs `work` in a thread of its own with the GIL released, and its result as JSON text. Ctrl-C sets
+/// the flag `work` stops at (a run then saves its checkpoint and summary), then `KeyboardInterrupt` is
+/// raised.
+fn in_thread<T: serde::Serialize + Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> Result<T, marsnav::Error> + Send + 'static,
+) -> PyResult<String> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
-    let worker = std::thread::spawn(move || train_to_dir(&spec, &mut Quiet, &flag).map(|(s, _)| s));
+    let worker = std::thread::spawn(move || work(&flag));
     while !worker.is_finished() {
         py.detach(|| std::thread::sleep(Duration::from_millis(20)));
         if let Err(interrupt) = py.check_signals() {
@@ -122,8 +161,8 @@ pub fn train(py: Python<'_>, config: &str) -> PyResult<String> {
             return Err(interrupt);
         }
     }
-    let summary = worker.join().map_err(|_| value_error("the training thread panicked"))?.map_err(value_error)?;
-    serde_json::to_string_pretty(&summary).map_err(value_error)
+    let done = worker.join().map_err(|_| value_error("the training thread panicked"))?.map_err(value_error)?;
+    serde_json::to_string_pretty(&done).map_err(value_error)
 }
 
 /// Tabulates the groups of run folders `groups` (`(folder of seed-S runs, settings label)`) as table

@@ -260,7 +260,7 @@ impl WorldCore {
     /// `grid` or `physics`.
     #[getter]
     fn world(&self) -> &'static str {
-        self.world.env().kind()
+        self.world.env().kind().name()
     }
 
     /// The observation's encoding.

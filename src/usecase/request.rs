@@ -86,6 +86,14 @@ impl TrainRequest {
     /// folders made under `runs_root` when the request names none. The folder is checked, not touched: it
     /// must be new, empty, or a run of marsnav's to overwrite ([`super::folder::check`]).
     pub fn spec(&self, runs_root: &Path) -> Result<RunSpec, Error> {
+        let spec = self.plan(runs_root)?;
+        super::folder::check(&spec.out, self.overwrite)?;
+        Ok(spec)
+    }
+
+    /// The run the request asks for, as [`TrainRequest::spec`] gives it but without looking at its
+    /// folder (for [`continue_run`](super::continue_run), which takes up what the folder holds).
+    pub fn plan(&self, runs_root: &Path) -> Result<RunSpec, Error> {
         let mut config = self.config()?;
         let name = self.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
         let (terrain, trained_on) = match GenSpec::parse(name)? {
@@ -101,7 +109,6 @@ impl TrainRequest {
             }
         };
         let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &trained_on));
-        super::folder::check(&out, self.overwrite)?;
         Ok(RunSpec { terrain, config, out })
     }
 
