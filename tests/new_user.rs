@@ -159,3 +159,76 @@ fn a_map_bound_policy_says_what_its_encoding_is_bound_to() {
         one_line_error(&marsnav(&["eval", "--policy", out, "--terrain", "paper-20x20"], d.path()), &[says], &[]);
     }
 }
+
+#[test]
+fn small_things_say_what_they_mean() {
+    let d = tempfile::tempdir().unwrap();
+    let ok = |args: &[&str]| {
+        let o = marsnav(args, d.path());
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        o
+    };
+    // Settings a command does not use are refused, not ignored.
+    let e = marsnav(&["eval", "--planner", "astar", "--terrain", "paper-10x10", "--set", "dqn.gamma=0.5"], d.path());
+    one_line_error(&e, &["--set dqn.gamma", "eval does not use this setting"], &[]);
+    ok(&["eval", "--planner", "dstar-lite", "--terrain", "paper-10x10", "--set", "sensing.range=3"]);
+    // The generator's margin is checked as the rasteriser's is.
+    for m in ["-1", "100"] {
+        let generate = ["terrain", "generate", "--preset", "gusev", "--margin", m, "--out", "m.json"];
+        one_line_error(&marsnav(&generate, d.path()), &["--margin", "[0, cell size 3 m)"], &[]);
+    }
+    one_line_error(
+        &marsnav(&["eval", "--planner", "astar", "--terrain", "gen:gusev:10x10:-1"], d.path()),
+        &["seed '-1' is negative"],
+        &["seed ''"],
+    );
+    let show = ok(&["terrain", "show", "gen:gusev:1x1:0"]);
+    assert!(String::from_utf8_lossy(&show.stdout).contains("rock cover 0.00 %"));
+    one_line_error(
+        &marsnav(&["train", "--set", "dqn.adam.lr=inf"], d.path()),
+        &["positive finite number, got inf"],
+        &[],
+    );
+    one_line_error(
+        &marsnav(&["record", "--planner", "astar", "--terrain", "paper-10x10", "--connect", "not-a-url"], d.path()),
+        &["--connect not-a-url", "not a viewer's address", "rerun+http://HOST:PORT/proxy"],
+        &[],
+    );
+    // A planner's header names it once.
+    let p = ok(&["eval", "--planner", "dstar-lite", "--terrain", "paper-10x10"]);
+    assert!(String::from_utf8_lossy(&p.stdout).starts_with("dstar-lite planner (grid world)\n"));
+    // Goals past a field's count are said to be fewer.
+    let g = ok(&["eval", "--planner", "astar", "--terrain", "paper-10x10", "--goals", "1000000"]);
+    assert!(String::from_utf8_lossy(&g.stderr).contains("--goals 1000000: 1 of 1 fields have fewer"));
+    // Missing files of a policy name themselves and what to do.
+    ok(&["train", "--algo", "gdh-dqn", "--levels", "2", "--episodes", "20", "--out", "r"]);
+    let rec = ok(&["record", "--policy", "r/policy-best", "--episodes", "2"]);
+    let said = String::from_utf8_lossy(&rec.stdout);
+    assert!(said.contains("recorded in r/record-grid-policy-best.rrd") && !said.contains(".."), "{said}");
+    assert!(String::from_utf8_lossy(&rec.stderr).contains("open it with: rerun r/record-grid-policy-best.rrd"));
+    // Transfer reports on other terrains are kept apart, and a rerun replaces only its own.
+    ok(&["transfer", "--policy", "r", "--episodes", "3", "--no-record"]);
+    ok(&["transfer", "--policy", "r", "--episodes", "3", "--no-record", "--terrain", "gen:gusev:10x10:4"]);
+    ok(&["transfer", "--policy", "r", "--episodes", "3", "--no-record"]);
+    assert!(
+        d.path().join("r/transfer/transfer.json").exists()
+            && d.path().join("r/transfer-gusev-10x10-4/transfer.json").exists()
+    );
+    one_line_error(
+        &marsnav(&["transfer", "--policy", "r", "--episodes", "3", "--out", "r/transfer"], d.path()),
+        &["r/transfer", "holds a transfer report already", "--force"],
+        &[],
+    );
+    std::fs::remove_file(d.path().join("r/policy/level-1.safetensors")).unwrap();
+    one_line_error(
+        &marsnav(&["eval", "--policy", "r"], d.path()),
+        &["r/policy/level-1.safetensors", "missing", "2 level(s)"],
+        &[],
+    );
+    std::fs::remove_file(d.path().join("r/policy-best/terrain.txt")).unwrap();
+    one_line_error(
+        &marsnav(&["eval", "--policy", "r/policy-best"], d.path()),
+        &["r/policy-best/terrain.txt", "missing", "--terrain"],
+        &[],
+    );
+}

@@ -35,6 +35,7 @@ __all__ = [
     "Policy",
     "vector",
     "train",
+    "resume",
     "eval_goals",
     "bundled_terrains",
 ]
@@ -55,6 +56,15 @@ def train(config: Mapping[str, Any]) -> dict:
         raise ValueError(f"the configuration must be a dict, got {type(config).__name__}")
     plain = {k: os.fspath(v) if isinstance(v, os.PathLike) else v for k, v in config.items()}
     return json.loads(_native.train(json.dumps(plain)))
+
+
+def resume(run: "str | os.PathLike[str]", episodes: Optional[int] = None) -> dict:
+    """Continue the run in folder ``run`` from its last saved state, as ``marsnav train --resume RUN``
+    does, up to ``episodes`` (by default the number it was started with), and return its
+    ``summary.json`` as a dict. A folder of several seeds resumes as a whole: every unfinished seed
+    continues and the aggregate is written again. A run that finished but lost its state is refused
+    (``ValueError``) rather than trained again over its results."""
+    return json.loads(_native.resume(os.fspath(run), None if episodes is None else int(episodes)))
 
 
 def eval_goals(terrain: str, n: Optional[int] = None, seed: int = 0) -> list[tuple[int, int]]:

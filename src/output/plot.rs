@@ -412,3 +412,67 @@ fn scale_bar(
     let label = format!("{metres:.0} m");
     root.draw(&Text::new(label, (x, y - 19), ("sans-serif", 14))).map_err(|e| fail(e.to_string()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The picture at `path`: width, height and RGB bytes.
+    fn pixels(path: &Path) -> (u32, u32, Vec<u8>) {
+        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (info.width, info.height, buf)
+    }
+
+    fn count(rgb: &[u8], [r, g, b]: [u8; 3], x: std::ops::Range<u32>, width: u32) -> usize {
+        rgb.chunks(3).enumerate().filter(|(i, p)| x.contains(&(*i as u32 % width)) && p == &[r, g, b]).count()
+    }
+
+    #[test]
+    fn the_curve_keeps_its_legend_beside_the_charts_and_marks_the_evaluations_over_seeds() {
+        let d = tempfile::tempdir().unwrap();
+        let w =
+            |episode, s| WindowStats { subgoal_rate: f64::NAN, ..super::super::curve::test_window(episode, 100, s) };
+        let curves = [vec![w(100, 0.2), w(200, 0.5)], vec![w(100, 0.4), w(200, 0.7)]];
+        let bands = super::super::aggregate_windows(&[&curves[0], &curves[1]]);
+        let evals = [(100, Band::of([0.3, 0.5])), (200, Band::of([0.6, 0.9]))];
+        let path = d.path().join("curve.png");
+        plot_bands(&path, "two seeds", &bands, &evals).unwrap();
+        let (width, height, rgb) = pixels(&path);
+        assert_eq!((width, height), (1100 + LEGEND_W, 800));
+        let blue = [40, 80, 200];
+        // The evaluations' dots and bars inside the charts, and their legend entry beside them.
+        assert!(count(&rgb, blue, 0..1100, width) > 60, "evaluation marks in the chart");
+        assert!(count(&rgb, blue, 1100..width, width) > 20, "and in the legend panel");
+        // No line of the legend is drawn over the charts: the panel holds every entry's sample.
+        let green = [30, 140, 60];
+        assert!(count(&rgb, green, 1100..width, width) > 20);
+        // One seed: the dots without a bar.
+        let one = d.path().join("one.png");
+        plot_curve(&one, "one seed", &curves[0], &[(100, EvalStats { success_rate: 0.5, ..Default::default() })])
+            .unwrap();
+        let (width, _, rgb) = pixels(&one);
+        assert!(count(&rgb, blue, 0..1100, width) > 20);
+    }
+
+    #[test]
+    fn a_field_picture_has_a_scale_bar_and_a_failed_plot_leaves_the_file_whole() {
+        let d = tempfile::tempdir().unwrap();
+        let terrain = Terrain::bundled("paper-10x10").unwrap();
+        let path = d.path().join("field.png");
+        plot_field(&path, "paper-10x10", &terrain, 0.35).unwrap();
+        let (width, height, rgb) = pixels(&path);
+        // 30 m wide at 30 px/m: a 5 m bar, 150 px of black in the row it is drawn on.
+        let row = |y: u32| (0..width).filter(|&x| rgb[((y * width + x) * 3) as usize..][..3] == [0, 0, 0]).count();
+        let longest = (0..height).map(row).max().unwrap_or(0);
+        assert!((148..=156).contains(&longest), "a 150 px scale bar: {longest}");
+        // A plot that cannot be drawn leaves what was at its path.
+        std::fs::write(&path, "before").unwrap();
+        let fail = render(&path, (10, 10), |_| Err(Error::Config("no".into())));
+        assert!(fail.is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "before");
+    }
+}
