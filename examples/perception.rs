@@ -23,7 +23,7 @@ fn main() -> Result<(), marsnav::Error> {
     cfg.pool.episodes_per_field = 10;
     let first = GenSpec::parse(&cfg.pool.fields)?.expect("a generator spec").terrain(&cfg.physics.raster)?;
     let out = std::env::temp_dir().join("marsnav-perception-example");
-    let spec = RunSpec { terrain: first, config: cfg.clone(), out: out.clone() };
+    let spec = RunSpec { terrain: first, config: cfg.resolve()?, out: out.clone() };
     let (summary, _) = usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false))?;
     println!("trained {} episodes in {:.0} s into {}", summary.episodes, summary.wall_s, out.display());
 

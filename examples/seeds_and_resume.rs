@@ -25,7 +25,7 @@ impl TrainObserver for StopAt<'_> {
 fn main() -> Result<(), marsnav::Error> {
     let root = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "runs/example".into()));
     let terrain = Terrain::bundled("paper-10x10")?;
-    let config = TrainConfig { episodes: 3_000, ..TrainConfig::default() };
+    let config = TrainConfig { episodes: 3_000, ..TrainConfig::default() }.resolve()?;
 
     // Three seeds, two at a time; each into root/seeds/seed-S, the aggregate into root/seeds.
     let spec = RunSpec { terrain: terrain.clone(), config: config.clone(), out: root.join("seeds") };

@@ -17,7 +17,7 @@ fn main() -> Result<(), marsnav::Error> {
     let terrain = Terrain::bundled("paper-10x10")?;
     let out = std::env::temp_dir().join("marsnav-transfer-example");
     let config = TrainConfig { algo: Algo::DqnHer, episodes: 6_000, seed: 1, ..TrainConfig::default() };
-    let spec = RunSpec { terrain: terrain.clone(), config, out: out.clone() };
+    let spec = RunSpec { terrain: terrain.clone(), config: config.resolve()?, out: out.clone() };
     train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false))?;
 
     let check =

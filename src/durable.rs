@@ -34,13 +34,18 @@ fn sync_parent(path: &Path) -> std::io::Result<()> {
     }
 }
 
-/// A test-only pause inside every durable write, between writing the temporary file and renaming it
-/// (`MARSNAV_TEST_WRITE_DELAY_MS`), so that a test can kill a process in the middle of one.
+/// A pause inside every durable write, between writing the temporary file and renaming it, so that the
+/// kill test can stop a process in the middle of one: built only with the `test-hooks` feature (which
+/// `.ci/run` enables for that test), and then read from `MARSNAV_TEST_WRITE_DELAY_MS`.
+#[cfg(feature = "test-hooks")]
 fn test_delay() {
     if let Some(ms) = std::env::var("MARSNAV_TEST_WRITE_DELAY_MS").ok().and_then(|v| v.parse::<u64>().ok()) {
         std::thread::sleep(std::time::Duration::from_millis(ms));
     }
 }
+
+#[cfg(not(feature = "test-hooks"))]
+fn test_delay() {}
 
 /// Writes `bytes` to `path` whole or not at all: readers see the old file or the new one.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {

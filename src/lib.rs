@@ -33,7 +33,9 @@
 pub mod agent;
 pub mod durable;
 pub mod error;
+pub mod names;
 pub mod output;
+pub mod settings;
 pub mod train;
 pub mod usecase;
 pub mod world;

@@ -11,7 +11,7 @@ use marsnav::world::terrain::Terrain;
 fn trained(dir: &std::path::Path) -> marsnav::output::Summary {
     let spec = RunSpec {
         terrain: Terrain::bundled("paper-10x10").unwrap(),
-        config: TrainConfig { episodes: 200, eval_every: 100, ..TrainConfig::default() },
+        config: TrainConfig { episodes: 200, eval_every: 100, ..TrainConfig::default() }.resolve().unwrap(),
         out: dir.to_path_buf(),
     };
     train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap().0
@@ -101,7 +101,7 @@ fn a_stopped_run_resumes_as_if_it_had_never_stopped() {
             // Small networks: what is tested is that every level's state resumes exactly.
             let mut c = TrainConfig { episodes: 2_000, eval_every: 500, seed: 9, ..TrainConfig::default() };
             (c.dqn.hidden, c.high.hidden) = (vec![128, 32], vec![64, 64]);
-            c
+            c.resolve().unwrap()
         },
         out: dir.to_path_buf(),
     };
@@ -177,7 +177,7 @@ fn stopping_several_seeds_keeps_what_ran() {
     let d = tempfile::tempdir().unwrap();
     let spec = RunSpec {
         terrain: Terrain::bundled("paper-10x10").unwrap(),
-        config: TrainConfig { episodes: 400, eval_every: 100, ..TrainConfig::default() },
+        config: TrainConfig { episodes: 400, eval_every: 100, ..TrainConfig::default() }.resolve().unwrap(),
         out: d.path().to_path_buf(),
     };
     let stop = AtomicBool::new(false);
@@ -204,11 +204,7 @@ fn stopping_several_seeds_keeps_what_ran() {
     assert_eq!(written, done);
     // Seed 7 ended as a run never stopped would have.
     let single = tempfile::tempdir().unwrap();
-    let one = RunSpec {
-        config: TrainConfig { seed: 7, ..spec.config.clone() },
-        out: single.path().to_path_buf(),
-        ..spec.clone()
-    };
+    let one = RunSpec { config: spec.config.with_seed(7), out: single.path().to_path_buf(), ..spec.clone() };
     marsnav::usecase::train_to_dir(&one, &mut Quiet, &go).unwrap();
     let curve = |dir: &std::path::Path| std::fs::read_to_string(dir.join("curve.csv")).unwrap();
     assert_eq!(curve(&d.path().join("seed-7")), curve(single.path()));

@@ -27,7 +27,10 @@ fn assert_one_line_error(o: &Output, needles: &[&str]) {
 fn unknown_algorithm_lists_the_valid_ones() {
     let d = tempfile::tempdir().unwrap();
     let o = marsnav(&["train", "--algo", "ppo"], d.path());
-    assert_one_line_error(&o, &["unknown algorithm 'ppo'", "dqn-her", "dqn-shape", "dqn"]);
+    assert_one_line_error(&o, &["invalid value 'ppo' for '--algo <ALGO>'", "gdh-dqn, h-dqn, dqn-her, dqn, dqn-shape"]);
+    // A near miss gets clap's suggestion.
+    let o = marsnav(&["train", "--algo", "dqn-he"], d.path());
+    assert_one_line_error(&o, &["a similar value exists: 'dqn-her'"]);
 }
 
 #[test]
@@ -51,7 +54,10 @@ fn bad_hierarchies() {
     assert_one_line_error(&marsnav(&["train", "--levels", "some"], d.path()), &["levels must be \"auto\" or a number"]);
     let window = ["train", "--algo", "gdh-dqn", "--set", "hier.action_space=window", "--set", "hier.window_radius=15"];
     assert_one_line_error(&marsnav(&window, d.path()), &["window_radius 15 is larger than the 10×10 map"]);
-    assert_one_line_error(&marsnav(&["reproduce", "--table", "4"], d.path()), &["unknown table '4'", "2, 3"]);
+    assert_one_line_error(
+        &marsnav(&["reproduce", "--table", "4"], d.path()),
+        &["invalid value '4' for '--table <TABLE>'", "[possible values: 2, 3]"],
+    );
     assert!(!d.path().join("runs").exists(), "a rejected command must not create a run folder");
 }
 
@@ -455,7 +461,7 @@ fn bad_physics_input() {
     assert_one_line_error(&o, &["larger than a cell"]);
     assert!(!d.path().join("r").exists(), "nothing written for a refused run");
     let o = marsnav(&["train", "--env", "water", "--episodes", "10"], d.path());
-    assert_one_line_error(&o, &["unknown env 'water'", "grid, physics"]);
+    assert_one_line_error(&o, &["invalid value 'water' for '--env <ENV>'", "grid, physics"]);
     let o = marsnav(&["train", "--algo", "dqn", "--episodes", "50", "--out", "small"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let o = marsnav(&["transfer", "--policy", "small", "--terrain", "paper-20x20"], d.path());

@@ -12,6 +12,7 @@ fn marsnav(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_marsnav")).args(args).current_dir(dir).output().expect("marsnav runs")
 }
 
+/// Starts marsnav; with the test-hooks feature, every durable write pauses `write_delay_ms`.
 fn spawn(args: &[&str], dir: &Path, write_delay_ms: u64) -> Child {
     Command::new(env!("CARGO_BIN_EXE_marsnav"))
         .args(args)
@@ -79,11 +80,10 @@ fn a_run_killed_at_any_moment_resumes_to_the_figures_of_one_never_stopped() {
         let run = d.path().join("run");
         // A write under way leaves its hidden temporary file (or folder) behind.
         let hidden = |dir: &Path| {
-            std::fs::read_dir(dir)
-                .into_iter()
-                .flatten()
-                .flatten()
-                .any(|e| e.file_name().to_string_lossy().starts_with('.'))
+            std::fs::read_dir(dir).into_iter().flatten().flatten().any(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                name.starts_with('.') && (name.ends_with(".tmp") || name.ends_with(".next"))
+            })
         };
         inside_a_write += (hidden(&run) || hidden(&run.join("policy")) || hidden(&run.join("policy-best"))) as usize;
         // Whatever moment the kill hit, the policies that exist load.
@@ -106,7 +106,11 @@ fn a_run_killed_at_any_moment_resumes_to_the_figures_of_one_never_stopped() {
         }
     }
     assert!(resumed_from_state >= 5, "only {resumed_from_state} kills came after a saved state");
-    assert!(inside_a_write >= 3, "only {inside_a_write} of 20 kills landed inside a write");
+    // The pause that lands kills inside writes is built with the test-hooks feature only (`.ci/run`
+    // runs this test with it); without, the kills land where they fall.
+    if cfg!(feature = "test-hooks") {
+        assert!(inside_a_write >= 3, "only {inside_a_write} of 20 kills landed inside a write");
+    }
     eprintln!("20 kills: {resumed_from_state} after a saved state, {inside_a_write} inside a write");
 }
 

@@ -60,11 +60,15 @@ fn every_level_count_and_both_action_spaces_train() {
 fn a_saved_hierarchy_evaluates_as_in_training_and_refuses_other_maps() {
     let dir = tempfile::tempdir().unwrap();
     let config = TrainConfig { algo: Algo::GdhDqn, episodes: 400, seed: 3, eval_every: 200, ..TrainConfig::default() };
-    let spec = RunSpec { terrain: Terrain::bundled("paper-10x10").unwrap(), config, out: dir.path().to_path_buf() };
+    let spec = RunSpec {
+        terrain: Terrain::bundled("paper-10x10").unwrap(),
+        config: config.resolve().unwrap(),
+        out: dir.path().to_path_buf(),
+    };
     let (summary, run) = train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
     assert!(dir.path().join("policy/level-1.safetensors").exists());
     let (eval, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
-    assert_eq!(eval.algo, "gdh-dqn");
+    assert_eq!(eval.algo, Algo::GdhDqn);
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
     assert_eq!(eval.eval, summary.eval);
     let err = eval_policy(

@@ -9,7 +9,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The layers from the bottom up: a file may import its own layer and those before it.
-const LAYERS: [&str; 8] = ["error", "durable", "world", "agent", "train", "output", "usecase", "cli"];
+const LAYERS: [&str; 10] =
+    ["error", "names", "settings", "durable", "world", "agent", "train", "output", "usecase", "cli"];
 
 /// The longest a source file may grow, in lines.
 const MAX_LINES: usize = 600;

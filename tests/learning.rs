@@ -57,7 +57,7 @@ fn same_seed_same_results() {
 
 #[test]
 fn every_algorithm_trains_and_reports_consistent_rates() {
-    for algo in Algo::ALL {
+    for &algo in Algo::ALL {
         let cfg = paper_net(TrainConfig { algo, episodes: 300, eval_every: 0, ..TrainConfig::default() });
         let r = run(&cfg, "paper-10x10");
         assert_eq!(r.episodes, 300);

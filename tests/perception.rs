@@ -151,7 +151,7 @@ fn a_local_policy_drives_fields_and_maps_it_never_saw_and_a_map_bound_one_refuse
     let cfg = quick_local(Algo::GdhDqn, 1200);
     let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap();
     let terrain = terrain.terrain(&cfg.physics.raster).unwrap();
-    let spec = RunSpec { terrain, config: cfg.clone(), out: out.clone() };
+    let spec = RunSpec { terrain, config: cfg.resolve().unwrap(), out: out.clone() };
     usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
     let raster = cfg.physics.raster;
     let held_out = usecase::field_set(&["gen:gusev:10x10:500-509".into()], &raster).unwrap().fields;
@@ -176,7 +176,7 @@ fn a_local_policy_drives_fields_and_maps_it_never_saw_and_a_map_bound_one_refuse
     cfg.record.enabled = false;
     let small = Terrain::bundled("paper-10x10").unwrap();
     usecase::train_to_dir(
-        &RunSpec { terrain: small, config: cfg, out: one_hot.clone() },
+        &RunSpec { terrain: small, config: cfg.resolve().unwrap(), out: one_hot.clone() },
         &mut Quiet,
         &AtomicBool::new(false),
     )

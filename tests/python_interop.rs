@@ -24,14 +24,18 @@ fn python() -> Option<String> {
 #[test]
 fn python_reads_the_weights_and_agrees_on_q_values() {
     let Some(py) = python() else {
-        assert!(std::env::var("CI").is_err(), "CI must provide a Python with safetensors and numpy (MARSNAV_PYTHON)");
+        // `.ci/run` sets MARSNAV_REQUIRE_ALL: there, a missing Python is a failure, not a skip.
+        assert!(
+            std::env::var_os("MARSNAV_REQUIRE_ALL").is_none(),
+            "MARSNAV_REQUIRE_ALL: a Python with safetensors and numpy is required (MARSNAV_PYTHON)"
+        );
         eprintln!("skipped: no Python with safetensors and numpy");
         return;
     };
     let net = Mlp::new(&[4, 256, 64, 4], &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
     let meta = PolicyMeta {
         format: marsnav::agent::CHECKPOINT_FORMAT,
-        algo: "dqn-her".into(),
+        algo: marsnav::train::Algo::DqnHer,
         sizes: net.sizes().to_vec(),
         obs: ObsEncoding::Coords,
         terrain: "t".into(),
@@ -46,6 +50,7 @@ fn python_reads_the_weights_and_agrees_on_q_values() {
         hierarchy: None,
         high_sizes: Vec::new(),
         sensing: None,
+        acting: Default::default(),
     };
     let dir = tempfile::tempdir().unwrap();
     Checkpoint { meta, net: net.clone(), high: Vec::new() }.save(dir.path()).unwrap();

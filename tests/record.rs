@@ -100,7 +100,11 @@ fn a_physics_recording_has_sim_time_and_recording_is_bounded() {
         record: RecordConfig { enabled: false, ..RecordConfig::default() },
         ..short_run()
     };
-    let spec = RunSpec { terrain: Terrain::bundled("paper-10x10").unwrap(), config: cfg, out: d.path().join("run") };
+    let spec = RunSpec {
+        terrain: Terrain::bundled("paper-10x10").unwrap(),
+        config: cfg.resolve().unwrap(),
+        out: d.path().join("run"),
+    };
     train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
     let file = d.path().join("physics.rrd");
     let rec = open(&file, &Viewer::None, Layout::Training).unwrap();
@@ -156,10 +160,10 @@ fn rerun_cli() -> Option<PathBuf> {
 #[test]
 fn the_matching_viewer_verifies_the_file() {
     let Some(cli) = rerun_cli() else {
-        // `.ci/run` provides the command and says so; there, its absence is a failure, not a skip.
+        // `.ci/run` sets MARSNAV_REQUIRE_ALL: there, a missing viewer is a failure, not a skip.
         assert!(
-            std::env::var_os("MARSNAV_RERUN").is_none() && std::env::var_os("CI").is_none(),
-            "CI must provide the `rerun` command of rerun-sdk 0.36.3 (MARSNAV_RERUN)"
+            std::env::var_os("MARSNAV_REQUIRE_ALL").is_none(),
+            "MARSNAV_REQUIRE_ALL: the `rerun` command of rerun-sdk 0.36.3 is required (MARSNAV_RERUN)"
         );
         eprintln!("skipped: no `rerun` 0.36.3 command found (pip install rerun-sdk==0.36.3, or set MARSNAV_RERUN)");
         return;

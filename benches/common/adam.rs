@@ -18,7 +18,7 @@ pub fn bench_adam_step(c: &mut Criterion, name: &str, mut net: Mlp, adam: AdamCo
     let actions: Vec<usize> = (0..batch).map(|_| rng.random_range(0..n_out)).collect();
     let mut ws = net.workspace(batch);
     let mut grads = net.grads();
-    let mut adam = Adam::new(&net, adam);
+    let (mut opt, lr) = (Adam::new(&net), adam.lr);
     let (mut err, mut derr, mut d_out) = (vec![0.0; batch], vec![0.0; batch], vec![0.0; batch * n_out]);
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -33,7 +33,7 @@ pub fn bench_adam_step(c: &mut Criterion, name: &str, mut net: Mlp, adam: AdamCo
             }
             net.backward(&x, batch, &mut ws, &d_out, &mut grads);
             clip_grad_norm(&mut grads, 10.0);
-            adam.step(&mut net, &grads);
+            opt.step(&mut net, &grads, &adam, lr);
             loss
         })
     });

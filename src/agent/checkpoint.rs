@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::algo::Algo;
 use super::hierarchy::{HierSpec, greedy_policy};
+use super::local::LocalConfig;
 use super::nn::{Mlp, load_safetensors, save_safetensors};
 use super::policy::Acting;
 use super::policy::Policy;
@@ -35,7 +37,7 @@ pub struct PolicyMeta {
     /// Layout version ([`CHECKPOINT_FORMAT`]).
     pub format: u32,
     /// The algorithm that trained it.
-    pub algo: String,
+    pub algo: Algo,
     /// Layer widths of the Q-network, input first.
     pub sizes: Vec<usize>,
     /// How observations become its inputs.
@@ -69,22 +71,26 @@ pub struct PolicyMeta {
     /// Layer widths of the higher levels' Q-networks, level 1 first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub high_sizes: Vec<Vec<usize>>,
-    /// The sensor and window a local policy saw through (`obs = "local"`); it runs with the same.
+    /// The sensor and window a local policy saw through (`obs = "local"`), its goal distance resolved; it
+    /// runs with the same.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensing: Option<SensingConfig>,
+    /// How it acts (resolved when it was trained; read from the sensing settings of policies saved
+    /// before it was recorded).
+    #[serde(default)]
+    pub acting: Acting,
 }
 
 impl PolicyMeta {
     /// The sensing a policy runs with: what it recorded (the defaults for a map-bound policy), its goal
-    /// distance resolved for its learner when it recorded none.
+    /// distance resolved for its learner.
     pub fn sensing(&self) -> SensingConfig {
         self.sensing.unwrap_or_default().resolved(self.hierarchy.is_some())
     }
 
-    /// How the policy acts: on its values averaged over the grid's symmetries when it is local and its
-    /// sensing says so (the default; a local policy saved before the setting existed acts so too).
+    /// How the policy acts ([`PolicyMeta::acting`]).
     pub fn acting(&self) -> Acting {
-        Acting::of(self.obs, &self.sensing())
+        self.acting
     }
 
     /// Reads and checks the metadata of a policy folder (`dir`, or `dir/policy`), without the weights.
@@ -101,19 +107,33 @@ impl PolicyMeta {
         Self::from_json(&text, &meta_path)
     }
 
-    /// Reads and checks `policy.json`'s text (`meta_path` names it in errors).
+    /// Reads and checks `policy.json`'s text (`meta_path` names it in errors). A file saved before its
+    /// acting rules were recorded holds them among its sensing settings, or not at all when they did not
+    /// exist yet: such a policy acts as it did then.
     pub fn from_json(text: &str, meta_path: &Path) -> Result<Self, Error> {
         let meta_path = meta_path.to_path_buf();
-        let mut meta: PolicyMeta = serde_json::from_str(text)
-            .map_err(|e| Error::Checkpoint { path: meta_path.clone(), reason: format!("unreadable metadata: {e}") })?;
+        let unreadable = |e: serde_json::Error| Error::Checkpoint {
+            path: meta_path.clone(),
+            reason: format!("unreadable metadata: {e}"),
+        };
+        let mut value: serde_json::Value = serde_json::from_str(text).map_err(unreadable)?;
+        let legacy = value.get_mut("sensing").and_then(|s| s.as_object_mut()).map(|s| {
+            let mut flag = |key: &str| s.remove(key).and_then(|v| v.as_bool()).unwrap_or(false);
+            let local = LocalConfig {
+                turned_replay: flag("turned_replay"),
+                symmetric_acting: flag("symmetric_acting"),
+                mask_repeats: flag("mask_repeats"),
+            };
+            let window = s.get("window").and_then(|w| w.as_u64()).unwrap_or(4) as u16;
+            (local, window)
+        });
+        let recorded = value.get("acting").is_some();
+        let mut meta: PolicyMeta = serde_json::from_value(value).map_err(unreadable)?;
+        if !recorded && let Some((local, window)) = legacy {
+            meta.acting = local.acting(meta.obs, window);
+        }
         if let Some(s) = meta.sensing.as_mut() {
-            // A setting a policy's file does not name did not exist when it was saved: it trained and
-            // acts as it did then, without it.
-            let raw: serde_json::Value = serde_json::from_str(text).unwrap_or_default();
-            let named = |key: &str| raw["sensing"].get(key).is_some();
-            s.turned_replay &= named("turned_replay");
-            s.symmetric_acting &= named("symmetric_acting");
-            s.mask_repeats &= named("mask_repeats");
+            *s = s.resolved(meta.hierarchy.is_some());
         }
         if meta.format != CHECKPOINT_FORMAT {
             return Err(Error::Checkpoint {
@@ -268,7 +288,7 @@ mod tests {
     fn local_meta() -> PolicyMeta {
         PolicyMeta {
             format: CHECKPOINT_FORMAT,
-            algo: "dqn-her".into(),
+            algo: Algo::DqnHer,
             sizes: vec![crate::world::sensing::local_dim(4), 8, 4],
             obs: ObsEncoding::Local,
             terrain: "gusev-30x30-s0".into(),
@@ -283,31 +303,30 @@ mod tests {
             hierarchy: None,
             high_sizes: Vec::new(),
             sensing: Some(SensingConfig::default()),
+            acting: Acting { symmetric: Some(4), mask_repeats: true },
         }
     }
 
     #[test]
-    fn a_local_policy_acts_on_its_symmetries_unless_saved_before_they_existed() {
+    fn a_local_policy_acts_as_recorded_or_as_it_did_when_saved_before_it_was() {
         let path = Path::new("policy.json");
         let json = serde_json::to_string_pretty(&local_meta()).unwrap();
         let acting = Acting { symmetric: Some(4), mask_repeats: true };
         assert_eq!(PolicyMeta::from_json(&json, path).unwrap().acting(), acting);
-        let off = serde_json::to_string(&PolicyMeta {
-            sensing: Some(SensingConfig { symmetric_acting: false, mask_repeats: false, ..SensingConfig::default() }),
-            ..local_meta()
-        })
-        .unwrap();
-        assert_eq!(PolicyMeta::from_json(&off, path).unwrap().acting(), Acting::PLAIN);
-        // A policy.json written before the settings existed names neither: it acts as it did, plainly.
+        // A file of the release that kept the switches among the sensing settings.
         let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
+        old.as_object_mut().unwrap().remove("acting");
         let sensing = old["sensing"].as_object_mut().unwrap();
-        sensing.remove("turned_replay");
-        sensing.remove("symmetric_acting");
-        sensing.remove("mask_repeats");
-        let old = old.to_string();
-        let meta = PolicyMeta::from_json(&old, path).unwrap();
-        let s = meta.sensing.unwrap();
-        assert_eq!((s.turned_replay, s.symmetric_acting, s.mask_repeats), (false, false, false));
-        assert_eq!(meta.acting(), Acting::PLAIN);
+        sensing.insert("symmetric_acting".into(), true.into());
+        sensing.insert("mask_repeats".into(), false.into());
+        sensing.insert("turned_replay".into(), true.into());
+        let meta = PolicyMeta::from_json(&old.to_string(), path).unwrap();
+        assert_eq!(meta.acting(), Acting { symmetric: Some(4), mask_repeats: false });
+        // One written before the switches existed names none: it acts as it did, plainly.
+        let sensing = old["sensing"].as_object_mut().unwrap();
+        for key in ["turned_replay", "symmetric_acting", "mask_repeats"] {
+            sensing.remove(key);
+        }
+        assert_eq!(PolicyMeta::from_json(&old.to_string(), path).unwrap().acting(), Acting::PLAIN);
     }
 }

@@ -78,10 +78,12 @@ pub struct DqnState {
     pub updates: u64,
 }
 
-/// A goal-conditioned DQN learner.
+/// A goal-conditioned DQN learner: the networks, the optimiser and their scratch space. Its settings
+/// are read from the [`DqnConfig`] it is made with, except the step size, which the schedule passes to
+/// every [`Dqn::learn`].
 #[derive(Clone, Debug)]
 pub struct Dqn {
-    cfg: DqnConfig,
+    rule: UpdateRule,
     online: Mlp,
     target: Mlp,
     adam: Adam,
@@ -99,9 +101,40 @@ pub struct Dqn {
     value_range: (f32, f32),
 }
 
+/// What a learner's update and its exploration read of its [`DqnConfig`]: everything but the step size
+/// and the schedules, which stay with the configuration's owner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct UpdateRule {
+    batch_size: usize,
+    gamma: f32,
+    double_dqn: bool,
+    huber_delta: f32,
+    max_grad_norm: f32,
+    tau: f32,
+    adam: crate::agent::nn::AdamConfig,
+    safe_exploration: bool,
+    collision_q_threshold: f32,
+}
+
+impl UpdateRule {
+    fn of(cfg: &DqnConfig) -> Self {
+        Self {
+            batch_size: cfg.batch_size,
+            gamma: cfg.gamma,
+            double_dqn: cfg.double_dqn,
+            huber_delta: cfg.huber_delta,
+            max_grad_norm: cfg.max_grad_norm,
+            tau: cfg.tau,
+            adam: crate::agent::nn::AdamConfig { lr: f32::NAN, ..cfg.adam },
+            safe_exploration: cfg.safe_exploration,
+            collision_q_threshold: cfg.collision_q_threshold,
+        }
+    }
+}
+
 impl Dqn {
     /// A learner for `obs_dim` inputs and `n_actions` actions; weights drawn from `rng`.
-    pub fn new(cfg: DqnConfig, obs_dim: usize, n_actions: usize, rng: &mut impl rand::Rng) -> Self {
+    pub fn new(cfg: &DqnConfig, obs_dim: usize, n_actions: usize, rng: &mut impl rand::Rng) -> Self {
         let mut sizes = vec![obs_dim];
         sizes.extend(&cfg.hidden);
         sizes.push(n_actions);
@@ -109,7 +142,7 @@ impl Dqn {
         let target = online.clone();
         let b = cfg.batch_size;
         Self {
-            adam: Adam::new(&online, cfg.adam),
+            adam: Adam::new(&online),
             grads: online.grads(),
             ws_online: online.workspace(2 * b),
             ws_target: online.workspace(b),
@@ -121,7 +154,7 @@ impl Dqn {
             d_out: vec![0.0; b * n_actions],
             online,
             target,
-            cfg,
+            rule: UpdateRule::of(cfg),
             updates: 0,
             value_range: (f32::NEG_INFINITY, f32::INFINITY),
         }
@@ -139,11 +172,6 @@ impl Dqn {
     /// The bounds of the bootstrap targets (infinite when they are not clipped).
     pub fn value_range(&self) -> (f32, f32) {
         self.value_range
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &DqnConfig {
-        &self.cfg
     }
 
     /// The online Q-network.
@@ -235,10 +263,10 @@ impl Dqn {
             return self.greedy(x);
         }
         let n = self.online.n_outputs();
-        if !self.cfg.safe_exploration {
+        if !self.rule.safe_exploration {
             return rng.random_range(0..n);
         }
-        let threshold = self.cfg.collision_q_threshold;
+        let threshold = self.rule.collision_q_threshold;
         let q = self.online.forward_one(x, &mut self.single);
         let safe = q.iter().filter(|&&v| v > threshold).count();
         if safe == 0 {
@@ -248,10 +276,12 @@ impl Dqn {
         q.iter().enumerate().filter(|(_, v)| **v > threshold).nth(pick).map_or(0, |(i, _)| i)
     }
 
-    /// One gradient step on `batch` (at most `batch_size` transitions); returns the Huber loss.
-    pub fn learn(&mut self, batch: &Batch) -> f32 {
+    /// One gradient step of size `lr` on `batch` (at most `batch_size` transitions); returns the Huber
+    /// loss.
+    pub fn learn(&mut self, batch: &Batch, lr: f32) -> f32 {
         let n = batch.len();
-        assert!(n > 0 && n <= self.cfg.batch_size, "batch of {n} for batch_size {}", self.cfg.batch_size);
+        let rule = self.rule;
+        assert!(n > 0 && n <= rule.batch_size, "batch of {n} for batch_size {}", rule.batch_size);
         let a_n = self.online.n_outputs();
         let dim = self.online.n_inputs();
         // Bootstrap values of s′ under the target network.
@@ -259,33 +289,33 @@ impl Dqn {
         self.q_next[..n * a_n].copy_from_slice(q_t);
         // Under double DQN the online network values s and chooses a* at s′: one pass over [s; s′]
         // (the backward pass below uses the first n rows of its activations).
-        let rows = if self.cfg.double_dqn { 2 * n } else { n };
+        let rows = if rule.double_dqn { 2 * n } else { n };
         self.stacked[..n * dim].copy_from_slice(&batch.obs);
-        if self.cfg.double_dqn {
+        if rule.double_dqn {
             self.stacked[n * dim..2 * n * dim].copy_from_slice(&batch.next_obs);
         }
         let q_all = self.online.forward(&self.stacked[..rows * dim], rows, &mut self.ws_online);
         let (q, q_online_next) = q_all.split_at(n * a_n);
-        let q_sel = if self.cfg.double_dqn { q_online_next } else { &self.q_next[..n * a_n] };
+        let q_sel = if rule.double_dqn { q_online_next } else { &self.q_next[..n * a_n] };
         let masked = !batch.next_valid.is_empty();
         for i in 0..n {
             let row = i * a_n..(i + 1) * a_n;
             let a_star =
                 if masked { argmax_masked(&q_sel[row.clone()], &batch.next_valid[row]) } else { argmax(&q_sel[row]) };
             let bootstrap = if batch.terminated[i] { 0.0 } else { self.q_next[i * a_n + a_star] };
-            let gamma = batch.discounts.get(i).copied().unwrap_or(self.cfg.gamma);
+            let gamma = batch.discounts.get(i).copied().unwrap_or(rule.gamma);
             let y = (batch.rewards[i] + gamma * bootstrap).clamp(self.value_range.0, self.value_range.1);
             self.errors[i] = q[i * a_n + batch.actions[i]] - y;
         }
-        let loss = huber(&self.errors[..n], self.cfg.huber_delta, &mut self.d_errors[..n]);
+        let loss = huber(&self.errors[..n], rule.huber_delta, &mut self.d_errors[..n]);
         let d_out = &mut self.d_out[..n * a_n];
         d_out.fill(0.0);
         for i in 0..n {
             d_out[i * a_n + batch.actions[i]] = self.d_errors[i];
         }
         self.online.backward(&self.stacked[..n * dim], n, &mut self.ws_online, d_out, &mut self.grads);
-        clip_grad_norm(&mut self.grads, self.cfg.max_grad_norm);
-        self.adam.step(&mut self.online, &self.grads);
+        clip_grad_norm(&mut self.grads, rule.max_grad_norm);
+        self.adam.step(&mut self.online, &self.grads, &rule.adam, lr);
         self.updates += 1;
         loss
     }
@@ -313,17 +343,12 @@ impl Dqn {
         Ok(())
     }
 
-    /// Sets Adam's step size (see [`DqnConfig::learning_rate`]).
-    pub fn set_learning_rate(&mut self, lr: f32) {
-        self.adam.set_lr(lr);
-    }
-
     /// Moves the target network towards the online one by τ (τ = 1: a copy).
     pub fn update_target(&mut self) {
-        if self.cfg.tau >= 1.0 {
+        if self.rule.tau >= 1.0 {
             self.target.copy_from(&self.online);
         } else {
-            self.target.soft_update_from(&self.online, self.cfg.tau);
+            self.target.soft_update_from(&self.online, self.rule.tau);
         }
     }
 }
@@ -373,7 +398,7 @@ mod tests {
     fn fixed_point_in(terminated: bool, discounts: Vec<f32>, range: (f32, f32)) -> f32 {
         let cfg = DqnConfig { hidden: vec![8], gamma: 0.5, batch_size: 4, double_dqn: true, ..DqnConfig::default() };
         let mut dqn =
-            Dqn::new(cfg, 2, 2, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0)).with_value_range(range.0, range.1);
+            Dqn::new(&cfg, 2, 2, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0)).with_value_range(range.0, range.1);
         let x = [0.5f32, -0.5];
         let batch = Batch {
             obs: x.repeat(4),
@@ -385,7 +410,7 @@ mod tests {
             discounts,
         };
         for i in 0..3000 {
-            dqn.learn(&batch);
+            dqn.learn(&batch, cfg.adam.lr);
             if i % 20 == 0 {
                 dqn.update_target();
             }
@@ -410,7 +435,7 @@ mod tests {
     /// A learner of one input whose Q-values are 0.9, 0.1, 0.5 and 0.2 whatever the input.
     fn constant_q() -> Dqn {
         let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
-        let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
+        let mut dqn = Dqn::new(&cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
         let last = dqn.online.n_layers() - 1;
         let (w, b) = dqn.online.layer_mut(last);
         w.fill(0.0);
@@ -456,7 +481,7 @@ mod tests {
     #[test]
     fn safe_exploration_avoids_moves_expected_to_collide() {
         let cfg = DqnConfig { hidden: vec![4], ..DqnConfig::default() };
-        let mut dqn = Dqn::new(cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+        let mut dqn = Dqn::new(&cfg, 1, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
         // Set the output layer so that moves 0 and 2 look like collisions (Q = −1) whatever the input.
         let last = dqn.online.n_layers() - 1;
         let (w, b) = dqn.online.layer_mut(last);

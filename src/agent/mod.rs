@@ -12,10 +12,12 @@
 //! ([`ShapeConfig`]), the levels above it ([`hierarchy`]), a policy's folder on disk ([`Checkpoint`]), and
 //! the classical [`planner`]s that act through the same [`Policy`] trait.
 
+mod algo;
 mod checkpoint;
 mod config;
 mod dqn;
 pub mod hierarchy;
+mod local;
 pub mod nn;
 pub mod planner;
 mod policy;
@@ -23,8 +25,10 @@ pub mod replay;
 mod shaping;
 pub mod symmetric;
 
+pub use algo::{Actor, Algo, HighLearningKind, Recipe};
 pub use checkpoint::{BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR, PolicyMeta, checkpoint_dir};
 pub use config::DqnConfig;
 pub use dqn::{Batch, Dqn, DqnState};
+pub use local::LocalConfig;
 pub use policy::{Acting, Policy, QPolicy, RepeatMask};
 pub use shaping::ShapeConfig;

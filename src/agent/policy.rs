@@ -5,13 +5,13 @@ use std::collections::HashSet;
 use super::hierarchy::{HierSpec, SubgoalSpace};
 use super::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use super::symmetric::{ActionFrame, SymmetricValues};
-use crate::world::env::{Action, Env, ObsEncoding, Observation};
+use crate::world::env::{Action, Env, Observation};
 use crate::world::sensing::Knowledge;
-use crate::world::sensing::SensingConfig;
 use crate::world::{Cell, Move};
 
-/// How a greedy policy turns its networks' values into choices (a map-bound policy: plainly).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// How a greedy policy turns its networks' values into choices (a map-bound policy: plainly); a policy's
+/// `policy.json` records it ([`LocalConfig::acting`](super::LocalConfig::acting) makes it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Acting {
     /// The window radius of local inputs whose values are averaged over the grid's eight symmetries
     /// ([`SymmetricValues`]); `None`: the network's own values.
@@ -25,15 +25,6 @@ pub struct Acting {
 impl Acting {
     /// The network's values, argmax, every move open.
     pub const PLAIN: Acting = Acting { symmetric: None, mask_repeats: false };
-
-    /// How a policy of observation `obs` trained with `sensing` acts: a local policy as its
-    /// `sensing.symmetric_acting` and `sensing.mask_repeats` say, any other plainly.
-    pub fn of(obs: ObsEncoding, sensing: &SensingConfig) -> Self {
-        if obs != ObsEncoding::Local {
-            return Self::PLAIN;
-        }
-        Acting { symmetric: sensing.symmetric_acting.then_some(sensing.window), mask_repeats: sensing.mask_repeats }
-    }
 
     /// The symmetrised values of each level of `spec` (level 0 first); `None` for a level acting on its
     /// network's own values (every level without [`Acting::symmetric`], and a high level whose subgoals
@@ -162,13 +153,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_a_local_policy_acts_on_its_symmetries_and_masks_repeats() {
-        let sensing = SensingConfig::default();
-        let local = Acting::of(ObsEncoding::Local, &sensing);
-        assert_eq!(local, Acting { symmetric: Some(sensing.window), mask_repeats: true });
-        assert_eq!(Acting::of(ObsEncoding::OneHot, &sensing), Acting::PLAIN);
-        let off = SensingConfig { symmetric_acting: false, mask_repeats: false, ..sensing };
-        assert_eq!(Acting::of(ObsEncoding::Local, &off), Acting::PLAIN);
+    fn map_subgoals_are_not_turned() {
+        let local = Acting { symmetric: Some(4), mask_repeats: true };
         let map = HierSpec { levels: 2, spaces: vec![SubgoalSpace::Map { width: 5, height: 5 }], ..HierSpec::flat() };
         let levels = local.levels(&map);
         assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");

@@ -4,12 +4,16 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use marsnav::train::TrainConfig;
+use marsnav::agent::hierarchy::Levels;
+use marsnav::agent::planner::Planner;
+use marsnav::train::Algo;
 #[cfg(feature = "rerun")]
 use marsnav::usecase;
+use marsnav::usecase::PaperTable;
+use marsnav::world::WorldSettings;
+use marsnav::world::env::{EnvKind, ObsEncoding};
 use marsnav::world::terrain::RasterConfig;
 
-use super::settings::base_config;
 #[cfg(feature = "rerun")]
 use super::settings::load_terrain;
 
@@ -44,25 +48,26 @@ pub(super) enum Command {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub(super) struct TrainArgs {
-    /// Learner: gdh-dqn, h-dqn, dqn-her, dqn or dqn-shape [default: gdh-dqn, or the config file's]
+    /// Learner [default: gdh-dqn, or the config file's]
     #[arg(long)]
-    pub(super) algo: Option<String>,
+    pub(super) algo: Option<Algo>,
     /// Levels of the hierarchy (gdh-dqn, h-dqn): a number from 1 (the low level alone) or "auto"
     /// (adaptive) [default: auto, or the config file's]
-    #[arg(long)]
-    pub(super) levels: Option<String>,
+    #[arg(long, value_parser = parse_levels)]
+    pub(super) levels: Option<Levels>,
     /// Terrain file (ASCII grid, or a continuous field as .json), generator spec gen:PRESET[:WxH][:SEED]
     /// (SEED may be a range A-B: a pool of fields, a new one every pool.episodes_per_field episodes), or
     /// bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
     #[arg(long)]
     pub(super) terrain: Option<String>,
-    /// World to train in: grid or physics [default: grid, or the config file's]
+    /// World to train in [default: grid, or the config file's]
     #[arg(long)]
-    pub(super) env: Option<String>,
-    /// Observation: coords, one-hot or local (the sensed window around the rover, for any map size);
-    /// local brings its own defaults (docs/perception.md) [default: one-hot, or the config file's]
+    pub(super) env: Option<EnvKind>,
+    /// Observation: the cells as coordinates or one-hot, or local (the sensed window around the rover,
+    /// for any map size; it brings its own defaults, docs/perception.md) [default: one-hot, or the config
+    /// file's]
     #[arg(long)]
-    pub(super) obs: Option<String>,
+    pub(super) obs: Option<ObsEncoding>,
     /// Training episodes [default: 10000 (4000 with --obs local), or the config file's]
     #[arg(long)]
     pub(super) episodes: Option<u64>,
@@ -104,11 +109,11 @@ pub(super) struct TrainArgs {
     pub(super) no_record: bool,
 }
 
-/// The settings of the worlds (the `[physics]` section, rasterisation included) for the commands that
-/// run a saved policy or look at a terrain.
+/// The settings of the worlds (the `[physics]` section with the rasterisation, and `[sensing]`) for the
+/// commands that run a saved policy or a planner, or look at a terrain.
 #[derive(clap::Args, Clone, Default)]
 pub(super) struct SettingsArgs {
-    /// TOML file of settings; its [physics] section configures the physics world and the rasterisation
+    /// TOML file of settings (a run's config.toml will do); its [physics] and [sensing] sections are read
     #[arg(long)]
     pub(super) config: Option<PathBuf>,
     /// Override one setting, e.g. --set physics.raster.margin=0 (repeatable)
@@ -120,7 +125,7 @@ impl SettingsArgs {
     /// The settings `command` runs with: a file's (whole, as any run folder's `config.toml`), with
     /// `--set` assignments of the sections it reads: `physics` always, `sensing` for a planner (a policy
     /// senses as it was trained to). Any other `--set` is refused rather than ignored.
-    pub(super) fn config_for(&self, command: &str, planner: bool) -> Result<TrainConfig> {
+    pub(super) fn config_for(&self, command: &str, planner: bool) -> Result<WorldSettings> {
         let reads: &[&str] = if planner { &["physics", "sensing"] } else { &["physics"] };
         for s in &self.set {
             let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k).trim();
@@ -134,7 +139,11 @@ impl SettingsArgs {
                 anyhow::bail!("--set {key}: {command} does not use this setting ({why})");
             }
         }
-        base_config(self.config.as_deref(), &self.set)
+        let base = match &self.config {
+            Some(path) => WorldSettings::from_file(path)?,
+            None => WorldSettings::default(),
+        };
+        Ok(base.with_sets(&self.set)?)
     }
 }
 
@@ -173,23 +182,23 @@ pub(super) struct PolicyArgs {
     /// Policy folder, or a run folder holding policy/ (or --planner)
     #[arg(long, conflicts_with = "planner")]
     pub(super) policy: Option<PathBuf>,
-    /// Run a classical planner instead (astar or dstar-lite; needs --terrain)
+    /// Run a classical planner instead (needs --terrain)
     #[arg(long)]
-    pub(super) planner: Option<String>,
+    pub(super) planner: Option<Planner>,
     /// Terrain file or bundled name [default: the terrain the policy was trained on]
     #[arg(long)]
     pub(super) terrain: Option<String>,
-    /// World to run the policy in: grid or physics
-    #[arg(long, default_value = "grid")]
-    pub(super) env: String,
+    /// World to run the policy in
+    #[arg(long, value_enum, default_value_t = EnvKind::Grid)]
+    pub(super) env: EnvKind,
 }
 
 impl PolicyArgs {
     #[cfg(feature = "rerun")]
     /// The evaluation these arguments and `cfg`'s physics describe.
-    pub(super) fn eval_spec(&self, cfg: &marsnav::train::TrainConfig) -> Result<usecase::EvalSpec> {
+    pub(super) fn eval_spec(&self, cfg: &WorldSettings) -> Result<usecase::EvalSpec> {
         let terrain = self.terrain.as_deref().map(|t| load_terrain(t, &cfg.physics.raster)).transpose()?;
-        Ok(usecase::EvalSpec { terrain, env: self.env.parse()?, physics: cfg.physics })
+        Ok(usecase::EvalSpec { terrain, env: self.env, physics: cfg.physics })
     }
 }
 
@@ -226,14 +235,14 @@ pub(super) struct EvalArgs {
     /// Evaluate a classical planner instead: astar (the true map) or dstar-lite (the belief map, the
     /// [sensing] settings' sensor)
     #[arg(long)]
-    pub(super) planner: Option<String>,
+    pub(super) planner: Option<Planner>,
     /// Terrain file, bundled name or generator spec; a seed range gen:PRESET:WxH:A-B is one field per
     /// seed (repeatable) [default: the terrain the policy was trained on]
     #[arg(long)]
     pub(super) terrain: Vec<String>,
-    /// World to run in: grid or physics
-    #[arg(long, default_value = "grid")]
-    pub(super) env: String,
+    /// World to run in
+    #[arg(long, value_enum, default_value_t = EnvKind::Grid)]
+    pub(super) env: EnvKind,
     /// Goals per field, drawn by --seed without repeats [default: every reachable goal once]
     #[arg(long)]
     pub(super) goals: Option<usize>,
@@ -350,7 +359,7 @@ pub(super) struct ReproduceArgs {
     /// The paper's table: 2 (DQN-HER, DQN, DQN-SHAPE on 10x10 and 20x20) or 3 (GDH-DQN, H-DQN, DQN-HER
     /// on 10x10, 20x20 and 20x30)
     #[arg(long)]
-    pub(super) table: String,
+    pub(super) table: PaperTable,
     /// Seeds per algorithm and map (0, 1, …)
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
     pub(super) seeds: u64,
@@ -365,7 +374,7 @@ pub(super) struct ReproduceArgs {
     pub(super) maps: Vec<String>,
     /// Only these of the table's algorithms, comma-separated (e.g. dqn-her,gdh-dqn) [default: all]
     #[arg(long, value_delimiter = ',')]
-    pub(super) algos: Vec<String>,
+    pub(super) algos: Vec<Algo>,
     /// Output folder
     #[arg(long, default_value = "runs/reproduce")]
     pub(super) out: PathBuf,
@@ -392,4 +401,9 @@ pub(super) struct ReportArgs {
     /// Print the rows as JSON
     #[arg(long)]
     pub(super) json: bool,
+}
+
+/// `--levels`: a number of levels or `auto`.
+fn parse_levels(text: &str) -> Result<Levels, String> {
+    text.parse().map_err(|e: marsnav::Error| e.to_string().trim_start_matches("configuration: ").to_string())
 }

@@ -16,14 +16,14 @@ use super::settings::{base_config, default_jobs, load_fields};
 
 pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
     let spec = ReproduceSpec {
-        table: a.table.parse()?,
+        table: a.table,
         seeds: (0..a.seeds).collect(),
         episodes: a.episodes,
         jobs: default_jobs(a.jobs),
         out: a.out.clone(),
         config: base_config(a.config.as_deref(), &a.set)?,
         maps: a.maps.clone(),
-        algos: a.algos.iter().map(|s| s.parse()).collect::<Result<_, _>>()?,
+        algos: a.algos.clone(),
     };
     let stop = interrupt_flag();
     let bars = indicatif::MultiProgress::new();
@@ -49,14 +49,14 @@ pub(super) fn reproduce(a: ReproduceArgs) -> Result<()> {
 pub(super) fn eval(a: EvalArgs) -> Result<()> {
     let cfg = a.settings.config_for("eval", a.planner.is_some())?;
     let agent = match (&a.policy, &a.planner) {
-        (_, Some(p)) => usecase::Agent::Planner(p.parse()?, cfg.sensing),
+        (_, Some(p)) => usecase::Agent::Planner(*p, cfg.sensing),
         (Some(dir), None) => usecase::Agent::Policy(dir.clone()),
         (None, None) => anyhow::bail!("{NAME_AN_AGENT}"),
     };
     let fields = load_fields(&a.terrain, &cfg.physics.raster)?;
     let spec = FieldSetSpec {
         fields,
-        env: a.env.parse()?,
+        env: a.env,
         physics: cfg.physics,
         goals: a.goals,
         seed: a.seed,
@@ -287,7 +287,7 @@ pub(super) fn record(a: RecordArgs) -> Result<()> {
     marsnav::durable::write_via(&out, |at| {
         let rec = open(at, &viewer, Layout::Episodes)?;
         report = Some(match (&a.target.policy, &a.target.planner) {
-            (_, Some(p)) => record_planner(p.parse()?, &cfg.sensing, &spec, &rec)?,
+            (_, Some(p)) => record_planner(*p, &cfg.sensing, &spec, &rec)?,
             (Some(policy), None) => record_policy(policy, &spec, &rec)?,
             (None, None) => unreachable!("refused above"),
         });

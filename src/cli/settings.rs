@@ -7,16 +7,14 @@ use marsnav::train::TrainConfig;
 use marsnav::world::env::Task;
 use marsnav::world::terrain::{RasterConfig, Terrain};
 
-/// The configuration of `--config` (or the defaults) with the `--set` overrides applied.
+/// The configuration of `--config` (or the defaults) with the `--set` overrides applied (checked when
+/// each run resolves it).
 pub(super) fn base_config(file: Option<&Path>, set: &[String]) -> Result<TrainConfig> {
-    let mut cfg = match file {
+    let cfg = match file {
         Some(path) => TrainConfig::from_file(path)?,
         None => TrainConfig::default(),
     };
-    for s in set {
-        cfg.set(s)?;
-    }
-    Ok(cfg)
+    Ok(marsnav::train::set_keys(&cfg, set)?)
 }
 
 pub(super) fn default_jobs(jobs: Option<u64>) -> usize {

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use marsnav::output::{SeedsSummary, run_header, seeds_table, summary_table};
-use marsnav::train::{Algo, TrainConfig, TrainObserver};
+use marsnav::train::{TrainConfig, TrainObserver};
 use marsnav::usecase::TrainRequest;
 use marsnav::usecase::{self, FolderKind, Found, RunSpec};
 
@@ -22,10 +22,10 @@ pub(super) fn train(a: TrainArgs) -> Result<()> {
     }
     let request = TrainRequest {
         config: a.config.clone(),
-        obs: a.obs.as_deref().map(str::parse).transpose()?,
-        algo: a.algo.as_deref().map(str::parse::<Algo>).transpose()?,
-        levels: a.levels.as_deref().map(str::parse).transpose()?,
-        env: a.env.as_deref().map(str::parse).transpose()?,
+        obs: a.obs,
+        algo: a.algo,
+        levels: a.levels,
+        env: a.env,
         episodes: a.episodes,
         seed: a.seed,
         set: a.set.clone(),

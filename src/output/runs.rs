@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::seeds::SeedsSummary;
 use super::summary::{Summary, TrainFigures};
-use crate::train::{Algo, EvalStats};
+use crate::agent::Algo;
+use crate::train::EvalStats;
 use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// One run folder's figures, a single seed or the mean over several.

@@ -5,7 +5,8 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::summary::{Summary, TrainFigures, run_header};
-use crate::train::{Algo, EvalStats, WindowStats};
+use crate::agent::Algo;
+use crate::train::{EvalStats, WindowStats};
 use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// Mean, minimum and maximum of one figure over seeds.

@@ -4,7 +4,8 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use crate::train::{Algo, EvalStats, TrainRun, WindowStats};
+use crate::agent::Algo;
+use crate::train::{EvalStats, TrainRun, WindowStats};
 use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// What a run trained on, as its summary, its policy and its folder name say it.

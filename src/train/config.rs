@@ -8,70 +8,12 @@ use serde::{Deserialize, Serialize};
 use super::practice::PracticeConfig;
 use crate::agent::hierarchy::HierConfig;
 use crate::agent::replay::HerConfig;
-use crate::agent::{DqnConfig, ShapeConfig};
+use crate::agent::{Algo, DqnConfig, LocalConfig, ShapeConfig};
 use crate::error::{Error, io_error};
+use crate::settings::{merge, migrate, set_key};
 use crate::world::env::{EnvKind, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
-
-/// The learners marsnav trains.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algo {
-    /// DQN on the sparse reward.
-    Dqn,
-    /// DQN on the sparse reward plus potential-based distance shaping ([`ShapeConfig`]).
-    DqnShape,
-    /// DQN with Hindsight Experience Replay ([`HerConfig`]): the low level of GDH-DQN alone.
-    DqnHer,
-    /// The hierarchy without hindsight (Kulkarni et al.): subgoal cells above, moves below.
-    HDqn,
-    /// Goal-driven hierarchical DQN: the hierarchy with hindsight in every level ([`HierConfig`]).
-    GdhDqn,
-}
-
-impl Algo {
-    /// Every algorithm: the hierarchical ones, then the paper's Table 2 order.
-    pub const ALL: [Algo; 5] = [Algo::GdhDqn, Algo::HDqn, Algo::DqnHer, Algo::Dqn, Algo::DqnShape];
-
-    /// The name used on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Algo::Dqn => "dqn",
-            Algo::DqnShape => "dqn-shape",
-            Algo::DqnHer => "dqn-her",
-            Algo::HDqn => "h-dqn",
-            Algo::GdhDqn => "gdh-dqn",
-        }
-    }
-
-    /// Whether it uses the hierarchy's levels ([`TrainConfig::hier`]); the others are the low level alone.
-    pub fn is_hierarchical(self) -> bool {
-        matches!(self, Algo::HDqn | Algo::GdhDqn)
-    }
-
-    /// Whether the low level relabels goals with HER.
-    pub fn uses_her(self) -> bool {
-        matches!(self, Algo::DqnHer | Algo::GdhDqn)
-    }
-}
-
-impl std::fmt::Display for Algo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self, Error> {
-        Self::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| Error::Unknown {
-            what: "algorithm",
-            given: s.to_string(),
-            valid: Self::ALL.map(Algo::name).join(", "),
-        })
-    }
-}
 
 /// What a training run records for the Rerun viewer (`recording.rrd` in the run folder; see
 /// [`crate::output::recording`]).
@@ -153,6 +95,9 @@ pub struct TrainConfig {
     /// The rover's sensor and the local window (read by `obs = "local"`; the belief map is kept in
     /// every world either way).
     pub sensing: SensingConfig,
+    /// How a local learner uses the grid's symmetries and its memory of moves (read by
+    /// `obs = "local"`).
+    pub local: LocalConfig,
     /// The DQN learner of the low level (moves): the only level of the flat algorithms.
     pub dqn: DqnConfig,
     /// Hindsight relabelling of the low level (used by `dqn-her` and `gdh-dqn`).
@@ -184,6 +129,7 @@ impl Default for TrainConfig {
             eval_every: 1_000,
             obs: ObsEncoding::default(),
             sensing: SensingConfig::default(),
+            local: LocalConfig::default(),
             dqn: DqnConfig::default(),
             her: HerConfig::default(),
             hier: HierConfig::default(),
@@ -251,11 +197,6 @@ impl TrainConfig {
         Ok(cfg)
     }
 
-    /// The sensing settings with the goal distance resolved for this run's learner.
-    pub fn sensing_resolved(&self) -> SensingConfig {
-        self.sensing.resolved(self.algo.is_hierarchical())
-    }
-
     /// Reads a TOML file.
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
@@ -299,74 +240,6 @@ impl TrainConfig {
         self.physics.raster.validate(crate::world::terrain::CELL_SIZE_M)?;
         self.high.validate_as("high")?;
         self.dqn.validate()
-    }
-}
-
-/// `cfg` with one value set by its dotted path (`KEY=VALUE`, the value read as TOML, a bare word taken
-/// as a string): the `--set` of every command, for any settings struct.
-pub fn set_key<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignment: &str) -> Result<T, Error> {
-    let (key, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
-    let (key, raw) = (key.trim(), raw.trim());
-    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-    let mut root = toml::Value::try_from(cfg).expect("configuration serialises");
-    let mut node = &mut root;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, part) in parts.iter().enumerate() {
-        let table = node
-            .as_table_mut()
-            .ok_or_else(|| Error::Config(format!("'{key}': {} is not a section", parts[..i].join("."))))?;
-        if i + 1 == parts.len() {
-            if !table.contains_key(*part) {
-                return Err(Error::Config(format!("unknown setting '{key}'")));
-            }
-            table.insert(part.to_string(), value.clone());
-            break;
-        }
-        node = table.get_mut(*part).ok_or_else(|| Error::Config(format!("unknown setting '{key}'")))?;
-    }
-    root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("'{assignment}': {}", e.message())))
-}
-
-/// A configuration written by an earlier release, rewritten with today's keys (`None` if it needs
-/// nothing): `hier.clip_targets`, which clipped the high levels' targets, is now `high.clip_targets`,
-/// beside `dqn.clip_targets` for the moves.
-fn migrate(text: &str) -> Option<String> {
-    let mut root: toml::Table = toml::from_str(text).ok()?;
-    let clip = root.get_mut("hier")?.as_table_mut()?.remove("clip_targets")?;
-    let high = root.entry("high").or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    high.as_table_mut()?.entry("clip_targets").or_insert(clip);
-    Some(toml::to_string(&root).expect("a parsed table serialises"))
-}
-
-/// `base` with the TOML `text` written over it (`source` names it in errors): keys it does not give keep
-/// `base`'s values; unknown keys are errors with their position.
-pub fn merge_toml<T: Serialize + serde::de::DeserializeOwned>(base: &T, text: &str, source: &str) -> Result<T, Error> {
-    let given: toml::Table =
-        toml::from_str(text).map_err(|e| Error::Config(format!("{source}: {}", e.message().trim_end())))?;
-    let mut root = toml::Value::try_from(base).expect("configuration serialises");
-    merge(&mut root, toml::Value::Table(given));
-    root.try_into().map_err(|e: toml::de::Error| Error::Config(format!("{source}: {}", e.message().trim_end())))
-}
-
-/// Writes `over` into `base`, table by table.
-fn merge(base: &mut toml::Value, over: toml::Value) {
-    match (base, over) {
-        (toml::Value::Table(b), toml::Value::Table(o)) => {
-            for (k, v) in o {
-                match b.get_mut(&k) {
-                    Some(slot) => merge(slot, v),
-                    None => {
-                        b.insert(k, v);
-                    }
-                }
-            }
-        }
-        (slot, v) => *slot = v,
     }
 }
 
@@ -415,8 +288,8 @@ mod tests {
         // The goal distance resolves by learner.
         use crate::world::sensing::GoalDistance;
         let flat = TrainConfig { algo: Algo::DqnHer, ..cfg.clone() };
-        assert_eq!(flat.sensing_resolved().goal_distance, GoalDistance::Capped);
-        assert_eq!(cfg.sensing_resolved().goal_distance, GoalDistance::Clipped);
+        assert_eq!(flat.resolve().unwrap().sensing.goal_distance, GoalDistance::Capped);
+        assert_eq!(cfg.resolve().unwrap().sensing.goal_distance, GoalDistance::Clipped);
     }
 
     #[test]

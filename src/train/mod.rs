@@ -27,12 +27,16 @@ mod eval;
 mod explore;
 mod observer;
 mod practice;
+mod resolved;
 mod state;
 mod trainer;
 mod training;
+mod updates;
 
+pub use crate::agent::Algo;
+pub use crate::settings::{merge_toml, set_key, set_keys};
 pub use crate::world::env::EnvKind;
-pub use config::{Algo, PoolConfig, RecordConfig, TrainConfig, merge_toml, set_key};
+pub use config::{PoolConfig, RecordConfig, TrainConfig};
 pub use curve::WindowStats;
 pub use eval::{
     EpisodeResult, EpisodeSink, EvalPlan, EvalReport, EvalStats, Sensed, eval_plan, evaluate, evaluate_plan,
@@ -40,5 +44,6 @@ pub use eval::{
 };
 pub use observer::{Progress, Quiet, TrainObserver};
 pub use practice::PracticeConfig;
+pub use resolved::RunConfig;
 pub use state::{BestPolicy, RunLog, TrainState};
 pub use training::{TrainRun, hierarchy_of, train, train_from};

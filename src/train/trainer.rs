@@ -1,153 +1,185 @@
-//! The learners of every level at work: one training episode move by move, what each level stores and
-//! learns from after a move or a decision, and the run's bookkeeping between episodes.
+//! The learners of every level at work over one training episode, move by move, and the run's
+//! bookkeeping between episodes; what each level stores and learns from after a move or a decision is in
+//! `updates.rs`.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{Algo, TrainConfig};
+use super::config::TrainConfig;
 use super::curve::{SubgoalCount, WindowAcc, WindowStats};
 use super::eval::{EpisodeSink, EvalPlan, EvalReport, eval_plan, evaluate_plan, report_sensed};
 use super::explore::Explore;
 use super::observer::{Progress, TrainObserver};
+use super::resolved::RunConfig;
 use super::state::{RunLog, TrainState};
-use crate::agent::Acting;
 use crate::agent::hierarchy::{
-    Discount, EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep, SubgoalSpace,
-    blocked_for, greedy_policy, sample_options, sample_virtual_options,
+    EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep, SubgoalSpace,
+    greedy_policy,
 };
 use crate::agent::nn::Mlp;
-use crate::agent::replay::{HerConfig, ReplayBuffer, Sample, Transition, sample_her};
-use crate::agent::symmetric::{ActionFrame, turn_batch};
-use crate::agent::{Batch, Dqn, ShapeConfig};
+use crate::agent::replay::{ReplayBuffer, Sample, Transition};
+use crate::agent::{Batch, Dqn, HighLearningKind, Recipe};
 use crate::error::Error;
-use crate::world::env::{Env, ObsEncoding, Observation, Outcome, ResetOptions, Step, StepInfo, Task};
+use crate::world::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
 use crate::world::{Cell, Grid};
 
 /// The learners of every level and what the loop keeps between moves.
 pub(super) struct Trainer<'c> {
-    cfg: &'c TrainConfig,
+    /// The run's settings, resolved.
+    pub(super) cfg: &'c RunConfig,
+    /// What the learner is made of, and what follows from it for this run.
+    pub(super) parts: Parts,
+    /// The learners, level 0 (the moves) first.
     pub(super) agents: Vec<Dqn>,
+    /// How each level above the moves learns from its options, level 1 first.
+    pub(super) learning: Vec<HighLearning>,
+    /// Replay, random stream, counters and curves: what the run's state saves.
     pub(super) st: RunLog,
+    /// The options under way.
     pub(super) stack: OptionStack,
-    /// How each level above the low one learns from its options (level 1 first).
-    learning: Vec<HighLearning>,
-    her: Option<&'c HerConfig>,
-    shape: Option<&'c ShapeConfig>,
-    /// The low level's moves since its current goal was set.
-    moves: Vec<Transition>,
-    /// Each high level's options since its current goal was set (level 1 first).
-    options: Vec<Vec<OptionTransition>>,
-    /// Whether the high levels also learn from virtual options.
-    virtual_options: bool,
-    /// Whether replayed batches are turned by random symmetries (a local observation with
-    /// `sensing.turned_replay`).
-    turned_replay: bool,
-    /// The episode's path so far.
-    path: Vec<PathStep>,
-    extra: Vec<Sample>,
-    ended: Vec<EndedOption>,
-    x: Vec<f32>,
-    samples: Vec<Sample>,
-    batch: Batch,
-    /// Scratch row for turning a batch.
-    scratch: Vec<f32>,
-    valid: Vec<bool>,
-    /// Each high level's action space, level 1 first.
-    spaces: Vec<SubgoalSpace>,
-    /// Exploration weights of a high level's actions.
-    weight: Vec<f64>,
-    /// Level 1's subgoals in the episode so far.
-    subgoals: SubgoalCount,
-    /// The map of the field the episode runs on.
-    grid: Grid,
-    /// The first level whose loss went non-finite, if any: training stops at the episode's end.
-    pub(super) diverged: Option<usize>,
+    /// What the episode under way has made so far.
+    pub(super) episode: EpisodeLog,
+    /// Reused buffers of the updates.
+    pub(super) scratch: Scratch,
     /// The fields and goals every evaluation runs.
     plan: EvalPlan,
+    /// The first level whose loss went non-finite, if any: training stops at the episode's end.
+    pub(super) diverged: Option<usize>,
+}
+
+/// What the learner's recipe makes of this run: which parts of the learning are on.
+#[derive(Clone, Debug)]
+pub(super) struct Parts {
+    /// The algorithm's recipe.
+    pub(super) recipe: Recipe,
+    /// Whether the high levels also learn from virtual options (GDH-DQN with `hier.virtual_fraction`).
+    pub(super) virtual_options: bool,
+    /// Whether replayed batches are turned by random symmetries (a local learner's `local.turned_replay`).
+    pub(super) turned_replay: bool,
+    /// Each high level's action space, level 1 first.
+    pub(super) spaces: Vec<SubgoalSpace>,
+}
+
+/// What the episode under way has made so far, committed to the replay buffers as its levels' episodes
+/// end.
+#[derive(Clone, Debug)]
+pub(super) struct EpisodeLog {
+    /// The low level's moves since its current goal was set.
+    pub(super) moves: Vec<Transition>,
+    /// Each high level's options since its current goal was set (level 1 first).
+    pub(super) options: Vec<Vec<OptionTransition>>,
+    /// The episode's path so far (for virtual options).
+    pub(super) path: Vec<PathStep>,
+    /// The options that ended at the last move, innermost first.
+    pub(super) ended: Vec<EndedOption>,
+    /// Level 1's subgoals in the episode so far.
+    pub(super) subgoals: SubgoalCount,
+    /// The map of the field the episode runs on.
+    pub(super) grid: Grid,
+}
+
+/// Buffers the updates reuse from one to the next.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Scratch {
+    /// One network input.
+    pub(super) x: Vec<f32>,
+    /// A drawn batch of samples, and the virtual options beside it.
+    pub(super) samples: Vec<Sample>,
+    pub(super) extra: Vec<Sample>,
+    /// The batch as network inputs.
+    pub(super) batch: Batch,
+    /// A row for turning a batch.
+    pub(super) turn: Vec<f32>,
+    /// A high level's valid actions.
+    pub(super) valid: Vec<bool>,
+    /// Exploration weights of a high level's actions.
+    pub(super) weight: Vec<f64>,
 }
 
 /// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
 /// H-DQN's intrinsic one) is +1 or −1 on the step that ends the episode and 0 before, so returns lie in
 /// [−1, 1]; DQN-SHAPE's potential-based term adds −Φ(s₀) + γᵀ·Φ(s_T), at most `scale` times the map's
 /// diagonal either way.
-fn low_value_range(cfg: &TrainConfig, task: &Task) -> (f32, f32) {
+fn low_value_range(cfg: &TrainConfig, recipe: Recipe, task: &Task) -> (f32, f32) {
     let grid = &task.terrain.grid;
-    let shaping = match cfg.algo {
-        Algo::DqnShape => cfg.shape.scale.abs() * (grid.width() as f32).hypot(grid.height() as f32),
-        _ => 0.0,
-    };
+    let shaping =
+        if recipe.shaped { cfg.shape.scale.abs() * (grid.width() as f32).hypot(grid.height() as f32) } else { 0.0 };
     (-1.0 - shaping, 1.0 + shaping)
 }
 
 impl<'c> Trainer<'c> {
-    pub(super) fn new(cfg: &'c TrainConfig, spec: HierSpec, env: &dyn Env) -> Result<Self, Error> {
+    pub(super) fn new(cfg: &'c RunConfig, spec: HierSpec, env: &dyn Env) -> Result<Self, Error> {
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-        let obs_dim = env.obs_dim();
-        let high = spec.levels - 1;
+        let (obs_dim, high) = (env.obs_dim(), spec.levels - 1);
+        let recipe = cfg.algo.recipe();
         let reward = HighReward {
             bonus: cfg.hier.subgoal_bonus,
             penalty: cfg.hier.revisit_penalty,
             miss: cfg.hier.miss_penalty,
         };
         let learning: Vec<HighLearning> = (1..spec.levels)
-            .map(|level| match cfg.algo {
-                Algo::GdhDqn => HighLearning::Hindsight { reward, her: cfg.hier.her },
-                _ => HighLearning::Plain { top: level == spec.levels - 1 },
+            .map(|level| match recipe.high {
+                HighLearningKind::Hindsight => HighLearning::Hindsight { reward, her: cfg.hier.her },
+                HighLearningKind::Plain => HighLearning::Plain { top: level == spec.levels - 1 },
             })
             .collect();
-        let low = Dqn::new(cfg.dqn.clone(), obs_dim, env.n_actions(), &mut rng);
-        let (lo, hi) = low_value_range(cfg, env.task());
+        let low = Dqn::new(&cfg.dqn, obs_dim, env.n_actions(), &mut rng);
+        let (lo, hi) = low_value_range(cfg, recipe, env.task());
         let mut agents = vec![if cfg.dqn.clip_targets { low.with_value_range(lo, hi) } else { low }];
         for (level, how) in (1..spec.levels).zip(&learning) {
-            let agent = Dqn::new(cfg.high.clone(), obs_dim, spec.space(level).n_actions(), &mut rng);
+            let agent = Dqn::new(&cfg.high, obs_dim, spec.space(level).n_actions(), &mut rng);
             let (lo, hi) = how.value_range(cfg.high.gamma);
             agents.push(if cfg.high.clip_targets { agent.with_value_range(lo, hi) } else { agent });
         }
         let cells = env.task().terrain.grid.len();
-        let virtual_options = cfg.algo == Algo::GdhDqn && high > 0 && cfg.hier.virtual_fraction > 0.0;
-        let spaces = spec.spaces.clone();
-        Ok(Self {
-            cfg,
-            diverged: None,
-            plan: eval_plan(env, &cfg.pool)?,
+        let virtual_options = recipe.high == HighLearningKind::Hindsight && high > 0 && cfg.hier.virtual_fraction > 0.0;
+        let parts = Parts {
+            recipe,
             virtual_options,
-            turned_replay: cfg.obs == ObsEncoding::Local && cfg.sensing.turned_replay,
-            path: Vec::new(),
-            extra: Vec::new(),
-            st: RunLog {
-                buffer: ReplayBuffer::new(cfg.dqn.buffer_size),
-                option_buffers: (0..high).map(|_| ReplayBuffer::new(cfg.high.buffer_size)).collect(),
-                paths: ReplayBuffer::new(if virtual_options { cfg.high.buffer_size } else { 1 }),
-                decisions: vec![0; high],
-                rng,
-                episodes: 0,
-                env_steps: 0,
-                successes: 0,
-                windows: Vec::new(),
-                evals: Vec::new(),
-                visits: vec![0; cells],
-                goal_success: vec![0.0; cells],
-                practice_episodes: 0,
-                best: None,
-                window: WindowAcc::default(),
-            },
-            agents,
-            stack: OptionStack::new(spec, cells),
-            learning,
-            her: cfg.algo.uses_her().then_some(&cfg.her),
-            shape: (cfg.algo == Algo::DqnShape).then_some(&cfg.shape),
+            turned_replay: cfg.local.turns_replay(cfg.obs),
+            spaces: spec.spaces.clone(),
+        };
+        let st = RunLog {
+            buffer: ReplayBuffer::new(cfg.dqn.buffer_size),
+            option_buffers: (0..high).map(|_| ReplayBuffer::new(cfg.high.buffer_size)).collect(),
+            paths: ReplayBuffer::new(if virtual_options { cfg.high.buffer_size } else { 1 }),
+            decisions: vec![0; high],
+            rng,
+            episodes: 0,
+            env_steps: 0,
+            successes: 0,
+            windows: Vec::new(),
+            evals: Vec::new(),
+            visits: vec![0; cells],
+            goal_success: vec![0.0; cells],
+            practice_episodes: 0,
+            best: None,
+            window: WindowAcc::default(),
+        };
+        let episode = EpisodeLog {
             moves: Vec::with_capacity(env.task().step_limit as usize),
             options: vec![Vec::new(); high],
+            path: Vec::new(),
             ended: Vec::new(),
-            x: vec![0.0; obs_dim],
-            samples: Vec::with_capacity(cfg.dqn.batch_size.max(cfg.high.batch_size)),
-            batch: Batch::default(),
-            scratch: Vec::new(),
-            valid: Vec::new(),
-            spaces,
-            weight: Vec::new(),
             subgoals: SubgoalCount::default(),
             grid: env.task().terrain.grid.clone(),
+        };
+        let scratch = Scratch {
+            x: vec![0.0; obs_dim],
+            samples: Vec::with_capacity(cfg.dqn.batch_size.max(cfg.high.batch_size)),
+            ..Scratch::default()
+        };
+        Ok(Self {
+            cfg,
+            parts,
+            agents,
+            learning,
+            st,
+            stack: OptionStack::new(spec, cells),
+            episode,
+            scratch,
+            plan: eval_plan(env, &cfg.pool)?,
+            diverged: None,
         })
     }
 
@@ -161,7 +193,7 @@ impl<'c> Trainer<'c> {
     ) -> Result<f64, Error> {
         let cfg = self.cfg;
         let saved = TrainConfig { episodes: cfg.episodes, ..s.config.clone() };
-        if saved != *cfg {
+        if saved != *cfg.config() {
             return Err(Error::Config(
                 "the configuration differs from the saved run's (only episodes may change)".into(),
             ));
@@ -190,16 +222,15 @@ impl<'c> Trainer<'c> {
         Ok(s.elapsed_s)
     }
 
-    /// The schedules at the run's progress: each level's ε (returned, low level first) and learning rate
-    /// (set).
-    pub(super) fn schedule(&mut self) -> (f64, f64) {
-        let cfg = self.cfg;
-        let progress = self.st.episodes as f64 / cfg.episodes as f64;
-        self.agents[0].set_learning_rate(cfg.dqn.learning_rate(progress));
-        for agent in &mut self.agents[1..] {
-            agent.set_learning_rate(cfg.high.learning_rate(progress));
-        }
-        (cfg.dqn.epsilon(progress), cfg.high.epsilon(progress))
+    /// The fraction of the planned episodes done: where every schedule stands.
+    pub(super) fn progress_fraction(&self) -> f64 {
+        self.st.episodes as f64 / self.cfg.episodes as f64
+    }
+
+    /// Each level's ε for the next episode: the moves', then the high levels'.
+    pub(super) fn epsilons(&self) -> (f64, f64) {
+        let progress = self.progress_fraction();
+        (self.cfg.dqn.epsilon(progress), self.cfg.high.epsilon(progress))
     }
 
     /// How the next episode starts: whether it practises ([`PracticeConfig`](super::PracticeConfig)),
@@ -222,7 +253,7 @@ impl<'c> Trainer<'c> {
     /// moves ε-greedily towards its target, and every level learns. The options are judged on the map of
     /// the field the episode runs on (a pool's current one). Returns how the episode ended, its moves and
     /// its goal.
-    pub(super) fn episode(
+    pub(super) fn run_episode(
         &mut self,
         env: &mut dyn Env,
         reset: ResetOptions,
@@ -230,34 +261,33 @@ impl<'c> Trainer<'c> {
         mut sink: Option<&mut dyn EpisodeSink>,
     ) -> Result<(Outcome, u32, Cell), Error> {
         let mut obs = env.reset(reset)?;
-        let field = env.task().terrain.grid.clone();
-        let grid = &field;
+        self.episode.grid.clone_from(&env.task().terrain.grid);
         self.stack.begin();
-        self.subgoals = SubgoalCount::default();
+        self.episode.subgoals = SubgoalCount::default();
         if let Some(s) = sink.as_deref_mut() {
             s.begin(&obs);
             report_sensed(s, &*env, obs.agent, &[]);
         }
         let (outcome, steps) = loop {
             // End the options that are over, choose new subgoals: the low level's goal for this move.
-            self.ended.clear();
+            self.episode.ended.clear();
             let mut explore = Explore {
                 agents: &mut self.agents,
                 env: &*env,
-                x: &mut self.x,
+                x: &mut self.scratch.x,
                 epsilon: epsilon_high,
                 rng: &mut self.st.rng,
                 novelty: self.cfg.hier.explore_novelty,
                 visits: &self.st.visits,
-                spaces: &self.spaces,
-                weight: &mut self.weight,
+                spaces: &self.parts.spaces,
+                weight: &mut self.scratch.weight,
             };
-            let target = self.stack.target(grid, &obs, &mut explore, &mut self.ended);
+            let target = self.stack.target(&self.episode.grid, &obs, &mut explore, &mut self.episode.ended);
             self.options_ended(&*env);
 
             let low_obs = obs.with_goal(target);
-            env.encode(&low_obs, &mut self.x);
-            let action = self.agents[0].act(&self.x, epsilon, &mut self.st.rng);
+            env.encode(&low_obs, &mut self.scratch.x);
+            let action = self.agents[0].act(&self.scratch.x, epsilon, &mut self.st.rng);
             let step = env.step(action);
             if let Some(s) = sink.as_deref_mut() {
                 let subgoals: Vec<(usize, Cell)> = self.stack.frames().iter().map(|f| (f.level, f.subgoal)).collect();
@@ -266,20 +296,16 @@ impl<'c> Trainer<'c> {
             }
             self.stack.moved(step.reward);
             self.record_path(&obs, &step, env.field());
-            self.moves.push(Transition {
-                obs: low_obs,
-                action: action as u32,
-                next: step.obs.agent,
-                next_view: step.obs.view,
-                info: StepInfo { physics: None, ..step.info },
-            });
+            let info = StepInfo { physics: None, ..step.info };
+            let (next, next_view) = (step.obs.agent, step.obs.view);
+            self.episode.moves.push(Transition { obs: low_obs, action: action as u32, next, next_view, info });
             self.st.env_steps += 1;
-            self.st.visits[grid.index(step.obs.agent)] += 1;
-            self.learn_low(&*env);
+            self.st.visits[self.episode.grid.index(step.obs.agent)] += 1;
+            self.learn_level(&*env, 0, self.st.env_steps);
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
-                self.ended.clear();
-                self.stack.finish(grid, &obs, step.info.collision.is_some(), step.terminated, &mut self.ended);
+                self.episode.ended.clear();
+                self.stack.finish(&self.episode.grid, &obs, outcome, &mut self.episode.ended);
                 self.options_ended(&*env);
                 self.flush_all();
                 break (outcome, step.info.steps);
@@ -288,7 +314,6 @@ impl<'c> Trainer<'c> {
         if let Some(s) = sink {
             s.end(outcome);
         }
-        self.grid = field;
         Ok((outcome, steps, obs.goal))
     }
 
@@ -302,7 +327,7 @@ impl<'c> Trainer<'c> {
         goal: Cell,
         epsilon: f64,
     ) -> Option<WindowStats> {
-        let (cfg, st, grid) = (self.cfg, &mut self.st, &self.grid);
+        let (cfg, st, grid) = (self.cfg, &mut self.st, &self.episode.grid);
         st.episodes += 1;
         if !(practice && cfg.practice.random_start) {
             cfg.practice.update(&mut st.goal_success, grid, goal, outcome == Outcome::Success);
@@ -311,7 +336,7 @@ impl<'c> Trainer<'c> {
             st.practice_episodes += 1;
         } else {
             st.successes += (outcome == Outcome::Success) as u64;
-            st.window.add(outcome, steps, self.subgoals);
+            st.window.add(outcome, steps, self.episode.subgoals);
         }
         (st.window.episodes == cfg.window).then(|| self.close_window(epsilon))
     }
@@ -357,148 +382,6 @@ impl<'c> Trainer<'c> {
         Ok((report, nets))
     }
 
-    /// Turns the options in `self.ended` (innermost first) into their levels' transitions: the level
-    /// below's episode under the option goes into its buffer, the option joins its own level's episode,
-    /// and the level counts a decision (and may learn).
-    fn options_ended(&mut self, env: &dyn Env) {
-        for i in 0..self.ended.len() {
-            let e = self.ended[i];
-            let level = e.frame.level;
-            if level == 1 {
-                self.subgoals.chosen += 1;
-                self.subgoals.reached += (e.reached == e.frame.subgoal) as u64;
-            }
-            self.flush(level - 1);
-            let t = OptionTransition {
-                field: env.field() as u16,
-                ..OptionTransition::of(&e, self.stack.spec().space(level))
-            };
-            for t in std::iter::once(t).chain(t.missed()) {
-                if self.learning[level - 1].keeps(&t) {
-                    self.options[level - 1].push(t);
-                }
-            }
-            self.st.decisions[level - 1] += 1;
-            self.learn_high(env, level);
-        }
-    }
-
-    /// Commits level `level`'s episode to its replay buffer.
-    fn flush(&mut self, level: usize) {
-        if level == 0 {
-            if !self.moves.is_empty() {
-                self.st.buffer.push_episode(&self.moves);
-                self.moves.clear();
-            }
-        } else if !self.options[level - 1].is_empty() {
-            self.st.option_buffers[level - 1].push_episode(&self.options[level - 1]);
-            self.options[level - 1].clear();
-        }
-    }
-
-    /// Commits every level's episode and the episode's path (the episode is over).
-    fn flush_all(&mut self) {
-        for level in 0..self.agents.len() {
-            self.flush(level);
-        }
-        if self.virtual_options {
-            self.st.paths.push_episode(&self.path);
-        }
-        self.path.clear();
-    }
-
-    /// Records a move of the episode's path from `obs`.
-    fn record_path(&mut self, obs: &Observation, step: &Step, field: usize) {
-        if self.virtual_options {
-            let collision = step.info.collision.is_some();
-            let (agent, view, goal, field) = (obs.agent, obs.view, obs.goal, field as u16);
-            let next_view = step.obs.view;
-            self.path.push(PathStep { agent, view, next: step.obs.agent, next_view, goal, collision, field });
-        }
-    }
-
-    /// The low level's gradient and target updates after a move.
-    fn learn_low(&mut self, env: &dyn Env) {
-        let d = &self.cfg.dqn;
-        let st = &mut self.st;
-        if st.env_steps >= d.learning_starts && st.env_steps.is_multiple_of(d.train_freq) && !st.buffer.is_empty() {
-            for _ in 0..d.gradient_steps {
-                sample_her(&st.buffer, self.her, env, d.batch_size, &mut st.rng, &mut self.samples);
-                self.batch.clear();
-                for s in &self.samples {
-                    let bonus = self.shape.map_or(0.0, |sh| sh.bonus(&s.obs, &s.next, d.gamma));
-                    self.batch.push(env, s, s.reward + bonus);
-                }
-                if self.turned_replay {
-                    let w = self.cfg.sensing.window;
-                    turn_batch(&mut self.batch, w, ActionFrame::Moves, &mut st.rng, &mut self.scratch);
-                }
-                let loss = self.agents[0].learn(&self.batch);
-                if !loss.is_finite() {
-                    self.diverged.get_or_insert(0);
-                }
-                st.window.loss_sum += loss as f64;
-                st.window.loss_n += 1;
-            }
-        }
-        if st.env_steps.is_multiple_of(d.target_update_interval) {
-            self.agents[0].update_target();
-        }
-    }
-
-    /// Level `level ≥ 1`'s gradient and target updates after one of its decisions.
-    fn learn_high(&mut self, env: &dyn Env, level: usize) {
-        let h = &self.cfg.high;
-        let n = self.st.decisions[level - 1];
-        let buffer = &self.st.option_buffers[level - 1];
-        if n >= h.learning_starts && n.is_multiple_of(h.train_freq) && !buffer.is_empty() {
-            let space = *self.stack.spec().space(level);
-            let reach = self.stack.spec().reach(level - 1);
-            let top = level + 1 == self.agents.len();
-            let n_virtual = if self.virtual_options {
-                (h.batch_size as f64 * self.cfg.hier.virtual_fraction).round() as usize
-            } else {
-                0
-            };
-            for _ in 0..h.gradient_steps {
-                let learning = &self.learning[level - 1];
-                sample_options(buffer, learning, h.batch_size - n_virtual, &mut self.st.rng, &mut self.samples);
-                if let HighLearning::Hindsight { reward, her } = *learning
-                    && n_virtual > 0
-                {
-                    let (paths, rng) = (&self.st.paths, &mut self.st.rng);
-                    sample_virtual_options(paths, &space, reach, top, &reward, &her, n_virtual, rng, &mut self.extra);
-                    self.samples.extend_from_slice(&self.extra);
-                }
-                self.batch.clear();
-                let per_move = self.cfg.hier.discount == Discount::PerMove;
-                let spec = self.stack.spec();
-                for s in &self.samples {
-                    self.batch.push(env, s, s.reward);
-                    // Judged on the field the option ran on, not the one in use now.
-                    let grid = &env.field_task(s.field as usize).terrain.grid;
-                    space.valid(&blocked_for(spec, grid, &s.next), s.next.agent, reach, &mut self.valid);
-                    self.batch.next_valid.extend_from_slice(&self.valid);
-                    if per_move {
-                        self.batch.discounts.push(h.gamma.powi(s.moves as i32));
-                    }
-                }
-                if let SubgoalSpace::Window { radius, .. } = space
-                    && self.turned_replay
-                {
-                    let (w, frame) = (self.cfg.sensing.window, ActionFrame::Window { radius });
-                    turn_batch(&mut self.batch, w, frame, &mut self.st.rng, &mut self.scratch);
-                }
-                if !self.batch.is_empty() && !self.agents[level].learn(&self.batch).is_finite() {
-                    self.diverged.get_or_insert(level);
-                }
-            }
-        }
-        if n.is_multiple_of(h.target_update_interval) {
-            self.agents[level].update_target();
-        }
-    }
-
     /// Greedy evaluation of the current networks (level 0 first), which it returns.
     pub(super) fn evaluate(
         &self,
@@ -507,19 +390,28 @@ impl<'c> Trainer<'c> {
     ) -> Result<(EvalReport, Vec<Mlp>), Error> {
         let nets: Vec<Mlp> = self.agents.iter().map(|a| a.network().clone()).collect();
         let cells = env.task().terrain.grid.len();
-        let acting = Acting::of(self.cfg.obs, &self.cfg.sensing);
-        let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells, acting);
+        let mut policy = greedy_policy(self.stack.spec(), &nets[0], &nets[1..], cells, self.cfg.acting());
         Ok((evaluate_plan(env, policy.as_mut(), &self.plan, sink)?, nets))
     }
 
     /// The whole state of the run between two episodes.
     pub(super) fn snapshot(&self, env: &dyn Env, elapsed_s: f64) -> TrainState {
         TrainState {
-            config: self.cfg.clone(),
+            config: self.cfg.config().clone(),
             agents: self.agents.iter().map(Dqn::state).collect(),
             env_random: env.random_state(),
             elapsed_s,
             run: self.st.clone(),
+        }
+    }
+
+    /// Records a move of the episode's path from `obs`, on field `field`.
+    fn record_path(&mut self, obs: &Observation, step: &crate::world::env::Step, field: usize) {
+        if self.parts.virtual_options {
+            let collision = step.info.collision.is_some();
+            let (agent, view, goal, field) = (obs.agent, obs.view, obs.goal, field as u16);
+            let next_view = step.obs.view;
+            self.episode.path.push(PathStep { agent, view, next: step.obs.agent, next_view, goal, collision, field });
         }
     }
 }
@@ -527,6 +419,7 @@ impl<'c> Trainer<'c> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::Algo;
     use crate::agent::hierarchy::{HierConfig, Levels};
     use crate::world::env::GridEnv;
     use crate::world::terrain::Terrain;
@@ -538,7 +431,8 @@ mod tests {
         } else {
             HierSpec::flat()
         };
-        Trainer::new(cfg, spec, &env).unwrap().agents.iter().map(Dqn::value_range).collect()
+        let run = cfg.resolve().unwrap();
+        Trainer::new(&run, spec, &env).unwrap().agents.iter().map(Dqn::value_range).collect()
     }
 
     #[test]

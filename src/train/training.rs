@@ -7,6 +7,7 @@ use super::config::TrainConfig;
 use super::curve::WindowStats;
 use super::eval::{EvalReport, EvalStats};
 use super::observer::TrainObserver;
+use super::resolved::RunConfig;
 use super::state::{BestPolicy, TrainState};
 use super::trainer::Trainer;
 use crate::agent::Acting;
@@ -17,26 +18,26 @@ use crate::error::Error;
 use crate::world::env::Env;
 
 /// Trains `cfg.algo` in `env` for `cfg.episodes` episodes, or until `stop` is set (checked between
-/// episodes; the run then ends with its final evaluation, marked interrupted).
+/// episodes; the run then ends with its final evaluation, marked interrupted). The configuration is
+/// checked and resolved first ([`TrainConfig::resolve`]).
 pub fn train(
     env: &mut dyn Env,
     cfg: &TrainConfig,
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<TrainRun, Error> {
-    train_from(env, cfg, None, observer, stop)
+    train_from(env, &cfg.resolve()?, None, observer, stop)
 }
 
-/// [`train`], continuing from `state` when given (a run stopped early, or one to extend: `cfg` must be
-/// the state's configuration, but for a larger `episodes`).
+/// [`train`] with a resolved configuration, continuing from `state` when given (a run stopped early, or
+/// one to extend: `cfg` must be the state's configuration, but for a larger `episodes`).
 pub fn train_from(
     env: &mut dyn Env,
-    cfg: &TrainConfig,
+    cfg: &RunConfig,
     state: Option<TrainState>,
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<TrainRun, Error> {
-    cfg.validate()?;
     let started = Instant::now();
     let mut t = Trainer::new(cfg, hierarchy_of(cfg, &*env)?, &*env)?;
     let elapsed_before = match state {
@@ -52,10 +53,10 @@ pub fn train_from(
             observer.on_state(&t.snapshot(&*env, elapsed()))?;
             break;
         }
-        let epsilons = t.schedule();
+        let epsilons = t.epsilons();
         let (practice, reset) = t.draw_reset(&*env);
         let sink = observer.train_sink(t.st.episodes + 1);
-        let (outcome, steps, goal) = t.episode(env, reset, epsilons, sink)?;
+        let (outcome, steps, goal) = t.run_episode(env, reset, epsilons, sink)?;
         if let Some(level) = t.diverged {
             // Nothing of this run is saved past its last evaluation: that checkpoint stays the good one.
             let kept = t.st.evals.last().map(|&(episode, _)| episode);
@@ -83,7 +84,8 @@ pub fn train_from(
     let (final_eval, nets) = t.evaluate_and_note(env, observer)?;
     let mut nets = nets.into_iter();
     Ok(TrainRun {
-        config: cfg.clone(),
+        config: cfg.config().clone(),
+        acting: cfg.acting(),
         net: nets.next().expect("the low level"),
         high: nets.collect(),
         spec: t.stack.spec().clone(),
@@ -118,8 +120,10 @@ pub fn hierarchy_of(cfg: &TrainConfig, env: &dyn Env) -> Result<HierSpec, Error>
 /// What a training run produced.
 #[derive(Clone, Debug)]
 pub struct TrainRun {
-    /// The configuration it ran with.
+    /// The configuration it ran with, resolved.
     pub config: TrainConfig,
+    /// How its policies act.
+    pub acting: Acting,
     /// The final online Q-network of the low level.
     pub net: Mlp,
     /// The final online Q-networks of the levels above, level 1 first.
@@ -158,9 +162,9 @@ impl TrainRun {
         greedy_policy(&self.spec, &self.net, &self.high, cells, self.acting())
     }
 
-    /// How its policies act ([`Acting::of`] its observation and sensing).
+    /// How its policies act.
     pub fn acting(&self) -> Acting {
-        Acting::of(self.config.obs, &self.config.sensing)
+        self.acting
     }
 
     /// The greedy policy of its best evaluation (the final one when it has no other).

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::fields::field_set;
 use super::run::{make_env, read_terrain};
 use crate::agent::planner::Planner;
-use crate::agent::{Checkpoint, Policy, PolicyMeta, checkpoint_dir};
+use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
 use crate::train::{EpisodeResult, EvalReport, EvalStats, evaluate};
@@ -22,7 +22,7 @@ pub struct EvalSummary {
     /// The policy folder.
     pub policy: PathBuf,
     /// The algorithm that trained it.
-    pub algo: String,
+    pub algo: Algo,
     /// The terrain evaluated on.
     pub terrain: String,
     /// The world evaluated in.
@@ -139,8 +139,8 @@ pub struct FieldEval {
 pub struct FieldSetSummary {
     /// The policy folder, or the planner's name.
     pub policy: String,
-    /// The algorithm that trained the policy, or the planner's name.
-    pub algo: String,
+    /// The algorithm that trained the policy, or the planner.
+    pub algo: Actor,
     /// The world evaluated in.
     pub env: EnvKind,
     /// The fields and goals run, when they were the policy's own evaluation set (no terrain given).
@@ -165,8 +165,8 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         Agent::Planner(p, sensing) => Loaded::Planner(*p, *sensing),
     };
     let (name, algo) = match &loaded {
-        Loaded::Policy(dir, c) => (checkpoint_dir(dir).display().to_string(), c.meta.algo.clone()),
-        Loaded::Planner(p, _) => (p.name().to_string(), p.name().to_string()),
+        Loaded::Policy(dir, c) => (checkpoint_dir(dir).display().to_string(), Actor::Learned(c.meta.algo)),
+        Loaded::Planner(p, _) => (p.name().to_string(), Actor::Planner(*p)),
     };
     let own_set = match (&loaded, spec.fields.is_empty()) {
         (Loaded::Policy(_, c), true) => c.meta.eval_set.clone().filter(|e| e.fields > 1 || e.goals.is_some()),

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use super::run::{RunSpec, check_run};
 use super::seeds::{ObserverFactory, SeedRun, aggregate_seeds, continue_run, run_jobs, seed_specs};
 use crate::error::{Error, io_error};
+use crate::names::named;
 use crate::output::{self, SeedsSummary, Series};
 use crate::train::{Algo, TrainConfig};
 use crate::world::terrain::Terrain;
@@ -33,23 +34,13 @@ pub struct PaperFigures {
     pub average: Option<f64>,
 }
 
-/// One of the paper's tables.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum PaperTable {
-    /// Table 2: single goal, the flat learners.
-    Two,
-    /// Table 3: multi-goal, the hierarchy against its baselines.
-    Three,
-}
-
-impl std::str::FromStr for PaperTable {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self, Error> {
-        match s {
-            "2" => Ok(Self::Two),
-            "3" => Ok(Self::Three),
-            _ => Err(Error::Unknown { what: "table", given: s.into(), valid: "2, 3".into() }),
-        }
+named! {
+    /// One of the paper's tables, by its number.
+    pub enum PaperTable ("table") {
+        /// Table 2: single goal, the flat learners.
+        Two = "2",
+        /// Table 3: multi-goal, the hierarchy against its baselines.
+        Three = "3",
     }
 }
 
@@ -221,7 +212,7 @@ pub fn reproduce(spec: &ReproduceSpec, observer: &ObserverFactory, stop: &Atomic
         let terrain = Terrain::bundled(map)?;
         for &algo in spec.table.algos().iter().filter(|a| spec.algos.is_empty() || spec.algos.contains(a)) {
             let episodes = spec.episodes.unwrap_or_else(|| spec.table.default_episodes(map));
-            let config = TrainConfig { algo, episodes, ..spec.config.clone() };
+            let config = TrainConfig { algo, episodes, ..spec.config.clone() }.resolve()?;
             let group = RunSpec { terrain: terrain.clone(), config, out: root.join(format!("{algo}-{map}")) };
             check_run(&group)?;
             let seeds = seed_specs(&group, &spec.seeds);
@@ -333,7 +324,7 @@ pub fn tabulate(table: PaperTable, groups: &[RowRuns], out: &Path, wall_s: f64) 
                 g.dir.display()
             )));
         }
-        let group = RunSpec { terrain, config: TrainConfig { seed: 0, ..config }, out: g.dir.clone() };
+        let group = RunSpec { terrain, config: TrainConfig { seed: 0, ..config }.resolve()?, out: g.dir.clone() };
         let results = runs.iter().map(|(dir, _)| SeedRun::read(dir)).collect::<Result<Vec<_>, _>>()?;
         let agg = super::seeds::aggregate_runs(&group, &all_seeds, results, wall_s)?;
         rows.push((row(table, &group, agg.summary, g.settings.clone()), agg.bands));

@@ -7,6 +7,7 @@ use super::fields::field_set;
 use super::run::{RunSpec, default_out_dir};
 use crate::agent::hierarchy::Levels;
 use crate::error::Error;
+use crate::settings::set_keys;
 use crate::train::{Algo, EnvKind, TrainConfig};
 use crate::world::env::ObsEncoding;
 use crate::world::terrain::{DEFAULT_TERRAIN, GenSpec, Terrain};
@@ -46,7 +47,7 @@ pub struct TrainRequest {
 }
 
 impl TrainRequest {
-    /// The configuration the request asks for, checked.
+    /// The configuration the request asks for, as given (checked when the run resolves it).
     pub fn config(&self) -> Result<TrainConfig, Error> {
         let mut cfg = match (self.obs, &self.config) {
             (Some(obs), Some(path)) => TrainConfig::from_file_over(&TrainConfig::defaults_for(obs), path)?,
@@ -69,16 +70,13 @@ impl TrainRequest {
         if let Some(s) = self.seed {
             cfg.seed = s;
         }
-        for s in &self.set {
-            cfg.set(s)?;
-        }
+        cfg = set_keys(&cfg, &self.set)?;
         if let Some(on) = self.record {
             cfg.record.enabled = on;
         }
         if let Some(n) = self.record_every {
             cfg.record.every = n;
         }
-        cfg.validate()?;
         Ok(cfg)
     }
 
@@ -108,6 +106,7 @@ impl TrainRequest {
                 (t, shown)
             }
         };
+        let config = config.resolve()?;
         let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &trained_on));
         Ok(RunSpec { terrain, config, out })
     }
@@ -145,6 +144,8 @@ mod tests {
         assert_eq!(spec.out, PathBuf::from("x"));
         let bad = TrainRequest { set: vec!["dqn.nope=1".into()], ..TrainRequest::default() };
         assert!(bad.config().unwrap_err().to_string().contains("dqn.nope"));
+        let out_of_range = TrainRequest { set: vec!["dqn.gamma=2".into()], ..TrainRequest::default() };
+        assert!(out_of_range.spec(Path::new("runs")).unwrap_err().to_string().contains("dqn.gamma"));
         // A folder holding a run is refused, unless told to overwrite it; then it is cleared first.
         let d = tempfile::tempdir().unwrap();
         let out = d.path().join("run");

@@ -20,7 +20,7 @@ use crate::error::{Error, io_error};
 use crate::output::{self, Summary, TrainedOn};
 use crate::train::EvalReport;
 use crate::train::{BestPolicy, Progress, TrainObserver, TrainRun, TrainState, WindowStats, hierarchy_of, train_from};
-use crate::train::{EnvKind, TrainConfig};
+use crate::train::{EnvKind, RunConfig, TrainConfig};
 use crate::world::env::{Env, GridEnv, ObsEncoding, PhysicsEnv};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
@@ -40,8 +40,8 @@ const STATE_FILE: &str = "state.bin";
 pub struct RunSpec {
     /// The terrain to train on.
     pub terrain: Terrain,
-    /// The configuration.
-    pub config: TrainConfig,
+    /// The configuration, resolved ([`TrainConfig::resolve`]).
+    pub config: RunConfig,
     /// The output folder (created; existing results in it are overwritten).
     pub out: PathBuf,
 }
@@ -108,7 +108,7 @@ struct World {
 /// ([`crate::train::PoolConfig`]), those without a reachable goal left out.
 fn world_of(spec: &RunSpec) -> Result<World, Error> {
     let c = &spec.config;
-    let sensing = c.sensing_resolved();
+    let sensing = c.sensing;
     if c.pool.fields.is_empty() {
         let env = make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &sensing, c.seed)?;
         return Ok(World { env, pool: None });
@@ -142,11 +142,10 @@ fn describe(spec: &RunSpec, pool: Option<&FieldSet>) -> TrainedOn {
     }
 }
 
-/// Checks that `spec` can run: a valid configuration, a terrain with goals (a pool with at least one
-/// field that has them), a world that can be built on it, a hierarchy that fits it. Returns the notes a
-/// user should see before it starts: the fields of a pool left out.
+/// Checks that `spec` can run: a terrain with goals (a pool with at least one field that has them), a
+/// world that can be built on it, a hierarchy that fits it (its configuration was checked when it was
+/// resolved). Returns the notes a user should see before it starts: the fields of a pool left out.
 pub fn check_run(spec: &RunSpec) -> Result<Vec<String>, Error> {
-    spec.config.validate()?;
     let world = world_of(spec)?;
     hierarchy_of(&spec.config, &*world.env)?;
     Ok(world.pool.and_then(|p| p.note()).into_iter().collect())
@@ -198,7 +197,7 @@ impl Checkpointing<'_> {
         let (net, high) = nets.split_first().expect("the low level");
         let meta = PolicyMeta {
             format: crate::agent::CHECKPOINT_FORMAT,
-            algo: self.spec.config.algo.name().to_string(),
+            algo: self.spec.config.algo,
             sizes: net.sizes().to_vec(),
             obs: self.spec.config.obs,
             terrain: self.on.terrain.clone(),
@@ -212,7 +211,8 @@ impl Checkpointing<'_> {
             seed: self.spec.config.seed,
             hierarchy: (!high.is_empty()).then(|| self.hierarchy.clone()),
             high_sizes: high.iter().map(|n| n.sizes().to_vec()).collect(),
-            sensing: (self.spec.config.obs == ObsEncoding::Local).then(|| self.spec.config.sensing_resolved()),
+            sensing: (self.spec.config.obs == ObsEncoding::Local).then_some(self.spec.config.sensing),
+            acting: self.spec.config.acting(),
         };
         let ckpt = Checkpoint { meta, net: net.clone(), high: high.to_vec() };
         // The weights, the metadata and the terrain change together.
@@ -337,6 +337,7 @@ pub fn resume_dir(
     if let Some(n) = episodes {
         config.episodes = n;
     }
+    let config = config.resolve()?;
     let name = PolicyMeta::load(dir)
         .map(|m| m.terrain)
         .unwrap_or_else(|_| dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
@@ -351,7 +352,6 @@ fn run_in_dir(
     observer: &mut dyn TrainObserver,
     stop: &AtomicBool,
 ) -> Result<(Summary, TrainRun), Error> {
-    spec.config.validate()?;
     let World { mut env, pool } = world_of(spec)?;
     let on = describe(spec, pool.as_ref());
     let hierarchy = hierarchy_of(&spec.config, &*env)?;

@@ -101,9 +101,9 @@ pub fn continue_run(spec: &RunSpec, observer: &mut dyn TrainObserver, stop: &Ato
             Ok(SeedRun::of(summary, run))
         }
         Found::Ours(FolderKind::Run) => {
-            let saved = TrainConfig::from_file(&spec.out.join("config.toml"))?;
+            let saved = TrainConfig::from_file(&spec.out.join("config.toml"))?.resolve()?;
             let same = |c: &TrainConfig| TrainConfig { episodes: 0, record: Default::default(), ..c.clone() };
-            if same(&saved) != same(&spec.config) {
+            if same(saved.config()) != same(spec.config.config()) {
                 return Err(Error::NotOurs {
                     path: spec.out.clone(),
                     reason: "holds a run of other settings: choose another folder for these".into(),
@@ -127,7 +127,7 @@ pub fn seed_specs(spec: &RunSpec, seeds: &[u64]) -> Vec<RunSpec> {
     seeds
         .iter()
         .map(|&seed| {
-            let config = TrainConfig { seed, ..spec.config.clone() };
+            let config = spec.config.with_seed(seed);
             RunSpec { terrain: spec.terrain.clone(), config, out: seed_dir(&spec.out, seed) }
         })
         .collect()
@@ -244,7 +244,7 @@ pub fn seeds_of(dir: &Path) -> Result<(RunSpec, Vec<u64>), Error> {
         .and_then(|v| v.get("terrain").and_then(|t| t.as_str()).map(str::to_string))
         .unwrap_or_else(|| dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
     let terrain = read_terrain(&copy, name)?;
-    Ok((RunSpec { terrain, config, out: dir.to_path_buf() }, seeds))
+    Ok((RunSpec { terrain, config: config.resolve()?, out: dir.to_path_buf() }, seeds))
 }
 
 /// A JSON file's value, when it is there and reads as one.
@@ -264,7 +264,7 @@ pub fn resume_seeds(
 ) -> Result<SeedsSummary, Error> {
     let (mut spec, seeds) = seeds_of(dir)?;
     if let Some(n) = episodes {
-        spec.config.episodes = n;
+        spec.config = spec.config.with_episodes(n)?;
     }
     let started = std::time::Instant::now();
     let specs = seed_specs(&spec, &seeds);

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::eval::{EvalSpec, load_for};
+use crate::agent::Algo;
 use crate::error::{Error, io_error};
 use crate::output::{plot_transfer, write_json};
 use crate::train::{EnvKind, EpisodeResult, EvalStats, evaluate};
@@ -71,7 +72,7 @@ pub struct TransferReport {
     /// The policy folder.
     pub policy: PathBuf,
     /// The algorithm that trained it.
-    pub algo: String,
+    pub algo: Algo,
     /// The terrain.
     pub terrain: String,
     /// The grid world's figures.
@@ -124,7 +125,7 @@ pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
     let only = |fails: fn(&TransferEpisode) -> bool| episodes.iter().filter(|e| fails(e)).map(|e| e.goal).collect();
     Ok(TransferReport {
         policy: spec.policy.clone(),
-        algo: ckpt.meta.algo.clone(),
+        algo: ckpt.meta.algo,
         terrain: grid.task().terrain.name.clone(),
         grid: g.stats,
         physics: p.stats,
@@ -142,7 +143,7 @@ pub struct TransferSetReport {
     /// The policy folder.
     pub policy: PathBuf,
     /// The algorithm that trained it.
-    pub algo: String,
+    pub algo: Algo,
     /// The grid world's figures over all fields.
     pub grid: EvalStats,
     /// The physics world's figures over all fields.
@@ -180,7 +181,7 @@ pub fn transfer_fields(spec: &TransferSpec, fields: &[Terrain]) -> Result<Transf
     let agreement = all.iter().filter(|e| e.grid == e.physics).count() as f64 / all.len().max(1) as f64;
     Ok(TransferSetReport {
         policy: spec.policy.clone(),
-        algo: reports[0].algo.clone(),
+        algo: reports[0].algo,
         grid: of(false),
         physics: of(true),
         agreement,

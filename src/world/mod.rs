@@ -7,7 +7,9 @@ pub mod env;
 mod grid;
 pub mod physics;
 pub mod sensing;
+mod settings;
 pub mod symmetry;
 pub mod terrain;
 
 pub use grid::{Cell, DistanceField, Grid, Move};
+pub use settings::WorldSettings;

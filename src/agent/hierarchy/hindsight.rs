@@ -190,23 +190,34 @@ pub struct PathStep {
     pub field: u16,
 }
 
-/// Draws up to `n` virtual options into `out` (cleared first) for a level acting in `space` whose level
-/// below covers `reach` moves per subgoal: a stretch of 1 to `reach` moves from a uniformly drawn step,
-/// its last cell the hindsight action; the goal is the episode's (the top level only, with probability
-/// 1 / (k + 1)) or a cell reached at the stretch's end or later. Stretches that end in a collision, end
-/// where they began or that `space` cannot name are skipped.
-#[allow(clippy::too_many_arguments)]
+/// The level that virtual options are drawn for.
+#[derive(Clone, Copy, Debug)]
+pub struct VirtualLevel<'a> {
+    /// Its action space.
+    pub space: &'a SubgoalSpace,
+    /// Moves the level below covers per subgoal.
+    pub reach: u64,
+    /// Whether it is the top level (whose goal is the episode's).
+    pub top: bool,
+    /// Its reward terms.
+    pub reward: &'a HighReward,
+    /// Its hindsight settings.
+    pub her: &'a HerConfig,
+}
+
+/// Draws up to `n` virtual options for `level` into `out` (cleared first): a stretch of 1 to `reach`
+/// moves from a uniformly drawn step, its last cell the hindsight action; the goal is the episode's (the
+/// top level only, with probability 1 / (k + 1)) or a cell reached at the stretch's end or later.
+/// Stretches that end in a collision, end where they began or that the level's space cannot name are
+/// skipped.
 pub fn sample_virtual_options(
     paths: &ReplayBuffer<PathStep>,
-    space: &SubgoalSpace,
-    reach: u64,
-    top: bool,
-    reward: &HighReward,
-    her: &HerConfig,
+    level: &VirtualLevel,
     n: usize,
     rng: &mut impl rand::Rng,
     out: &mut Vec<Sample>,
 ) {
+    let VirtualLevel { space, reach, top, reward, her } = *level;
     out.clear();
     let keep_goal = if top { 1.0 - her.relabel_probability() } else { 0.0 };
     for _ in 0..n {
@@ -375,7 +386,8 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut out = Vec::new();
         let her = HerConfig::default();
-        sample_virtual_options(&paths, &SPACE, 3, true, &REWARD, &her, 3000, &mut rng, &mut out);
+        let level = VirtualLevel { space: &SPACE, reach: 3, top: true, reward: &REWARD, her: &her };
+        sample_virtual_options(&paths, &level, 3000, &mut rng, &mut out);
         assert!(out.len() > 1000);
         for s in &out {
             let reached = SPACE.cell(s.obs.agent, s.action as usize).unwrap();

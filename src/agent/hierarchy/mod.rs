@@ -39,7 +39,9 @@ mod spec;
 mod subgoal;
 
 pub use config::{ActionSpace, Discount, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS};
-pub use hindsight::{HighLearning, HighReward, OptionTransition, PathStep, sample_options, sample_virtual_options};
+pub use hindsight::{
+    HighLearning, HighReward, OptionTransition, PathStep, VirtualLevel, sample_options, sample_virtual_options,
+};
 pub use options::{Chooser, EndedOption, Frame, OptionStack, blocked_for};
 pub use policy::{HierPolicy, greedy_policy};
 pub use spec::HierSpec;

@@ -1,7 +1,7 @@
 //! The options under way, one frame per level above the low one, and the options that end.
 
 use super::spec::HierSpec;
-use crate::world::env::Observation;
+use crate::world::env::{Observation, Outcome};
 use crate::world::sensing::{Knowledge, View};
 use crate::world::{Cell, Grid};
 
@@ -47,6 +47,15 @@ pub struct EndedOption {
     pub collision: bool,
     /// Whether the episode reached a terminal state (goal or collision) during it.
     pub terminated: bool,
+}
+
+/// Why options end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Ending {
+    /// The option is over (its subgoal reached, out of decisions, a loop); the episode goes on.
+    OptionOver,
+    /// The episode ended, so every option with it.
+    EpisodeOver(Outcome),
 }
 
 /// Picks a subgoal action for a high level.
@@ -114,9 +123,8 @@ impl OptionStack {
     }
 
     /// The goal of level 0 for the agent of `obs` heading for `obs.goal`: ends the options that are over
-    /// (subgoal reached, the level below out of decisions, or level 0 back on a cell it already stood on
-    /// under the innermost option: a loop, certain under a greedy low level), appending them to `ended`
-    /// innermost first, then chooses new subgoals from the top down as needed.
+    /// ([`OptionStack::end_finished`]), appending them to `ended` innermost first, then chooses new
+    /// subgoals from the top down as needed.
     pub fn target(
         &mut self,
         grid: &Grid,
@@ -124,69 +132,85 @@ impl OptionStack {
         chooser: &mut dyn Chooser,
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
-        let (agent, goal) = (obs.agent, obs.goal);
+        self.end_finished(grid, obs, ended);
+        while self.frames.len() + 1 < self.spec.levels {
+            let level = self.spec.levels - 1 - self.frames.len();
+            let frame = self.choose(level, grid, obs, chooser);
+            self.frames.push(frame);
+        }
+        self.frames.last().map_or(obs.goal, |f| f.subgoal)
+    }
+
+    /// Ends the options that are over for the agent of `obs`: subgoal reached, the level below out of
+    /// decisions, or level 0 back on a cell it already stood on under the innermost option (a loop,
+    /// certain under a greedy low level). The outermost finished option ends with every option below
+    /// it; its parent then counts one decision more, and may be finished in turn.
+    fn end_finished(&mut self, grid: &Grid, obs: &Observation, ended: &mut Vec<EndedOption>) {
+        let agent = obs.agent;
         let cell = grid.index(agent);
         self.first_visit[cell] = self.first_visit[cell].min(self.moves);
         let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
         let innermost = self.frames.len().wrapping_sub(1);
         let looped = |i: usize, f: &Frame| i == innermost && f.moves > 0 && last != u32::MAX && last >= f.started_at;
-        // The outermost finished option ends with every option below it; its parent then counts one
-        // decision more, and may be finished in turn.
         let h = self.spec.subgoal_steps;
         while let Some(k) =
             self.frames.iter().enumerate().position(|(i, f)| f.subgoal == agent || f.used >= h || looped(i, f))
         {
-            self.end_from(k, grid, obs, false, false, ended);
+            self.end_from(k, grid, obs, Ending::OptionOver, ended);
             if let Some(parent) = k.checked_sub(1) {
                 self.frames[parent].used += 1;
             }
         }
-        while self.frames.len() + 1 < self.spec.levels {
-            let level = self.spec.levels - 1 - self.frames.len();
-            let level_goal = self.frames.last().map_or(goal, |f| f.subgoal);
-            let space = *self.spec.space(level);
-            let handed = self.spec.adaptive
-                && (agent.manhattan(level_goal) as u64) <= self.spec.reach(level - 1)
-                && (level > 1 || chooser.low_value(&obs.with_goal(level_goal)) >= self.spec.hand_down_value);
-            space.valid(&blocked_for(&self.spec, grid, obs), agent, self.spec.reach(level - 1), &mut self.valid);
-            // A subgoal already tried from this very cell is not tried again from it in the episode (a
-            // greedy choice would otherwise repeat it until the time runs out).
-            for &(_, subgoal) in self.tried[level - 1].iter().filter(|(from, _)| *from == agent) {
-                if let Some(a) = space.index(agent, subgoal) {
-                    self.valid[a as usize] = false;
-                }
+    }
+
+    /// The option level `level` starts for the agent of `obs`: its goal handed down when the adaptive
+    /// rule says the level below reaches it, else the chooser's subgoal among the valid cells (those
+    /// not tried from this very cell already in the episode).
+    fn choose(&mut self, level: usize, grid: &Grid, obs: &Observation, chooser: &mut dyn Chooser) -> Frame {
+        let agent = obs.agent;
+        let level_goal = self.frames.last().map_or(obs.goal, |f| f.subgoal);
+        let space = *self.spec.space(level);
+        let reach = self.spec.reach(level - 1);
+        let handed = self.spec.adaptive
+            && (agent.manhattan(level_goal) as u64) <= reach
+            && (level > 1 || chooser.low_value(&obs.with_goal(level_goal)) >= self.spec.hand_down_value);
+        space.valid(&blocked_for(&self.spec, grid, obs), agent, reach, &mut self.valid);
+        // A subgoal already tried from this very cell is not tried again from it in the episode (a
+        // greedy choice would otherwise repeat it until the time runs out).
+        for &(_, subgoal) in self.tried[level - 1].iter().filter(|(from, _)| *from == agent) {
+            if let Some(a) = space.index(agent, subgoal) {
+                self.valid[a as usize] = false;
             }
-            let handed = handed && !self.tried[level - 1].contains(&(agent, level_goal));
-            let named = space.index(agent, level_goal);
-            let (subgoal, action) = match named.filter(|_| handed || !self.valid.contains(&true)) {
-                Some(a) => (level_goal, a),
-                None => {
-                    self.fresh.clone_from(&self.valid);
-                    if self.spec.explore_new {
-                        for (a, f) in self.fresh.iter_mut().enumerate().filter(|(_, f)| **f) {
-                            let c = space.cell(agent, a).expect("a valid action names a cell");
-                            *f = self.first_visit[grid.index(c)] == u32::MAX;
-                        }
-                    }
-                    let a = chooser.choose(level, &obs.with_goal(level_goal), &self.valid, &self.fresh);
-                    (space.cell(agent, a).expect("a valid action names a cell"), a as u32)
-                }
-            };
-            self.frames.push(Frame {
-                level,
-                start: agent,
-                view: obs.view,
-                goal: level_goal,
-                subgoal,
-                action,
-                handed_down: handed,
-                used: 0,
-                moves: 0,
-                reward: 0.0,
-                started_at: self.moves,
-            });
         }
-        self.frames.last().map_or(goal, |f| f.subgoal)
+        let handed = handed && !self.tried[level - 1].contains(&(agent, level_goal));
+        let named = space.index(agent, level_goal);
+        let (subgoal, action) = match named.filter(|_| handed || !self.valid.contains(&true)) {
+            Some(a) => (level_goal, a),
+            None => {
+                self.fresh.clone_from(&self.valid);
+                if self.spec.explore_new {
+                    for (a, f) in self.fresh.iter_mut().enumerate().filter(|(_, f)| **f) {
+                        let c = space.cell(agent, a).expect("a valid action names a cell");
+                        *f = self.first_visit[grid.index(c)] == u32::MAX;
+                    }
+                }
+                let a = chooser.choose(level, &obs.with_goal(level_goal), &self.valid, &self.fresh);
+                (space.cell(agent, a).expect("a valid action names a cell"), a as u32)
+            }
+        };
+        Frame {
+            level,
+            start: agent,
+            view: obs.view,
+            goal: level_goal,
+            subgoal,
+            action,
+            handed_down: handed,
+            used: 0,
+            moves: 0,
+            reward: 0.0,
+            started_at: self.moves,
+        }
     }
 
     /// Records a move of level 0 towards the current target, with its extrinsic reward.
@@ -201,29 +225,20 @@ impl OptionStack {
         }
     }
 
-    /// Ends every option: the episode is over with the agent where `obs` says.
-    pub fn finish(
-        &mut self,
-        grid: &Grid,
-        obs: &Observation,
-        collision: bool,
-        terminated: bool,
-        ended: &mut Vec<EndedOption>,
-    ) {
+    /// Ends every option: the episode is over, as `outcome` says, with the agent where `obs` says.
+    pub fn finish(&mut self, grid: &Grid, obs: &Observation, outcome: Outcome, ended: &mut Vec<EndedOption>) {
         if !self.frames.is_empty() {
-            self.end_from(0, grid, obs, collision, terminated, ended);
+            self.end_from(0, grid, obs, Ending::EpisodeOver(outcome), ended);
         }
     }
 
-    fn end_from(
-        &mut self,
-        k: usize,
-        grid: &Grid,
-        obs: &Observation,
-        collision: bool,
-        terminated: bool,
-        ended: &mut Vec<EndedOption>,
-    ) {
+    /// Ends the options from the `k`-th (outermost first) inwards, as `ending` says.
+    fn end_from(&mut self, k: usize, grid: &Grid, obs: &Observation, ending: Ending, ended: &mut Vec<EndedOption>) {
+        let (collision, terminated) = match ending {
+            Ending::OptionOver | Ending::EpisodeOver(Outcome::Timeout) => (false, false),
+            Ending::EpisodeOver(Outcome::Collision) => (true, true),
+            Ending::EpisodeOver(Outcome::Success) => (false, true),
+        };
         let agent = obs.agent;
         let first = self.first_visit[grid.index(agent)];
         while self.frames.len() > k {
@@ -336,7 +351,7 @@ mod tests {
         assert_eq!(ended[1].frame.moves, 3);
         assert_eq!(stack.frames().len(), 2, "new options were chosen");
         ended.clear();
-        stack.finish(grid, &Observation::at(at, Cell::new(0, 0)), true, true, &mut ended);
+        stack.finish(grid, &Observation::at(at, Cell::new(0, 0)), Outcome::Collision, &mut ended);
         assert_eq!(ended.len(), 2);
         assert!(ended.iter().all(|e| e.collision && e.terminated));
     }

@@ -27,10 +27,10 @@ impl Default for AdamConfig {
 /// Below this, a moment is flushed to zero (well above the subnormal range, far below any useful value).
 const TINY: f32 = 1e-30;
 
-/// Adam's state for one network.
+/// Adam's state for one network: its moments and step count, nothing of its settings (the step size
+/// belongs to the schedule that passes it to every [`Adam::step`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Adam {
-    cfg: AdamConfig,
     m: Vec<f32>,
     v: Vec<f32>,
     t: u32,
@@ -38,13 +38,8 @@ pub struct Adam {
 
 impl Adam {
     /// Zero moments for `net`.
-    pub fn new(net: &Mlp, cfg: AdamConfig) -> Self {
-        Self { cfg, m: vec![0.0; net.n_params()], v: vec![0.0; net.n_params()], t: 0 }
-    }
-
-    /// Changes the step size (for a schedule).
-    pub fn set_lr(&mut self, lr: f32) {
-        self.cfg.lr = lr;
+    pub fn new(net: &Mlp) -> Self {
+        Self { m: vec![0.0; net.n_params()], v: vec![0.0; net.n_params()], t: 0 }
     }
 
     /// Number of steps taken.
@@ -52,10 +47,10 @@ impl Adam {
         self.t
     }
 
-    /// One update of `net` along `grads`.
-    pub fn step(&mut self, net: &mut Mlp, grads: &Grads) {
+    /// One update of `net` along `grads` with step size `lr` and `cfg`'s moments (its `lr` unread).
+    pub fn step(&mut self, net: &mut Mlp, grads: &Grads, cfg: &AdamConfig, lr: f32) {
         self.t += 1;
-        let AdamConfig { lr, beta1, beta2, eps } = self.cfg;
+        let AdamConfig { beta1, beta2, eps, .. } = *cfg;
         let c1 = 1.0 - beta1.powi(self.t as i32);
         let c2 = 1.0 - beta2.powi(self.t as i32);
         let step = lr / c1;
@@ -83,8 +78,8 @@ mod tests {
         let mut net = Mlp::new(&[2, 2], &mut rand_chacha::ChaCha8Rng::seed_from_u64(0));
         let before = net.params().to_vec();
         let grads = Grads(vec![0.5, -2.0, 1e-3, 4.0, -1.0, 0.25]);
-        let mut adam = Adam::new(&net, AdamConfig { lr: 0.01, ..AdamConfig::default() });
-        adam.step(&mut net, &grads);
+        let mut adam = Adam::new(&net);
+        adam.step(&mut net, &grads, &AdamConfig::default(), 0.01);
         for ((a, b), g) in net.params().iter().zip(&before).zip(&grads.0) {
             assert!((b - a - 0.01 * g.signum()).abs() < 1e-4, "{b} -> {a} for grad {g}");
         }
@@ -95,7 +90,7 @@ mod tests {
         // Fit y = 2·x0 − x1 with a linear net: the loss must fall by orders of magnitude.
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         let mut net = Mlp::new(&[2, 1], &mut rng);
-        let mut adam = Adam::new(&net, AdamConfig { lr: 0.05, ..AdamConfig::default() });
+        let mut adam = Adam::new(&net);
         let x: Vec<f32> = (0..32).map(|i| (i as f32 * 0.37).sin()).collect();
         let y: Vec<f32> = x.chunks(2).map(|r| 2.0 * r[0] - r[1]).collect();
         let mut ws = net.workspace(16);
@@ -109,7 +104,7 @@ mod tests {
         for _ in 0..500 {
             let (_, d) = loss(&net, &mut ws);
             net.backward(&x, 16, &mut ws, &d, &mut g);
-            adam.step(&mut net, &g);
+            adam.step(&mut net, &g, &AdamConfig::default(), 0.05);
         }
         let (last, _) = loss(&net, &mut ws);
         assert!(last < first * 1e-3, "loss {first} -> {last}");

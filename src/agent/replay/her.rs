@@ -14,30 +14,18 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::buffer::ReplayBuffer;
-use crate::error::Error;
+use crate::names::named;
 use crate::world::env::{GoalReward, Observation};
 
-/// Which achieved goals replace the desired one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum GoalStrategy {
-    /// A cell achieved at this step or later in the episode.
-    Future,
-    /// The cell the episode ended in.
-    Final,
-    /// A cell achieved anywhere in the episode.
-    Episode,
-}
-
-impl std::str::FromStr for GoalStrategy {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self, Error> {
-        match s {
-            "future" => Ok(Self::Future),
-            "final" => Ok(Self::Final),
-            "episode" => Ok(Self::Episode),
-            _ => Err(Error::Unknown { what: "goal strategy", given: s.into(), valid: "future, final, episode".into() }),
-        }
+named! {
+    /// Which achieved goals replace the desired one.
+    pub enum GoalStrategy ("goal strategy") {
+        /// A cell achieved at this step or later in the episode.
+        Future = "future",
+        /// The cell the episode ended in.
+        Final = "final",
+        /// A cell achieved anywhere in the episode.
+        Episode = "episode",
     }
 }
 

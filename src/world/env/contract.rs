@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::kind::EnvKind;
 use super::task::{Observation, Task};
 use crate::error::Error;
+use crate::names::named;
 use crate::world::Cell;
 use crate::world::sensing::{Belief, SensingConfig};
 
@@ -64,16 +65,16 @@ pub struct Step {
     pub info: StepInfo,
 }
 
-/// How an episode ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Outcome {
-    /// Reached the goal.
-    Success,
-    /// Hit an obstacle or left the map.
-    Collision,
-    /// Ran out of steps.
-    Timeout,
+named! {
+    /// How an episode ended.
+    pub enum Outcome ("outcome") {
+        /// Reached the goal.
+        Success = "success",
+        /// Hit an obstacle or left the map.
+        Collision = "collision",
+        /// Ran out of steps.
+        Timeout = "timeout",
+    }
 }
 
 impl Step {

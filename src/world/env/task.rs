@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
+use crate::names::named;
 use crate::world::sensing::{SensingConfig, View, local_dim, write_local};
 use crate::world::terrain::Terrain;
 use crate::world::{Cell, DistanceField};
@@ -32,50 +33,31 @@ impl Observation {
     }
 }
 
-/// How an observation becomes the network's input. `coords` and `one-hot` carry exactly the two cells
-/// (and so are bound to one map size); `local` carries what the rover sensed around it and where the
-/// goal lies from it, the same size on every map.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ObsEncoding {
-    /// The paper's: agent x, y and goal x, y, each scaled to [−1, 1] (4 inputs).
-    Coords,
-    /// Agent column, agent row, goal column and goal row, each one-hot (2·(width + height) inputs):
-    /// the network no longer has to carve cell boundaries out of a continuous coordinate, and learns the
-    /// obstacles' effect on values several times faster (see docs/results.md).
-    #[default]
-    OneHot,
-    /// The belief's window of radius r around the rover (blocked, unknown per cell) and the goal
-    /// relative to it (see [`crate::world::sensing::write_local`]): `2·(2r + 1)² + 5` inputs on any map.
-    Local,
+named! {
+    /// How an observation becomes the network's input. `coords` and `one-hot` carry exactly the two
+    /// cells (and so are bound to one map size); `local` carries what the rover sensed around it and
+    /// where the goal lies from it, the same size on every map.
+    #[derive(Default)]
+    pub enum ObsEncoding ("observation") {
+        /// The paper's: agent x, y and goal x, y, each scaled to [−1, 1] (4 inputs).
+        Coords = "coords",
+        /// Agent column, agent row, goal column and goal row, each one-hot (2·(width + height) inputs):
+        /// the network no longer has to carve cell boundaries out of a continuous coordinate, and learns
+        /// the obstacles' effect on values several times faster (see docs/results.md).
+        #[default]
+        OneHot = "one-hot",
+        /// The belief's window of radius r around the rover (blocked, unknown per cell) and the goal
+        /// relative to it (see [`crate::world::sensing::write_local`]): `2·(2r + 1)² + 5` inputs on any
+        /// map.
+        Local = "local",
+    }
 }
 
 impl ObsEncoding {
-    /// The name used in configuration files.
-    pub fn name(self) -> &'static str {
-        match self {
-            ObsEncoding::Coords => "coords",
-            ObsEncoding::OneHot => "one-hot",
-            ObsEncoding::Local => "local",
-        }
-    }
-
     /// Whether the network input depends on the map's size (a policy then runs only on maps of the
     /// size it was trained on).
     pub fn is_map_bound(self) -> bool {
         self != ObsEncoding::Local
-    }
-}
-
-impl std::str::FromStr for ObsEncoding {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self, Error> {
-        match s {
-            "coords" => Ok(Self::Coords),
-            "one-hot" => Ok(Self::OneHot),
-            "local" => Ok(Self::Local),
-            _ => Err(Error::Unknown { what: "observation", given: s.into(), valid: "coords, one-hot, local".into() }),
-        }
     }
 }
 

@@ -191,6 +191,10 @@ impl PhysicsConfig {
                 self.slip.speed_loss
             )));
         }
+        let fov = self.sensors.fov;
+        if !(fov.is_finite() && fov > 0.0 && fov <= std::f32::consts::TAU + 1e-4) {
+            return Err(Error::Config(format!("physics.sensors.fov must lie in (0, 2π] radians, got {fov}")));
+        }
         if self.substeps == 0 || self.substeps > 100 {
             return Err(Error::Config(format!("physics.substeps must lie in 1..=100, got {}", self.substeps)));
         }

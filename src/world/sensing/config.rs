@@ -50,20 +50,6 @@ pub struct SensingConfig {
     pub fov: f32,
     /// How the goal's distance is encoded.
     pub goal_distance: GoalDistance,
-    /// Whether a local learner replays each transition turned by one of the grid's eight symmetries
-    /// (quarter turns and mirrors of its window, goal and action), drawn at random
-    /// ([`crate::agent::symmetric::turn_batch`]): it learns every experience in all orientations.
-    pub turned_replay: bool,
-    /// Whether a local policy acts on its values averaged over the eight symmetries
-    /// ([`crate::agent::symmetric::SymmetricValues`]): its greedy choices then have no preferred
-    /// direction. Acting only (evaluation, and what a saved policy does); exploration is unchanged.
-    pub symmetric_acting: bool,
-    /// Whether a flat local policy leaves out, at each move, the moves it already took from the
-    /// rover's cell in the episode, while another is left that does not lead into a cell its window
-    /// shows blocked: a greedy policy whose window barely changes between two cells would otherwise
-    /// drive back and forth between them. Acting only; the hierarchies' high levels do the same by
-    /// `hier.mask_repeats`.
-    pub mask_repeats: bool,
 }
 
 impl Default for SensingConfig {
@@ -75,9 +61,6 @@ impl Default for SensingConfig {
             rays: 90,
             fov: std::f32::consts::TAU,
             goal_distance: GoalDistance::Auto,
-            turned_replay: true,
-            symmetric_acting: true,
-            mask_repeats: true,
         }
     }
 }
