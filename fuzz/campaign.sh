@@ -9,14 +9,17 @@ cd "$(dirname "$0")/.."
 secs="${1:-600}"
 jobs="${2:-1}"
 mkdir -p fuzz/logs
+# Built once, then run as built: sources edited during a campaign do not change what it fuzzes.
 cargo +nightly fuzz build --release >/dev/null
 targets=$(cargo +nightly fuzz list)
+bin="fuzz/target/$(rustc -vV | sed -n 's/^host: //p')/release"
 run() {
-  cargo +nightly fuzz run --release "$1" -- -max_total_time="$secs" -rss_limit_mb=4096 -timeout=10 \
-    -print_final_stats=1 >"fuzz/logs/$1.log" 2>&1 || true
+  mkdir -p "fuzz/artifacts/$1" "fuzz/corpus/$1"
+  "$bin/$1" -artifact_prefix="fuzz/artifacts/$1/" -max_total_time="$secs" -rss_limit_mb=4096 -timeout=10 \
+    -print_final_stats=1 "fuzz/corpus/$1" >"fuzz/logs/$1.log" 2>&1 || true
 }
 export -f run
-export secs
+export secs bin
 printf '%s\n' $targets | xargs -P "$jobs" -I{} bash -c 'run {}'
 printf '%-14s %12s %10s %8s %8s %8s\n' target executions exec/s cov ft crashes
 for t in $targets; do

@@ -6,11 +6,64 @@ use serde::Serialize;
 
 use crate::error::Error;
 
-/// `cfg` with the `KEY=VALUE` assignments applied in order (a value read as TOML, a bare word taken as a
-/// string): the `--set` of every command, for any settings struct. The settings become one tree once,
-/// every value is written at its key (an unknown key is refused at once, naming where it moved if it
-/// did), and the tree is read back once; a value that does not fit its key is named with its assignment.
+/// One setting assigned by its dotted key: `--set KEY=VALUE` once parsed, or a value given by name (a
+/// Python dict's).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Assignment {
+    /// The dotted key, e.g. `dqn.gamma`.
+    pub key: String,
+    /// The value, as TOML reads it.
+    pub value: toml::Value,
+}
+
+impl std::str::FromStr for Assignment {
+    type Err = Error;
+    /// `KEY=VALUE`, the value read as TOML (a bare word that is not TOML taken as a string, so that
+    /// `her.strategy=final` works).
+    fn from_str(assignment: &str) -> Result<Self, Error> {
+        let (key, raw) = assignment
+            .split_once('=')
+            .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
+        let raw = raw.trim();
+        let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+        Ok(Self { key: key.trim().to_string(), value })
+    }
+}
+
+impl std::fmt::Display for Assignment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}={}", self.key, self.value)
+    }
+}
+
+impl Assignment {
+    /// The leaves of `table` as assignments, nested tables flattened into dotted keys under `prefix`
+    /// (`{"dqn": {"gamma": 0.9}}` and `{"dqn.gamma": 0.9}` alike give `dqn.gamma = 0.9`).
+    pub fn leaves(prefix: &str, table: &toml::Table, out: &mut Vec<Assignment>) {
+        for (k, v) in table {
+            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                toml::Value::Table(t) => Self::leaves(&key, t, out),
+                v => out.push(Assignment { key, value: v.clone() }),
+            }
+        }
+    }
+}
+
+/// `cfg` with the `KEY=VALUE` assignments applied in order ([`Assignment`]): the `--set` of every
+/// command, for any settings struct ([`set_values`]).
 pub fn set_keys<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignments: &[String]) -> Result<T, Error> {
+    let parsed = assignments.iter().map(|a| a.parse()).collect::<Result<Vec<Assignment>, _>>()?;
+    set_values(cfg, &parsed)
+}
+
+/// `cfg` with `assignments` applied in order: the settings become one tree once, every value is written
+/// at its key (an unknown key is refused at once, naming where it moved if it did), and the tree is read
+/// back once; a value that does not fit its key is named with its assignment.
+pub fn set_values<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignments: &[Assignment]) -> Result<T, Error> {
     let base = toml::Value::try_from(cfg).expect("configuration serialises");
     let mut root = base.clone();
     for a in assignments {
@@ -18,7 +71,7 @@ pub fn set_keys<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignments
     }
     root.try_into().map_err(|e: toml::de::Error| {
         // Which assignment does not fit: the first that fails alone (on this error path only).
-        let alone = |a: &String| {
+        let alone = |a: &Assignment| {
             let mut one = base.clone();
             assign(&mut one, a).ok()?;
             one.try_into::<T>().err().map(|e| Error::Config(format!("'{a}': {}", e.message())))
@@ -32,16 +85,9 @@ pub fn set_key<T: Serialize + serde::de::DeserializeOwned>(cfg: &T, assignment: 
     set_keys(cfg, &[assignment.to_string()])
 }
 
-/// Writes the value of `KEY=VALUE` into the settings tree `root` at its dotted key.
-fn assign(root: &mut toml::Value, assignment: &str) -> Result<(), Error> {
-    let (key, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| Error::Config(format!("'{assignment}': expected KEY=VALUE, e.g. dqn.gamma=0.9")))?;
-    let (key, raw) = (key.trim(), raw.trim());
-    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+/// Writes `a`'s value into the settings tree `root` at its dotted key.
+fn assign(root: &mut toml::Value, a: &Assignment) -> Result<(), Error> {
+    let key = a.key.as_str();
     let unknown = || match moved_key(key) {
         Some(now) => Error::Config(format!("unknown setting '{key}': it is '{now}' now")),
         None => Error::Config(format!("unknown setting '{key}'")),
@@ -58,7 +104,7 @@ fn assign(root: &mut toml::Value, assignment: &str) -> Result<(), Error> {
     let table = node.as_table_mut().expect("a section");
     match table.get_mut(*last) {
         Some(slot) => {
-            *slot = value;
+            *slot = a.value.clone();
             Ok(())
         }
         None => Err(unknown()),

@@ -69,6 +69,37 @@ def vector(env, seconds: float) -> float:
             return calls * n / elapsed
 
 
+def sb3_vec(env, seconds: float) -> float:
+    """Env steps per second of a Stable-Baselines3 VecEnv (step_async + step_wait, infos built)."""
+    env.reset()
+    n = env.num_envs
+    batches = np.random.default_rng(0).integers(0, 4, (256, n))
+    calls, start = 0, time.perf_counter()
+    while True:
+        for a in batches:
+            env.step_async(a)
+            env.step_wait()
+        calls += len(batches)
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            return calls * n / elapsed
+
+
+def sb3_rows(t: float) -> list:
+    """SB3's DummyVecEnv of 64 Grid-v0 beside marsnav's adapter, when Stable-Baselines3 is installed."""
+    try:
+        from stable_baselines3.common.vec_env import DummyVecEnv
+
+        import marsnav.sb3
+    except ImportError:
+        return []
+    dummy = lambda: DummyVecEnv([lambda: gymnasium.make("marsnav/Grid-v0") for _ in range(64)])  # noqa: E731
+    return [
+        ("SB3 DummyVecEnv of 64 marsnav/Grid-v0", lambda: sb3_vec(dummy(), t)),
+        ("marsnav.sb3.vec_env, 64 grid worlds (SB3 VecEnv)", lambda: sb3_vec(marsnav.sb3.vec_env(num_envs=64), t)),
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=3.0, help="wall time per row")
@@ -96,7 +127,7 @@ def main() -> None:
                 gymnasium.make_vec("marsnav/Grid-v0", num_envs=64, vectorization_mode="vector_entry_point"), t
             ),
         ),
-    ]
+    ] + sb3_rows(t)
     print(f"marsnav {marsnav.__version__}, gymnasium {gymnasium.__version__}, Python {platform.python_version()}")
     print(f"machine: {machine()}\n")
     print("| env | env steps/s |")

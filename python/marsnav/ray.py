@@ -16,7 +16,7 @@ import shutil
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Optional, Sequence
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from . import _native
 
@@ -28,7 +28,7 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9.=_-]+", "-", text).strip("-")
 
 
-def _combinations(grid: Mapping[str, Sequence[Any]]) -> list[dict]:
+def _combinations(grid: Mapping[str, Sequence[Any]]) -> List[Dict[str, Any]]:
     if not isinstance(grid, Mapping) or not grid:
         raise ValueError("grid must be a non-empty dict from setting names to lists of values")
     for key, values in grid.items():
@@ -42,14 +42,18 @@ def _combinations(grid: Mapping[str, Sequence[Any]]) -> list[dict]:
     return [dict(zip(keys, combo)) for combo in itertools.product(*lists)]
 
 
-def plan(grid: Mapping[str, Sequence[Any]], seeds: Iterable[int], out: "str | os.PathLike[str]", table: int = 3):
+Plan = Tuple[List[Tuple[str, str]], List[Dict[str, Any]]]
+
+
+def plan(grid: Mapping[str, Sequence[Any]], seeds: Iterable[int], out: "str | os.PathLike[str]", table: int = 3) -> Plan:
     """The sweep's runs without running them: ``(groups, tasks)``, ``groups`` as ``(folder, settings)``
     rows of the table and ``tasks`` the :func:`marsnav.train` configuration of every run."""
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("at least one seed is needed")
     root = Path(out) / f"table-{int(table)}"
-    groups, tasks = [], []
+    groups: List[Tuple[str, str]] = []
+    tasks: List[Dict[str, Any]] = []
     for combo in _combinations(grid):
         algo = str(combo.get("algo", "gdh-dqn"))
         terrain = str(combo.get("terrain", "paper-10x10"))
@@ -63,12 +67,11 @@ def plan(grid: Mapping[str, Sequence[Any]], seeds: Iterable[int], out: "str | os
     return groups, tasks
 
 
-def _folder_files(folder: Path) -> dict:
+def _folder_files(folder: Path) -> Dict[str, bytes]:
     """Every file of a run folder, by its path inside it (hidden leftovers of interrupted writes aside;
     the folder's mark as marsnav's, which is hidden, kept)."""
     files = (p for p in sorted(folder.rglob("*")) if p.is_file())
-    keep = lambda p: not p.name.startswith(".") or p.name == _MARKER  # noqa: E731
-    return {str(p.relative_to(folder)): p.read_bytes() for p in files if keep(p)}
+    return {str(p.relative_to(folder)): p.read_bytes() for p in files if not p.name.startswith(".") or p.name == _MARKER}
 
 
 #: The file that marks a folder as a marsnav run (``marsnav::usecase::MARKER``).
@@ -113,11 +116,11 @@ def _state_of(folder: Path, episodes: Optional[int]) -> str:
     return "partial"
 
 
-def _train_remote():
+def _train_remote() -> Any:
     import ray
 
     @ray.remote
-    def train_task(config: dict, files: Optional[dict]) -> dict:
+    def train_task(config: Dict[str, Any], files: Optional[Dict[str, bytes]]) -> Dict[str, bytes]:
         """Trains (or, given a stopped run's files, continues) one run in scratch space of this worker's
         own, and sends its folder back; nothing stays on the worker."""
         import marsnav
@@ -144,7 +147,7 @@ def sweep(
     cpus_per_task: float = 1,
     init: Optional[Mapping[str, Any]] = None,
     overwrite: bool = False,
-) -> dict:
+) -> Dict[str, Any]:
     """Run every combination of ``grid`` × ``seeds`` as a Ray task and tabulate the runs.
 
     ``grid`` maps setting names (``algo``, ``terrain``, ``episodes``, any ``--set`` key such as
@@ -179,4 +182,5 @@ def sweep(
     refs = [train_task.remote(task, files) for _, task, files in todo]
     for (folder, _, _), files in zip(todo, ray.get(refs)):
         _write_folder(folder, files)
-    return json.loads(_native.tabulate(str(int(table)), groups, os.fspath(root), time.time() - started))
+    table_json: Dict[str, Any] = json.loads(_native.tabulate(str(int(table)), groups, os.fspath(root), time.time() - started))
+    return table_json

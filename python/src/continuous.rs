@@ -8,6 +8,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::replay::Replay;
 use crate::value_error;
 use crate::world::{Arrays, StepTuple, grid_array, rewards_of, settings};
 use marsnav::world::Cell;
@@ -22,9 +23,34 @@ pub struct ContinuousCore {
     physics: PhysicsConfig,
     last: SimObservation,
     done: bool,
+    /// The episode so far, for pickling.
+    replay: Replay<(f32, f32)>,
 }
 
 impl ContinuousCore {
+    /// Starts an episode with `options`, keeping what a replay needs.
+    fn begin(&mut self, options: ResetOptions) -> PyResult<()> {
+        self.replay.begin(self.env.random_state(), &options);
+        self.last = self.env.reset(options).map_err(value_error)?;
+        self.done = false;
+        Ok(())
+    }
+
+    /// The cell holding the point `(x, y)`, m; refused outside the field.
+    fn cell_at(&self, (x, y): (f32, f32)) -> PyResult<Cell> {
+        let t = &self.env.task().terrain;
+        let (s, w, h) = (t.cell_size, t.grid.width(), t.grid.height());
+        let inside = |v: f32, n: u16| v.is_finite() && v >= 0.0 && v < n as f32 * s;
+        if !(inside(x, w) && inside(y, h)) {
+            return Err(value_error(format!(
+                "goal ({x}, {y}) m lies outside the {} m × {} m field",
+                w as f32 * s,
+                h as f32 * s
+            )));
+        }
+        Ok(Cell::new((x / s) as u16, (y / s) as u16))
+    }
+
     fn arrays<'py>(&self, py: Python<'py>) -> Arrays<'py> {
         let o = &self.last;
         let f = self.env.sim().field();
@@ -88,17 +114,39 @@ impl ContinuousCore {
         let cfg: ContinuousConfig = settings(task, "task")?;
         let terrain = Terrain::resolve(terrain, &physics.raster).map_err(value_error)?;
         let mut env = ContinuousEnv::new(terrain, &physics, cfg, seed).map_err(value_error)?;
-        let last = env.reset(ResetOptions { seed: Some(seed), ..Default::default() }).map_err(value_error)?;
-        Ok(Self { env, physics, last, done: false })
+        let options = ResetOptions { seed: Some(seed), ..Default::default() };
+        let mut replay = Replay::default();
+        replay.begin(env.random_state(), &options);
+        let last = env.reset(options).map_err(value_error)?;
+        Ok(Self { env, physics, last, done: false, replay })
     }
 
-    /// Starts an episode; returns `(observation, achieved_goal, desired_goal)`.
+    /// Starts an episode, its goal the cell holding the point `goal` (metres) when given: the goal is
+    /// then that cell's centre; returns `(observation, achieved_goal, desired_goal)`.
     #[pyo3(signature = (seed = None, goal = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>, goal: Option<(u16, u16)>) -> PyResult<Arrays<'py>> {
-        let options = ResetOptions { seed, goal: goal.map(|(x, y)| Cell::new(x, y)), start: None };
-        self.last = self.env.reset(options).map_err(value_error)?;
-        self.done = false;
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>, goal: Option<(f32, f32)>) -> PyResult<Arrays<'py>> {
+        let goal = goal.map(|g| self.cell_at(g)).transpose()?;
+        self.begin(ResetOptions { seed, goal, start: None })?;
         Ok(self.arrays(py))
+    }
+
+    /// The episode so far as bytes, from which [`ContinuousCore::restore`] rebuilds it exactly.
+    fn state(&self) -> Vec<u8> {
+        self.replay.to_bytes()
+    }
+
+    /// Rebuilds what [`ContinuousCore::state`] saved, on a core made with the same arguments.
+    fn restore(&mut self, state: &[u8]) -> PyResult<()> {
+        let replay = Replay::<(f32, f32)>::from_bytes(state)?;
+        self.env.set_random_state(&replay.before_reset).map_err(value_error)?;
+        self.begin(replay.options())?;
+        for &(forward, turn) in &replay.actions {
+            let s = self.env.step(Command { forward, turn });
+            self.replay.actions.push((forward, turn));
+            self.done = s.done();
+            self.last = s.obs;
+        }
+        Ok(())
     }
 
     /// Holds `(forward speed m/s, turn rate rad/s)` for one control period; returns
@@ -115,6 +163,7 @@ impl ContinuousCore {
             return Err(value_error("the episode is over: call reset() before stepping again"));
         }
         let s = self.env.step(Command { forward: *forward, turn: *turn });
+        self.replay.actions.push((*forward, *turn));
         self.done = s.done();
         self.last = s.obs.clone();
         let (o, ach, des) = self.arrays(py);

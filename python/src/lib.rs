@@ -13,6 +13,7 @@
 
 pub mod continuous;
 pub mod policy;
+mod replay;
 pub mod run;
 pub mod vector;
 pub mod world;

@@ -60,7 +60,13 @@ impl PolicyCore {
         let m = &self.ckpt.meta;
         let env: &dyn Env = match &world {
             Some(w) => {
-                let env = w.world.env();
+                if w.encoding != m.obs {
+                    return Err(value_error(format!(
+                        "the policy observes {}; this env encodes {}: make the env with obs=\"{}\"",
+                        m.obs, w.encoding, m.obs
+                    )));
+                }
+                let env = w.env.as_ref();
                 self.ckpt.check_fits(env.task(), env.obs_dim(), env.n_actions(), &self.dir).map_err(value_error)?;
                 check_encodes_alike(m, env)?;
                 env
@@ -131,6 +137,12 @@ impl PolicyCore {
     #[getter]
     fn encoding(&self) -> &'static str {
         self.ckpt.meta.obs.name()
+    }
+
+    /// The policy folder its files were read from.
+    #[getter]
+    fn folder(&self) -> PathBuf {
+        marsnav::agent::checkpoint_dir(&self.dir)
     }
 
     /// Its terrain's name.

@@ -6,100 +6,37 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use pyo3::prelude::*;
-use serde_json::Value;
 
 use crate::value_error;
 use marsnav::train::Quiet;
 use marsnav::usecase::{PaperTable, RowRuns, TrainRequest, continue_run, tabulate as tabulate_runs, train_to_dir};
 
-/// The keys of a training request that are `marsnav train`'s flags; every other key is a setting.
-const FLAGS: [&str; 13] = [
-    "config",
-    "obs",
-    "algo",
-    "levels",
-    "env",
-    "episodes",
-    "seed",
-    "set",
-    "record",
-    "record_every",
-    "terrain",
-    "out",
-    "overwrite",
-];
-
-/// `key=value` assignments for the settings in `value` under `prefix` (nested objects flattened with
-/// dots; a value written as JSON, which TOML reads alike for numbers, booleans, strings and arrays).
-fn assignments(prefix: &str, value: &Value, out: &mut Vec<String>) {
-    match value {
-        Value::Object(map) => {
-            for (k, v) in map {
-                assignments(&format!("{prefix}{}{k}", if prefix.is_empty() { "" } else { "." }), v, out);
-            }
-        }
-        v => out.push(format!("{prefix}={v}")),
-    }
+/// A library error of a training call, its command-line flags named as the Python call takes them.
+fn train_error(e: impl std::fmt::Display) -> PyErr {
+    let text = e
+        .to_string()
+        .replace("--resume", "marsnav.resume(out)")
+        .replace("--overwrite", "\"overwrite\": True")
+        .replace("another --out", "another \"out\"")
+        .replace("a new --out", "a new \"out\"")
+        .replace("with --out", "with \"out\"");
+    value_error(text)
 }
 
-/// A [`TrainRequest`] from a JSON object: `marsnav train`'s flags by name, any other key a setting.
+/// A [`TrainRequest`] from a JSON object, read by serde straight into the library's type: `marsnav
+/// train`'s flags by name, any other key a setting. A key that does not fit is named as the dict holds
+/// it.
 fn request(json: &str) -> Result<TrainRequest, String> {
-    let root: Value = serde_json::from_str(json).map_err(|e| format!("the configuration is not JSON: {e}"))?;
-    let Value::Object(map) = root else { return Err("the configuration must be a dict".into()) };
-    let text = |k: &str| -> Result<Option<String>, String> {
-        match map.get(k) {
-            None | Some(Value::Null) => Ok(None),
-            Some(Value::String(s)) => Ok(Some(s.clone())),
-            Some(Value::Number(n)) if k == "levels" => Ok(Some(n.to_string())),
-            Some(v) => Err(format!("'{k}' must be a string, got {v}")),
-        }
-    };
-    let count = |k: &str| -> Result<Option<u64>, String> {
-        match map.get(k) {
-            None | Some(Value::Null) => Ok(None),
-            Some(v) => v.as_u64().map(Some).ok_or_else(|| format!("'{k}' must be a non-negative integer, got {v}")),
-        }
-    };
-    fn parsed<T: std::str::FromStr<Err = marsnav::Error>>(s: Option<String>) -> Result<Option<T>, String> {
-        s.map(|s| s.parse()).transpose().map_err(|e: marsnav::Error| e.to_string())
+    let value: serde_json::Value =
+        serde_json::from_str(json).map_err(|e| format!("the configuration is not JSON: {e}"))?;
+    if !value.is_object() {
+        return Err("the configuration must be a dict".into());
     }
-    let mut r = TrainRequest {
-        config: text("config")?.map(PathBuf::from),
-        obs: parsed(text("obs")?)?,
-        algo: parsed(text("algo")?)?,
-        levels: parsed(text("levels")?)?,
-        env: parsed(text("env")?)?,
-        episodes: count("episodes")?,
-        seed: count("seed")?,
-        record: match map.get("record") {
-            None | Some(Value::Null) => None,
-            Some(Value::Bool(b)) => Some(*b),
-            Some(v) => return Err(format!("'record' must be true or false, got {v}")),
-        },
-        record_every: count("record_every")?,
-        terrain: text("terrain")?,
-        out: text("out")?.map(PathBuf::from),
-        overwrite: match map.get("overwrite") {
-            None | Some(Value::Null) => false,
-            Some(Value::Bool(b)) => *b,
-            Some(v) => return Err(format!("'overwrite' must be true or false, got {v}")),
-        },
-        set: Vec::new(),
-    };
-    match map.get("set") {
-        None | Some(Value::Null) => {}
-        Some(Value::Array(items)) => {
-            for i in items {
-                r.set.push(i.as_str().ok_or_else(|| format!("'set' holds KEY=VALUE strings, got {i}"))?.to_string());
-            }
-        }
-        Some(v @ Value::Object(_)) => assignments("", v, &mut r.set),
-        Some(v) => return Err(format!("'set' must be a list of KEY=VALUE strings or a dict, got {v}")),
-    }
-    for (k, v) in map.iter().filter(|(k, _)| !FLAGS.contains(&k.as_str())) {
-        assignments(k, v, &mut r.set);
-    }
-    Ok(r)
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let what = e.into_inner().to_string();
+        if path == "." { what } else { format!("config[{path:?}]: {what}") }
+    })
 }
 
 /// Trains as the JSON object `config` asks (the keys of `marsnav train`'s flags, any other key a
@@ -110,7 +47,7 @@ pub fn train(py: Python<'_>, config: &str) -> PyResult<String> {
     let request = request(config).map_err(value_error)?;
     // Wrapped recordings cannot be made here: the wheel is built without them.
     let request = TrainRequest { record: Some(false), ..request };
-    let spec = request.start(Path::new("runs")).map_err(value_error)?;
+    let spec = request.start(Path::new("runs")).map_err(train_error)?;
     in_thread(py, move |stop| train_to_dir(&spec, &mut Quiet, stop).map(|(s, _)| s))
 }
 
@@ -121,7 +58,7 @@ pub fn train(py: Python<'_>, config: &str) -> PyResult<String> {
 pub fn continue_training(py: Python<'_>, config: &str) -> PyResult<String> {
     let request = request(config).map_err(value_error)?;
     let request = TrainRequest { record: Some(false), ..request };
-    let spec = request.plan(Path::new("runs")).map_err(value_error)?;
+    let spec = request.plan(Path::new("runs")).map_err(train_error)?;
     in_thread(py, move |stop| continue_run(&spec, &mut Quiet, stop).map(|r| r.summary))
 }
 
@@ -131,7 +68,7 @@ pub fn continue_training(py: Python<'_>, config: &str) -> PyResult<String> {
 #[pyo3(signature = (dir, episodes=None))]
 pub fn resume(py: Python<'_>, dir: PathBuf, episodes: Option<u64>) -> PyResult<String> {
     use marsnav::usecase::{FolderKind, Found, inspect_folder, resume_dir, resume_seeds};
-    let several = matches!(inspect_folder(&dir).map_err(value_error)?, Found::Ours(FolderKind::Seeds { .. }));
+    let several = matches!(inspect_folder(&dir).map_err(train_error)?, Found::Ours(FolderKind::Seeds { .. }));
     if several {
         let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
         return in_thread(py, move |stop| {
@@ -161,7 +98,7 @@ fn in_thread<T: serde::Serialize + Send + 'static>(
             return Err(interrupt);
         }
     }
-    let done = worker.join().map_err(|_| value_error("the training thread panicked"))?.map_err(value_error)?;
+    let done = worker.join().map_err(|_| value_error("the training thread panicked"))?.map_err(train_error)?;
     serde_json::to_string_pretty(&done).map_err(value_error)
 }
 
@@ -186,14 +123,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn flags_and_settings_make_the_request() {
+    fn the_dict_is_read_into_the_request_by_its_names() {
         let r =
             request(r#"{"algo": "dqn-her", "episodes": 5, "dqn": {"gamma": 0.9}, "her.k": 2, "set": ["window=50"]}"#)
                 .unwrap();
         assert_eq!(r.episodes, Some(5));
-        assert_eq!(r.set, vec!["window=50", "dqn.gamma=0.9", "her.k=2"]);
-        assert!(request(r#"{"episodes": -3}"#).unwrap_err().contains("'episodes' must be a non-negative integer"));
+        assert_eq!(r.set, vec!["window=50"]);
+        let cfg = r.config().unwrap();
+        assert_eq!((cfg.dqn.gamma, cfg.her.k, cfg.window), (0.9, 2, 50));
+        let e = request(r#"{"episodes": -3}"#).unwrap_err();
+        assert!(e.starts_with("config[\"episodes\"]: invalid value: integer `-3`"), "{e}");
         assert!(request("[1]").unwrap_err().contains("must be a dict"));
-        assert!(request(r#"{"algo": "dqn-fast"}"#).unwrap_err().contains("dqn-fast"));
+        let e = request(r#"{"algo": "dqn-fast"}"#).unwrap_err();
+        assert!(e.contains("config[\"algo\"]") && e.contains("unknown algorithm 'dqn-fast'"), "{e}");
     }
 }

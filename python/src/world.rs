@@ -10,13 +10,15 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2,
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::replay::Replay;
 use crate::value_error;
-use marsnav::world::env::{Collision, Env, GridEnv, ObsEncoding, Observation, PhysicsEnv, ResetOptions, Step};
+use marsnav::usecase::make_env;
+use marsnav::world::env::{Collision, Env, EnvKind, ObsEncoding, Observation, ResetOptions, Step};
 use marsnav::world::env::{StepInfo, sparse_reward};
 use marsnav::world::physics::PhysicsConfig;
 use marsnav::world::sensing::{GOAL_FEATURES, Knowledge, SensingConfig, View};
 use marsnav::world::terrain::Terrain;
-use marsnav::world::{Cell, Grid};
+use marsnav::world::{Cell, Grid, WorldSettings};
 
 /// An observation as Python receives it: `(observation, achieved_goal, desired_goal)`.
 pub(crate) type Arrays<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
@@ -32,28 +34,6 @@ pub(crate) type StepTuple<'py> = (
     Bound<'py, PyDict>,
 );
 
-/// One of the two worlds of the discrete task.
-pub(crate) enum World {
-    Grid(Box<GridEnv>),
-    Physics(Box<PhysicsEnv>),
-}
-
-impl World {
-    pub(crate) fn env(&self) -> &dyn Env {
-        match self {
-            World::Grid(e) => e.as_ref(),
-            World::Physics(e) => e.as_ref(),
-        }
-    }
-
-    fn env_mut(&mut self) -> &mut dyn Env {
-        match self {
-            World::Grid(e) => e.as_mut(),
-            World::Physics(e) => e.as_mut(),
-        }
-    }
-}
-
 /// Parses a JSON object of settings (`None`: the defaults); the error names what was wrong.
 pub(crate) fn settings<T: serde::de::DeserializeOwned + Default>(json: Option<&str>, what: &str) -> PyResult<T> {
     match json {
@@ -63,7 +43,8 @@ pub(crate) fn settings<T: serde::de::DeserializeOwned + Default>(json: Option<&s
 }
 
 /// What every discrete world is made of, read from the constructor's arguments: the terrain, the
-/// encoding, the physics and the sensing settings (checked).
+/// encoding (by its name), the physics and the sensing settings, checked as the command line checks
+/// them ([`WorldSettings`]).
 pub(crate) fn world_settings(
     terrain: &str,
     obs: &str,
@@ -71,11 +52,10 @@ pub(crate) fn world_settings(
     sensing: Option<&str>,
 ) -> PyResult<(Terrain, ObsEncoding, PhysicsConfig, SensingConfig)> {
     let encoding: ObsEncoding = obs.parse().map_err(value_error)?;
-    let physics: PhysicsConfig = settings(physics, "physics")?;
-    let sensing: SensingConfig = settings(sensing, "sensing")?;
-    let terrain = Terrain::resolve(terrain, &physics.raster).map_err(value_error)?;
-    physics.validate(terrain.cell_size).map_err(value_error)?;
-    Ok((terrain, encoding, physics, sensing))
+    let settings = WorldSettings { physics: settings(physics, "physics")?, sensing: settings(sensing, "sensing")? };
+    settings.validate().map_err(value_error)?;
+    let terrain = Terrain::resolve(terrain, &settings.physics.raster).map_err(value_error)?;
+    Ok((terrain, encoding, settings.physics, settings.sensing))
 }
 
 /// Length of the goal part at the end of `encoding`'s network input on a `width` × `height` map.
@@ -128,7 +108,7 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, step: &Step) -> PyResult<Bound<'py
     }
     let outcome = step.outcome();
     d.set_item("is_success", outcome == Some(marsnav::world::env::Outcome::Success))?;
-    d.set_item("outcome", outcome.map(|o| format!("{o:?}").to_lowercase()))?;
+    d.set_item("outcome", outcome.map(|o| o.name()))?;
     if let Some(p) = step.info.physics {
         d.set_item("pose", (p.pose.x, p.pose.y, p.pose.heading))?;
         d.set_item("sim_time", p.sim_time)?;
@@ -147,16 +127,26 @@ pub(crate) fn grid_array(grid: &Grid, value: impl Fn(Cell) -> u8) -> Array2<u8> 
 /// The discrete task in the grid world or the physics world.
 #[pyclass(module = "marsnav._native")]
 pub struct WorldCore {
-    pub(crate) world: World,
+    pub(crate) env: Box<dyn Env + Send + Sync>,
     pub(crate) obs: Observation,
     input: Vec<f32>,
     agent_dim: usize,
-    encoding: ObsEncoding,
+    pub(crate) encoding: ObsEncoding,
     window: u16,
     done: bool,
+    /// The episode so far, for pickling.
+    replay: Replay<u8>,
 }
 
 impl WorldCore {
+    /// Starts an episode with `options`, keeping what a replay needs.
+    fn begin(&mut self, options: ResetOptions) -> PyResult<()> {
+        self.replay.begin(self.env.random_state(), &options);
+        self.obs = self.env.reset(options).map_err(value_error)?;
+        self.done = false;
+        Ok(())
+    }
+
     fn checked_action(action: i64) -> PyResult<usize> {
         if (0..4).contains(&action) {
             Ok(action as usize)
@@ -182,36 +172,21 @@ impl WorldCore {
         sensing: Option<&str>,
     ) -> PyResult<Self> {
         let (terrain, encoding, physics, sensing) = world_settings(terrain, obs, physics, sensing)?;
+        let kind: EnvKind = world.parse().map_err(value_error)?;
         let (w, h) = (terrain.grid.width(), terrain.grid.height());
-        let world = match world {
-            "grid" => World::Grid(Box::new(
-                GridEnv::new(terrain, seed)
-                    .map_err(value_error)?
-                    .with_encoding(encoding)
-                    .with_sensing(sensing)
-                    .map_err(value_error)?,
-            )),
-            "physics" => World::Physics(Box::new(
-                PhysicsEnv::new(terrain, &physics, seed)
-                    .map_err(value_error)?
-                    .with_encoding(encoding)
-                    .with_sensing(sensing)
-                    .map_err(value_error)?,
-            )),
-            other => return Err(value_error(format!("unknown world '{other}': expected grid or physics"))),
-        };
-        let dim = world.env().obs_dim();
+        let env = make_env(kind, terrain, &physics, encoding, &sensing, seed).map_err(value_error)?;
+        let dim = env.obs_dim();
         let mut core = Self {
-            world,
+            env,
             obs: Observation::at(Cell::new(0, 0), Cell::new(0, 0)),
             input: vec![0.0; dim],
             agent_dim: dim - goal_dim(encoding, w, h),
             encoding,
             window: sensing.window,
             done: false,
+            replay: Replay::default(),
         };
-        core.obs =
-            core.world.env_mut().reset(ResetOptions { seed: Some(seed), ..Default::default() }).map_err(value_error)?;
+        core.begin(ResetOptions { seed: Some(seed), ..Default::default() })?;
         Ok(core)
     }
 
@@ -225,11 +200,16 @@ impl WorldCore {
         goal: Option<(u16, u16)>,
         start: Option<(u16, u16)>,
     ) -> PyResult<Arrays<'py>> {
-        let options =
-            ResetOptions { seed, goal: goal.map(|(x, y)| Cell::new(x, y)), start: start.map(|(x, y)| Cell::new(x, y)) };
-        self.obs = self.world.env_mut().reset(options).map_err(value_error)?;
-        self.done = false;
-        Ok(split(py, self.world.env(), &self.obs, &mut self.input, self.agent_dim))
+        let cell = |(x, y): (u16, u16)| Cell::new(x, y);
+        let options = ResetOptions { seed, goal: goal.map(cell), start: start.map(cell) };
+        if options.goal.is_some() && options.goal == Some(self.env.task().terrain.start) && options.start.is_none() {
+            return Err(value_error(format!(
+                "goal {:?} is the start cell: a goal is a free cell reachable from the start, other than it",
+                goal.unwrap_or_default()
+            )));
+        }
+        self.begin(options)?;
+        Ok(split(py, self.env.as_ref(), &self.obs, &mut self.input, self.agent_dim))
     }
 
     /// One move; returns `(observation, achieved_goal, desired_goal, reward, terminated, truncated, info)`.
@@ -238,29 +218,53 @@ impl WorldCore {
         if self.done {
             return Err(value_error("the episode is over: call reset() before stepping again"));
         }
-        let step = self.world.env_mut().step(action);
+        let step = self.env.step(action);
+        self.replay.actions.push(action as u8);
         self.obs = step.obs;
         self.done = step.done();
-        let (o, a, d) = split(py, self.world.env(), &self.obs, &mut self.input, self.agent_dim);
+        let (o, a, d) = split(py, self.env.as_ref(), &self.obs, &mut self.input, self.agent_dim);
         Ok((o, a, d, step.reward, step.terminated, step.truncated, info_dict(py, &step)?))
+    }
+
+    /// The episode so far as bytes (the random state before its reset, the reset, the moves since), from
+    /// which [`WorldCore::restore`] rebuilds it exactly: what pickling an env saves.
+    fn state(&self) -> Vec<u8> {
+        self.replay.to_bytes()
+    }
+
+    /// Rebuilds the episode [`WorldCore::state`] saved, on a core made with the same arguments.
+    fn restore(&mut self, state: &[u8]) -> PyResult<()> {
+        let replay = Replay::<u8>::from_bytes(state)?;
+        self.env.set_random_state(&replay.before_reset).map_err(value_error)?;
+        self.begin(replay.options())?;
+        for &a in &replay.actions {
+            if self.done {
+                return Err(value_error("the saved state steps past the end of its episode"));
+            }
+            let step = self.env.step(a as usize);
+            self.replay.actions.push(a);
+            self.obs = step.obs;
+            self.done = step.done();
+        }
+        Ok(())
     }
 
     /// The whole network input of the current observation (the policy's input).
     fn network_input<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        self.world.env().encode(&self.obs, &mut self.input);
+        self.env.encode(&self.obs, &mut self.input);
         PyArray1::from_slice(py, &self.input)
     }
 
     /// The terrain's name.
     #[getter]
     fn name(&self) -> String {
-        self.world.env().task().terrain.name.clone()
+        self.env.task().terrain.name.clone()
     }
 
     /// `grid` or `physics`.
     #[getter]
     fn world(&self) -> &'static str {
-        self.world.env().kind().name()
+        self.env.kind().name()
     }
 
     /// The observation's encoding.
@@ -290,31 +294,31 @@ impl WorldCore {
     /// Map width in cells.
     #[getter]
     fn width(&self) -> u16 {
-        self.world.env().task().terrain.grid.width()
+        self.env.task().terrain.grid.width()
     }
 
     /// Map height in cells.
     #[getter]
     fn height(&self) -> u16 {
-        self.world.env().task().terrain.grid.height()
+        self.env.task().terrain.grid.height()
     }
 
     /// Cell side, m.
     #[getter]
     fn cell_size(&self) -> f32 {
-        self.world.env().task().terrain.cell_size
+        self.env.task().terrain.cell_size
     }
 
     /// Moves per episode.
     #[getter]
     fn step_limit(&self) -> u32 {
-        self.world.env().task().step_limit
+        self.env.task().step_limit
     }
 
     /// The start cell.
     #[getter]
     fn start(&self) -> (u16, u16) {
-        let s = self.world.env().task().terrain.start;
+        let s = self.env.task().terrain.start;
         (s.x, s.y)
     }
 
@@ -333,36 +337,30 @@ impl WorldCore {
     /// The rover's pose `(x, y, heading)` in m and rad (physics world), else `None`.
     #[getter]
     fn pose(&self) -> Option<(f32, f32, f32)> {
-        match &self.world {
-            World::Physics(e) => {
-                let p = e.sim().pose();
-                Some((p.x, p.y, p.heading))
-            }
-            World::Grid(_) => None,
-        }
+        self.env.pose().map(|p| (p.x, p.y, p.heading))
     }
 
     /// The reachable goal set.
     fn goals(&self) -> Vec<(u16, u16)> {
-        self.world.env().task().goals.iter().map(|c| (c.x, c.y)).collect()
+        self.env.task().goals.iter().map(|c| (c.x, c.y)).collect()
     }
 
     /// Moves on a shortest path from the start to `goal` (`None` when unreachable).
     fn shortest_path(&self, goal: (u16, u16)) -> Option<u32> {
-        self.world.env().task().shortest_path(Cell::new(goal.0, goal.1))
+        self.env.task().shortest_path(Cell::new(goal.0, goal.1))
     }
 
     /// The obstacle map as a `(height, width)` array of 0 (free) and 1 (blocked); row `y` is the map's
     /// row `y` (north up means row 0 at the bottom).
     fn grid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u8>> {
-        let g = &self.world.env().task().terrain.grid;
+        let g = &self.env.task().terrain.grid;
         grid_array(g, |c| g.is_blocked(c) as u8).into_pyarray(py)
     }
 
     /// What the rover has sensed this episode, as the obstacle map's array: 0 free, 1 blocked, 2 unknown.
     fn belief<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<u8>>> {
-        let b = self.world.env().belief()?;
-        let g = &self.world.env().task().terrain.grid;
+        let b = self.env.belief()?;
+        let g = &self.env.task().terrain.grid;
         Some(
             grid_array(g, |c| match b.get(c) {
                 Knowledge::Free => 0,

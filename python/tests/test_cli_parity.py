@@ -45,8 +45,11 @@ def test_train_returns_the_summary_the_cli_writes(cli, tmp_path):
     assert (tmp_path / "py" / "curve.csv").read_text() == (tmp_path / "cli" / "curve.csv").read_text()
     # The folder now holds a run: training into it again is refused, unless told to overwrite it.
     again = {"algo": "dqn", "terrain": "paper-10x10", "episodes": 20, "out": tmp_path / "py"}
-    with pytest.raises(ValueError, match="already holds a run"):
+    with pytest.raises(ValueError, match="already holds a run") as refused:
         marsnav.train(again)
+    # The error names the Python call's keys, not the command line's flags.
+    assert "marsnav.resume(out)" in str(refused.value) and '"overwrite": True' in str(refused.value)
+    assert "--" not in str(refused.value)
     assert marsnav.train({**again, "overwrite": True})["algo"] == "dqn"
 
 
@@ -58,7 +61,6 @@ def test_train_returns_the_summary_the_cli_writes(cli, tmp_path):
         ({"no_such_setting": 1}, "unknown setting 'no_such_setting'"),
         ({"episodes": -3}, "episodes"),
         ({"terrain": "nowhere.txt"}, "nowhere.txt"),
-        ([1, 2], "must be a dict"),
     ],
 )
 def test_bad_training_configurations_raise_value_error(config, message, tmp_path):
@@ -107,7 +109,7 @@ def test_a_policy_refuses_what_it_cannot_act_on(small_policy, tmp_path):
     obs, _ = bigger.reset(seed=0)
     with pytest.raises(ValueError, match="20"):
         policy.act(obs, bigger)
-    with pytest.raises(ValueError, match="Dict observation"):
+    with pytest.raises(TypeError, match="Dict observation"):
         policy.act([0.0, 1.0])
 
 
@@ -124,7 +126,7 @@ def test_a_local_policy_acts_on_its_values_averaged_over_the_eight_symmetries(cl
     cli("train", "--algo", "dqn-her", "--obs", "local", "--terrain", "gen:gusev:12x12:0", "--episodes", 30,
         "--set", "sensing.window=2", "--no-record", "--out", out, "--json")
     policy = marsnav.Policy.load(out)
-    assert policy.meta["sensing"]["symmetric_acting"] and policy.meta["sensing"]["turned_replay"]
+    assert policy.meta["acting"] == {"symmetric": 2, "mask_repeats": True}
     weights, sizes = policy.weights(), policy.meta["sizes"]
 
     def network(x):

@@ -131,7 +131,7 @@ def test_only_rgb_array_renders():
 def test_bad_actions_raise_value_error():
     env = gymnasium.make("marsnav/Grid-v0")
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="not a move"):
+    with pytest.raises(ValueError, match="action must be an integer from 0 to 3, got 7"):
         env.unwrapped.step(7)
     cont = gymnasium.make("marsnav/RoverContinuous-v0")
     cont.reset(seed=0)

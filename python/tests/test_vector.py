@@ -48,9 +48,11 @@ def test_make_vec_and_the_metadata():
 def test_bad_vector_input_raises_value_error():
     vec = marsnav.vector("paper-10x10", 3)
     vec.reset(seed=0)
-    with pytest.raises(ValueError, match="2 actions for 3 worlds"):
+    with pytest.raises(ValueError, match=r"one move per world, shape \(3,\), got shape \(2,\)"):
         vec.step(np.array([0, 1]))
     with pytest.raises(ValueError, match="not a move"):
         vec.step(np.array([0, 1, 9]))
-    with pytest.raises(ValueError, match="1 to 65536"):
+    with pytest.raises(ValueError, match="num_envs must be an integer from 1"):
         marsnav.vector("paper-10x10", 0)
+    with pytest.raises(ValueError, match="1 to 65536"):
+        marsnav.vector("paper-10x10", 70000)

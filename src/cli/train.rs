@@ -34,6 +34,7 @@ pub(super) fn train(a: TrainArgs) -> Result<()> {
         terrain: a.terrain.clone(),
         out: a.out.clone(),
         overwrite: a.overwrite,
+        settings: Default::default(),
     };
     let spec = request.spec(Path::new("runs"))?;
     // Checked before the folder is cleared or made: a run that cannot start leaves nothing behind.

@@ -34,7 +34,7 @@ mod training;
 mod updates;
 
 pub use crate::agent::Algo;
-pub use crate::settings::{merge_toml, set_key, set_keys};
+pub use crate::settings::{Assignment, merge_toml, set_key, set_keys, set_values};
 pub use crate::world::env::EnvKind;
 pub use config::{PoolConfig, RecordConfig, TrainConfig};
 pub use curve::WindowStats;

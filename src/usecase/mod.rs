@@ -32,7 +32,7 @@ pub use report::read_run;
 pub use reproduce::{PaperFigures, PaperTable, ReproduceSpec, Reproduction, Row, RowRuns, reproduce, tabulate};
 pub use request::TrainRequest;
 pub use run::{
-    ResumePoint, RunSpec, check_run, default_out_dir, make_env, read_terrain, resume_dir, resume_point, slug,
+    ResumePoint, RunSpec, check_run, default_out_dir, grid_env, make_env, read_terrain, resume_dir, resume_point, slug,
     train_to_dir, trained_on, write_terrain,
 };
 pub use seeds::{

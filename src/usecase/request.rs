@@ -7,14 +7,16 @@ use super::fields::field_set;
 use super::run::{RunSpec, default_out_dir};
 use crate::agent::hierarchy::Levels;
 use crate::error::Error;
-use crate::settings::set_keys;
+use crate::settings::{Assignment, set_values};
 use crate::train::{Algo, EnvKind, TrainConfig};
 use crate::world::env::ObsEncoding;
 use crate::world::terrain::{DEFAULT_TERRAIN, GenSpec, Terrain};
 
 /// What a training run is asked to be; every `None` keeps the configuration file's value (or the
-/// default).
-#[derive(Clone, Debug, Default, PartialEq)]
+/// default). It reads from any serde format by these names (the Python package passes a dict), every
+/// other key a setting, dotted (`"dqn.gamma": 0.9`) or nested (`"dqn": {"gamma": 0.9}`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(default)]
 pub struct TrainRequest {
     /// A TOML configuration file the settings start from.
     pub config: Option<PathBuf>,
@@ -44,6 +46,9 @@ pub struct TrainRequest {
     pub out: Option<PathBuf>,
     /// Whether a run already in `out` is replaced; without it such a folder is refused.
     pub overwrite: bool,
+    /// Settings by name beside the flags, applied after `set` ([`Assignment::leaves`]).
+    #[serde(flatten)]
+    pub settings: toml::Table,
 }
 
 impl TrainRequest {
@@ -70,7 +75,9 @@ impl TrainRequest {
         if let Some(s) = self.seed {
             cfg.seed = s;
         }
-        cfg = set_keys(&cfg, &self.set)?;
+        let mut assignments = self.set.iter().map(|a| a.parse()).collect::<Result<Vec<Assignment>, _>>()?;
+        Assignment::leaves("", &self.settings, &mut assignments);
+        cfg = set_values(&cfg, &assignments)?;
         if let Some(on) = self.record {
             cfg.record.enabled = on;
         }
@@ -146,6 +153,13 @@ mod tests {
         assert!(bad.config().unwrap_err().to_string().contains("dqn.nope"));
         let out_of_range = TrainRequest { set: vec!["dqn.gamma=2".into()], ..TrainRequest::default() };
         assert!(out_of_range.spec(Path::new("runs")).unwrap_err().to_string().contains("dqn.gamma"));
+        // From a dict (as Python gives it): the flags by name, any other key a setting.
+        let json = r#"{"algo": "dqn-her", "levels": 2, "episodes": 5, "dqn": {"gamma": 0.9}, "her.k": 2, "set": ["window=50"]}"#;
+        let r: TrainRequest = serde_json::from_str(json).unwrap();
+        let cfg = r.config().unwrap();
+        assert_eq!((cfg.algo, cfg.episodes, cfg.dqn.gamma, cfg.her.k, cfg.window), (Algo::DqnHer, 5, 0.9, 2, 50));
+        let bad: TrainRequest = serde_json::from_str(r#"{"resume": true}"#).unwrap();
+        assert!(bad.config().unwrap_err().to_string().contains("unknown setting 'resume'"));
         // A folder holding a run is refused, unless told to overwrite it; then it is cleared first.
         let d = tempfile::tempdir().unwrap();
         let out = d.path().join("run");

@@ -81,7 +81,8 @@ pub fn slug(terrain: &str) -> String {
 }
 
 /// The world `kind` on `terrain`, observations encoded as `obs`, the rover sensing as `sensing`, its
-/// random streams seeded by `seed`.
+/// random streams seeded by `seed`: the one constructor of every world a run, an evaluation or the
+/// Python package uses.
 pub fn make_env(
     kind: EnvKind,
     terrain: Terrain,
@@ -89,13 +90,18 @@ pub fn make_env(
     obs: ObsEncoding,
     sensing: &SensingConfig,
     seed: u64,
-) -> Result<Box<dyn Env>, Error> {
+) -> Result<Box<dyn Env + Send + Sync>, Error> {
     Ok(match kind {
-        EnvKind::Grid => Box::new(GridEnv::new(terrain, seed)?.with_encoding(obs).with_sensing(*sensing)?),
+        EnvKind::Grid => Box::new(grid_env(terrain, obs, sensing, seed)?),
         EnvKind::Physics => {
             Box::new(PhysicsEnv::new(terrain, physics, seed)?.with_encoding(obs).with_sensing(*sensing)?)
         }
     })
+}
+
+/// The grid world of [`make_env`], as its own type (for many worlds stepped in one call).
+pub fn grid_env(terrain: Terrain, obs: ObsEncoding, sensing: &SensingConfig, seed: u64) -> Result<GridEnv, Error> {
+    GridEnv::new(terrain, seed)?.with_encoding(obs).with_sensing(*sensing)
 }
 
 /// The world `spec` trains in, and the pool's fields when it trains on a pool.
@@ -123,7 +129,7 @@ fn world_of(spec: &RunSpec) -> Result<World, Error> {
     let envs = set
         .fields
         .iter()
-        .map(|t| make_env(c.env, t.clone(), &c.physics, c.obs, &sensing, c.seed))
+        .map(|t| make_env(c.env, t.clone(), &c.physics, c.obs, &sensing, c.seed).map(|e| e as Box<dyn Env>))
         .collect::<Result<Vec<_>, Error>>()?;
     let env = Box::new(crate::world::env::PoolEnv::new(envs, c.pool.episodes_per_field, c.seed)?);
     Ok(World { env, pool: Some(set) })

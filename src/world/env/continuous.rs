@@ -154,6 +154,21 @@ impl ContinuousEnv {
         self.task.step_limit.saturating_mul(self.cfg.periods_per_move)
     }
 
+    /// The state of its random streams (goals, sand slip), so that a caller can take an episode up again
+    /// exactly.
+    pub fn random_state(&self) -> Vec<u8> {
+        postcard::to_allocvec(&(&self.rng, self.sim.rng())).expect("generators serialise")
+    }
+
+    /// Restores what [`ContinuousEnv::random_state`] returned.
+    pub fn set_random_state(&mut self, state: &[u8]) -> Result<(), Error> {
+        let (goals, slip): (ChaCha8Rng, ChaCha8Rng) = postcard::from_bytes(state)
+            .map_err(|e| Error::Config(format!("bad random state of the continuous env: {e}")))?;
+        self.rng = goals;
+        self.sim.set_rng(slip);
+        Ok(())
+    }
+
     /// Starts an episode: the rover at rest at the start cell's centre (or `options.start`'s) with the
     /// field's start heading, the goal `options.goal` or one drawn from the goal set.
     pub fn reset(&mut self, options: ResetOptions) -> Result<SimObservation, Error> {

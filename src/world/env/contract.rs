@@ -162,6 +162,10 @@ pub trait Env: GoalReward {
     fn sensing(&self) -> Option<&SensingConfig> {
         None
     }
+    /// The rover's continuous pose, in a world that has one (the physics world); `None` on the grid.
+    fn pose(&self) -> Option<crate::world::physics::Pose2d> {
+        None
+    }
     /// Fields behind this env: one for a world, a [pool](super::PoolEnv)'s count for a pool.
     fn fields(&self) -> usize {
         1

@@ -60,6 +60,28 @@ impl GridEnv {
         self
     }
 
+    /// Where the episode under way stands — the agent, the goal, the moves made, what was sensed and the
+    /// random stream — as bytes, from which [`GridEnv::set_episode_state`] takes it up again exactly (an
+    /// env of the same terrain and settings).
+    pub fn episode_state(&self) -> Vec<u8> {
+        let state = (&self.rng, self.agent, self.goal, self.steps, &self.belief);
+        postcard::to_allocvec(&state).expect("an episode serialises")
+    }
+
+    /// Takes up the episode [`GridEnv::episode_state`] saved.
+    pub fn set_episode_state(&mut self, state: &[u8]) -> Result<(), Error> {
+        let bad = |why: String| Error::Config(format!("not a saved grid episode: {why}"));
+        let (rng, agent, goal, steps, belief): (ChaCha8Rng, Cell, Cell, u32, Belief) =
+            postcard::from_bytes(state).map_err(|e| bad(e.to_string()))?;
+        let g = &self.task.terrain.grid;
+        let fits = |c: Cell| c.x < g.width() && c.y < g.height();
+        if !(fits(agent) && fits(goal)) || belief.len() != g.len() {
+            return Err(bad("it was saved on another map".into()));
+        }
+        (self.rng, self.agent, self.goal, self.steps, self.belief) = (rng, agent, goal, steps, belief);
+        Ok(())
+    }
+
     /// Whether the sensor runs.
     fn senses(&self) -> bool {
         self.keep_belief || self.encoding == ObsEncoding::Local

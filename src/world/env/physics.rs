@@ -136,6 +136,10 @@ impl Env for PhysicsEnv {
         EnvKind::Physics
     }
 
+    fn pose(&self) -> Option<Pose2d> {
+        Some(self.sim().pose())
+    }
+
     fn task(&self) -> &Task {
         &self.task
     }

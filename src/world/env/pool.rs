@@ -109,6 +109,10 @@ impl Env for PoolEnv {
         self.envs[self.current].sensing()
     }
 
+    fn pose(&self) -> Option<crate::world::physics::Pose2d> {
+        self.envs[self.current].pose()
+    }
+
     fn fields(&self) -> usize {
         self.envs.len()
     }

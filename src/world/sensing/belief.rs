@@ -18,7 +18,7 @@ pub enum Knowledge {
 }
 
 /// The belief map of one episode over a `width × height` map.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Belief {
     width: u16,
     height: u16,
@@ -27,6 +27,16 @@ pub struct Belief {
 }
 
 impl Belief {
+    /// Cells of the map it covers.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether it covers no cell (never: a map has at least one).
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
     /// Every cell of a `width × height` map unknown.
     pub fn new(width: u16, height: u16) -> Self {
         Self { width, height, cells: vec![Knowledge::Unknown; width as usize * height as usize], known: 0 }
