@@ -1,14 +1,14 @@
 //! Evaluates a saved policy and draws the map with each goal's outcome: `S` start, `#` obstacle,
 //! `o` success, `x` collision, `t` timeout.
 //!
-//! `cargo run --release --example failures -- runs/gdh-dqn-paper-10x10-s0`
+//! `cargo run --release --example failures -- runs/gdh-dqn-one-hot-paper-10x10-s0`
 
 use marsnav::usecase::{EvalSpec, eval_policy, policy_terrain};
 use marsnav::world::Cell;
 use marsnav::world::env::Outcome;
 
 fn main() -> Result<(), marsnav::Error> {
-    let dir = std::env::args().nth(1).unwrap_or_else(|| "runs/gdh-dqn-paper-10x10-s0".into());
+    let dir = std::env::args().nth(1).unwrap_or_else(|| "runs/gdh-dqn-one-hot-paper-10x10-s0".into());
     let dir = std::path::Path::new(&dir);
     let terrain = policy_terrain(dir)?;
     let (summary, report) = eval_policy(dir, &EvalSpec { terrain: Some(terrain.clone()), ..EvalSpec::default() })?;

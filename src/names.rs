@@ -1,7 +1,7 @@
 //! Named choices: an enum whose variants each have one name, used alike on the command line (clap), in
 //! files (serde), in reports (`Display`) and in code that parses a name (`FromStr`).
 //!
-//! [`named!`](crate::names::named) declares such an enum from one table of variants and names, so that
+//! `named!` declares such an enum from one table of variants and names, so that
 //! no name is written twice: `ALL`, `name()`, `Display`, `FromStr` (an unknown name is refused with the
 //! valid ones), `Serialize`/`Deserialize` as the name, and `clap::ValueEnum` (so that `--help` lists the
 //! names and clap refuses a wrong one with its suggestion).

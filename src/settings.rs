@@ -122,7 +122,7 @@ const MOVED: [(&str, &str, &str); 4] = [
 ];
 
 /// A configuration written by an earlier release, rewritten with today's keys (`None` if it needs
-/// nothing, [`MOVED`]); a key already at its new place wins.
+/// nothing; the moved keys are listed in this module's source); a key already at its new place wins.
 pub fn migrate(text: &str) -> Option<String> {
     let mut root: toml::Table = toml::from_str(text).ok()?;
     let mut moved = false;
@@ -137,7 +137,7 @@ pub fn migrate(text: &str) -> Option<String> {
     moved.then(|| toml::to_string(&root).expect("a parsed table serialises"))
 }
 
-/// Where an earlier release's `--set` key lives now, if it moved ([`MOVED`]).
+/// Where an earlier release's `--set` key lives now, if it moved.
 pub fn moved_key(key: &str) -> Option<String> {
     let (from, name) = key.split_once('.')?;
     MOVED.iter().find(|(f, k, _)| *f == from && *k == name).map(|(_, k, to)| format!("{to}.{k}"))

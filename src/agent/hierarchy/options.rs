@@ -123,7 +123,7 @@ impl OptionStack {
     }
 
     /// The goal of level 0 for the agent of `obs` heading for `obs.goal`: ends the options that are over
-    /// ([`OptionStack::end_finished`]), appending them to `ended` innermost first, then chooses new
+    /// (`end_finished`: subgoal reached, out of decisions, or a loop), appending them to `ended` innermost first, then chooses new
     /// subgoals from the top down as needed.
     pub fn target(
         &mut self,
