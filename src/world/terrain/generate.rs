@@ -46,6 +46,7 @@ use serde::{Deserialize, Serialize};
 use super::field::{Crater, CraterObstacle, Field, Point, Rock, SandPatch, cell_centre};
 use super::raster::RasterConfig;
 use super::rocks::RockSizes;
+use super::units::{LandingModel, UnitMap, UnitModel, clear_landing_zone, place_start};
 use crate::error::Error;
 use crate::world::Cell;
 
@@ -178,6 +179,10 @@ pub struct GeneratorConfig {
     pub craters: CraterModel,
     /// Sand.
     pub sand: SandModel,
+    /// Rocky units among plains (off: the rock abundance is the same everywhere).
+    pub units: UnitModel,
+    /// The landing zone and where the start goes.
+    pub landing: LandingModel,
 }
 
 impl Default for GeneratorConfig {
@@ -189,6 +194,8 @@ impl Default for GeneratorConfig {
             rocks: RockModel::default(),
             craters: CraterModel::default(),
             sand: SandModel::default(),
+            units: UnitModel::default(),
+            landing: LandingModel::default(),
         }
     }
 }
@@ -198,7 +205,7 @@ impl Default for GeneratorConfig {
 pub struct Preset {
     /// Its name on the command line.
     pub name: &'static str,
-    /// Rock abundance k.
+    /// Rock abundance k (the field's mean, with units).
     pub abundance: f64,
     /// Craters ≥ 6 m per km².
     pub crater_density: f64,
@@ -206,7 +213,14 @@ pub struct Preset {
     pub sand_cover: f64,
     /// Where the abundance comes from.
     pub source: &'static str,
+    /// Whether the ground is dense enough to come in rocky units among plains, with a cleared landing
+    /// zone and the start in the largest free region ([`UnitModel`], [`LandingModel`]): evenly spread,
+    /// its rocks would wall the start in.
+    pub dense: bool,
 }
+
+/// The landing zone's radius of the dense presets, m: about the area a landing's blast clears.
+pub const DENSE_LANDING_ZONE_M: f64 = 9.0;
 
 /// The site presets.
 pub const PRESETS: [Preset; 5] = [
@@ -216,6 +230,7 @@ pub const PRESETS: [Preset; 5] = [
         crater_density: 30.0,
         sand_cover: 0.05,
         source: "Phoenix landing site, ≈ 2 % (Golombek et al. 2008, JGR 113)",
+        dense: false,
     },
     Preset {
         name: "insight",
@@ -223,6 +238,7 @@ pub const PRESETS: [Preset; 5] = [
         crater_density: 150.0,
         sand_cover: 0.15,
         source: "InSight, Homestead hollow, ≈ 1–3 % (Golombek et al. 2020, Nat. Commun. 11)",
+        dense: false,
     },
     Preset {
         name: "gusev",
@@ -230,6 +246,7 @@ pub const PRESETS: [Preset; 5] = [
         crater_density: 100.0,
         sand_cover: 0.1,
         source: "Spirit, Gusev crater plains, ≈ 5 % (Golombek et al. 2006, JGR 111)",
+        dense: false,
     },
     Preset {
         name: "jezero",
@@ -237,6 +254,7 @@ pub const PRESETS: [Preset; 5] = [
         crater_density: 60.0,
         sand_cover: 0.1,
         source: "Perseverance, Jezero crater floor, ≈ 15–20 % in its rocky units",
+        dense: true,
     },
     Preset {
         name: "pathfinder",
@@ -244,6 +262,7 @@ pub const PRESETS: [Preset; 5] = [
         crater_density: 40.0,
         sand_cover: 0.05,
         source: "Mars Pathfinder, Ares Vallis, ≈ 19 % (Golombek et al. 1999, JGR 104)",
+        dense: true,
     },
 ];
 
@@ -259,7 +278,17 @@ impl GeneratorConfig {
         cfg.rocks.abundance = p.abundance;
         cfg.craters.density = p.crater_density;
         cfg.sand.cover = p.sand_cover;
+        if p.dense {
+            cfg.units.enabled = true;
+            cfg.landing = LandingModel { zone_radius: DENSE_LANDING_ZONE_M, largest_region: true };
+        }
         Ok(cfg)
+    }
+
+    /// The rocky units of field `seed`, as the generator draws them; `None` when units are off.
+    pub fn unit_map(&self, seed: u64) -> Option<UnitMap> {
+        let [w, h] = self.cells;
+        self.units.enabled.then(|| UnitMap::draw(&self.units, w, h, self.cell_size, &mut stream(seed, 6)))
     }
 
     /// Checks ranges; the error names the setting.
@@ -320,7 +349,8 @@ impl GeneratorConfig {
         if !(0.0 <= s.slip_min && s.slip_min <= s.slip_max && s.slip_max <= 1.0) {
             return bad("sand.slip_min and sand.slip_max must satisfy 0 ≤ slip_min ≤ slip_max ≤ 1".into());
         }
-        Ok(())
+        self.units.validate(r.abundance)?;
+        self.landing.validate()
     }
 }
 
@@ -412,29 +442,15 @@ pub fn generate(cfg: &GeneratorConfig, seed: u64, raster: &RasterConfig, name: &
         });
     }
 
-    // Rocks of the plains.
-    let mut rng = stream(seed, 1);
+    // Rocks: one population at the preset's abundance, or one per unit, each kept inside its own.
     let m = &cfg.rocks;
-    match m.placement {
-        Placement::Uniform => {
-            draw_rocks(&mut rng, m.abundance, area, m, |u| Some([u() * sx, u() * sy]), &mut field.rocks);
-        }
-        Placement::Clustered => {
-            let sizes = RockSizes::new(m.abundance, m.d_min, m.d_max);
-            let parents = ((sizes.per_m2 * area / m.cluster_size).round() as usize).max(1);
-            let centres: Vec<[f64; 2]> =
-                (0..parents).map(|_| [rng.random_range(0.0..sx), rng.random_range(0.0..sy)]).collect();
-            let normal = Normal::new(0.0, m.cluster_radius).expect("a positive radius");
-            let mut offsets = stream(seed, 4);
-            // Offsets wrap around the field's edges so that clusters near them keep their rocks and the
-            // density stays uniform on average.
-            let place = |u: &mut dyn FnMut() -> f64| {
-                let p = centres[((u() * parents as f64) as usize).min(parents - 1)];
-                let x = (p[0] + normal.sample(&mut offsets)).rem_euclid(sx);
-                let y = (p[1] + normal.sample(&mut offsets)).rem_euclid(sy);
-                Some([x, y])
-            };
-            draw_rocks(&mut rng, m.abundance, area, m, place, &mut field.rocks);
+    match cfg.unit_map(seed) {
+        None => place_rocks(&mut stream(seed, 1), seed, m.abundance, [sx, sy], m, &|_| true, &mut field.rocks),
+        Some(units) => {
+            let (rocky, plains) = cfg.units.abundances(m.abundance);
+            place_rocks(&mut stream(seed, 1), seed, rocky, [sx, sy], m, &|p| units.rocky_at(p), &mut field.rocks);
+            let plain = |p: [f64; 2]| !units.rocky_at(p);
+            place_rocks(&mut stream(seed, 7), seed, plains, [sx, sy], m, &plain, &mut field.rocks);
         }
     }
 
@@ -474,9 +490,49 @@ pub fn generate(cfg: &GeneratorConfig, seed: u64, raster: &RasterConfig, name: &
         field.sand.push(SandPatch { vertices, slip });
     }
 
+    let start = place_start(&field, start, &cfg.landing, raster);
+    field.start.position = cell_centre(start, field.cell_size);
+    clear_landing_zone(&mut field, start, cfg.landing.zone_radius);
     clear_start(&mut field, start, raster);
     field.validate(name)?;
     Ok(field)
+}
+
+/// Rocks of abundance `k` over a field of `size` metres, placed as `m` says, kept where `keep` holds
+/// (a unit's own ground).
+fn place_rocks(
+    rng: &mut ChaCha8Rng,
+    seed: u64,
+    k: f64,
+    size: [f64; 2],
+    m: &RockModel,
+    keep: &dyn Fn([f64; 2]) -> bool,
+    out: &mut Vec<Rock>,
+) {
+    let [sx, sy] = size;
+    let area = sx * sy;
+    match m.placement {
+        Placement::Uniform => {
+            draw_rocks(rng, k, area, m, |u| Some([u() * sx, u() * sy]).filter(|&p| keep(p)), out);
+        }
+        Placement::Clustered => {
+            let sizes = RockSizes::new(k, m.d_min, m.d_max);
+            let parents = ((sizes.per_m2 * area / m.cluster_size).round() as usize).max(1);
+            let centres: Vec<[f64; 2]> =
+                (0..parents).map(|_| [rng.random_range(0.0..sx), rng.random_range(0.0..sy)]).collect();
+            let normal = Normal::new(0.0, m.cluster_radius).expect("a positive radius");
+            let mut offsets = stream(seed, 4);
+            // Offsets wrap around the field's edges so that clusters near them keep their rocks and the
+            // density stays uniform on average.
+            let place = |u: &mut dyn FnMut() -> f64| {
+                let p = centres[((u() * parents as f64) as usize).min(parents - 1)];
+                let x = (p[0] + normal.sample(&mut offsets)).rem_euclid(sx);
+                let y = (p[1] + normal.sample(&mut offsets)).rem_euclid(sy);
+                Some([x, y]).filter(|&p| keep(p))
+            };
+            draw_rocks(rng, k, area, m, place, out);
+        }
+    }
 }
 
 /// Removes the rocks and craters that would block the start cell under `raster`'s margin.

@@ -15,6 +15,7 @@ mod raster;
 mod rocks;
 mod source;
 mod survey;
+mod units;
 
 pub use ascii::{parse_ascii, write_ascii};
 pub use budget::{BYTES_PER_CELL, LARGE_FIELD_CELLS, check_cells, machine_memory};
@@ -22,9 +23,12 @@ pub use field::{
     ASCII_ROCK_SEED, Crater, CraterObstacle, FIELD_FORMAT, FIELD_VERSION, Field, Obstacle, ObstacleSource,
     PRETTY_MAX_ITEMS, Point, Rock, SandMap, SandPatch, StartPose, cell_centre,
 };
-pub use generate::{CraterModel, GeneratorConfig, PRESETS, Placement, Preset, RockModel, SandModel, generate};
+pub use generate::{
+    CraterModel, DENSE_LANDING_ZONE_M, GeneratorConfig, PRESETS, Placement, Preset, RockModel, SandModel, generate,
+};
 pub use map::{CELL_SIZE_M, Terrain};
 pub use raster::{RasterConfig, rasterise};
 pub use rocks::{RockSizes, abundance_from_fraction, cumulative_area_fraction, golombek_rapp_q, number_density};
 pub use source::{BUNDLED, DEFAULT_TERRAIN, GenSpec, parse_cells};
 pub use survey::{Survey, area_fraction_at_least, polygon_area, rock_diameter, survey};
+pub use units::{LandingModel, UnitMap, UnitModel, clear_landing_zone, largest_region_cell, place_start};
