@@ -11,17 +11,17 @@ use marsnav::output::eval_figures;
 use marsnav::train::{Algo, Quiet, TrainConfig};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::ObsEncoding;
-use marsnav::world::terrain::GenSpec;
 
 fn main() -> Result<(), marsnav::Error> {
     let mut cfg = TrainConfig::defaults_for(ObsEncoding::Local);
     cfg.algo = Algo::GdhDqn;
     cfg.episodes = 1_500;
     cfg.record.enabled = false;
-    // A pool of 50 generated 12×12 fields (seeds 0–49), a new one every 10 episodes.
-    cfg.pool.fields = "gen:gusev:12x12:0-49".into();
+    // A pool of 50 generated 12×12 gusev fields and 25 dense 16×16 jezero ones, a new one every 10
+    // episodes: a local observation is the same on every size.
+    cfg.pool.fields = vec!["gen:gusev:12x12:0-49".into(), "gen:jezero:16x16:0-24".into()];
     cfg.pool.episodes_per_field = 10;
-    let first = GenSpec::parse(&cfg.pool.fields)?.expect("a generator spec").terrain(&cfg.physics.raster)?;
+    let first = usecase::field_set(&cfg.pool.fields, &cfg.physics.raster)?.fields.swap_remove(0);
     let out = std::env::temp_dir().join("marsnav-perception-example");
     let spec = RunSpec { terrain: first, config: cfg.resolve()?, out: out.clone() };
     let (summary, _) = usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false))?;

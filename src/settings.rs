@@ -169,3 +169,23 @@ pub fn merge(base: &mut toml::Value, over: toml::Value) {
         (slot, v) => *slot = v,
     }
 }
+
+/// A list of strings that a setting or a request may give as one string (as settings that took one
+/// value in earlier releases did) or as a list: `#[serde(deserialize_with = "one_or_many")]`. A binary
+/// encoding (the training state) is not self-describing and holds the list as written.
+pub(crate) fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error> {
+    if !d.is_human_readable() {
+        return <Vec<String> as serde::Deserialize>::deserialize(d);
+    }
+    #[derive(serde::Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(String),
+        Many(Vec<String>),
+    }
+    Ok(match <OneOrMany as serde::Deserialize>::deserialize(d)? {
+        OneOrMany::One(s) if s.is_empty() => Vec::new(),
+        OneOrMany::One(s) => vec![s],
+        OneOrMany::Many(v) => v,
+    })
+}

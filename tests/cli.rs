@@ -525,7 +525,21 @@ fn terrain_generate_and_show() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let cfg = std::fs::read_to_string(d.path().join("p/config.toml")).unwrap();
-    assert!(cfg.contains("fields = \"gen:phoenix:10x10:1-3\""), "{cfg}");
+    assert!(cfg.contains("fields = [\"gen:phoenix:10x10:1-3\"]"), "{cfg}");
+    // --terrain repeats: every field named joins one pool, and the run says so.
+    let o = marsnav(
+        &["train", "--algo", "dqn", "--terrain", "paper-10x10", "--terrain", "gen:phoenix:10x10:1-2"]
+            .into_iter()
+            .chain(["--episodes", "20", "--out", "m", "--json"])
+            .collect::<Vec<_>>(),
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (&s["terrain"], &s["fields"]),
+        (&serde_json::json!("paper-10x10 + gen:phoenix:10x10:1-2"), &serde_json::json!(3))
+    );
 }
 
 #[test]

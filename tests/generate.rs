@@ -113,6 +113,18 @@ fn a_pool_draws_a_new_field_per_batch_and_keeps_it_for_evaluations() {
     assert_eq!(env.field(), current, "an evaluation stays on the field");
     let other = GenSpec::parse("gen:gusev:12x10:0").unwrap().unwrap().terrain(&RasterConfig::default()).unwrap();
     let first = GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap().terrain(&RasterConfig::default()).unwrap();
-    let err = PoolEnv::new(vec![grid(first), grid(other)], 5, 1).err().unwrap().to_string();
-    assert!(err.contains("share size and start"), "{err}");
+    let err = PoolEnv::new(vec![grid(first.clone()), grid(other.clone())], 5, 1).err().unwrap().to_string();
+    assert!(err.contains("map-bound observation needs fields of one size"), "{err}");
+    // A local observation is the same length on every map: fields of several sizes pool.
+    let local = |t: Terrain| {
+        Box::new(GridEnv::new(t, 0).unwrap().with_encoding(marsnav::world::env::ObsEncoding::Local)) as Box<dyn Env>
+    };
+    let mut mixed = PoolEnv::new(vec![local(first), local(other)], 1, 1).unwrap();
+    assert_eq!(mixed.largest_task().terrain.grid.width(), 12);
+    let mut widths = std::collections::BTreeSet::new();
+    for _ in 0..20 {
+        mixed.reset(ResetOptions::default()).unwrap();
+        widths.insert(mixed.task().terrain.grid.width());
+    }
+    assert_eq!(widths.into_iter().collect::<Vec<_>>(), [10, 12], "both sizes drawn");
 }

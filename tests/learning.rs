@@ -88,7 +88,7 @@ fn practice_episodes_draw_hard_goals_and_stay_out_of_the_training_figures() {
     let terrain = Terrain::bundled("paper-10x10").unwrap();
     let env = GridEnv::new(terrain, 0).unwrap();
     let task = marsnav::world::env::Env::task(&env);
-    let grid = &task.terrain.grid;
+    let grid = &marsnav::world::CellFrame::of(&task.terrain.grid);
     let hard = task.goals[7];
     let mut estimate = vec![1.0f32; grid.len()];
     estimate[grid.index(hard)] = 0.0;

@@ -139,7 +139,7 @@ fn quick_local(algo: Algo, episodes: u64) -> TrainConfig {
     cfg.episodes = episodes;
     cfg.eval_every = 0;
     cfg.record.enabled = false;
-    cfg.pool.fields = "gen:gusev:10x10:0-49".into();
+    cfg.pool.fields = vec!["gen:gusev:10x10:0-49".into()];
     cfg.pool.episodes_per_field = 10;
     cfg
 }
@@ -186,6 +186,38 @@ fn a_local_policy_drives_fields_and_maps_it_never_saw_and_a_map_bound_one_refuse
             .unwrap_err()
             .to_string();
     assert!(err.contains("10×10"), "{err}");
+}
+
+#[test]
+fn a_pool_of_several_presets_and_sizes_trains_one_local_policy_evaluated_on_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let request = |obs, out: &str| usecase::TrainRequest {
+        obs: Some(obs),
+        algo: Some(Algo::GdhDqn),
+        episodes: Some(500),
+        terrain: vec!["gen:gusev:10x10:0-19".into(), "gen:jezero:14x12:0-19".into()],
+        set: ["eval_every=0", "record.enabled=false", "pool.episodes_per_field=10", "pool.eval_fields=6"]
+            .map(String::from)
+            .to_vec(),
+        out: Some(dir.path().join(out)),
+        ..usecase::TrainRequest::default()
+    };
+    let spec = request(ObsEncoding::Local, "mixed").start(dir.path()).unwrap();
+    let (summary, _) = usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.terrain, "gen:gusev:10x10:0-19 + gen:jezero:14x12:0-19");
+    let set = summary.eval_set.clone().unwrap();
+    assert_eq!((set.fields, set.specs().len()), (6, 2), "both specs evaluated: {set:?}");
+    assert!(set.specs()[0].starts_with("gen:gusev:10x10:0-") && set.specs()[1].starts_with("gen:jezero:14x12:0-"));
+    eprintln!("mixed pool: {:?}", summary.eval);
+    assert!(summary.eval.success_rate >= 0.8, "a mixed pool learns: {:?}", summary.eval);
+    // The policy's own set gives the summary's figures again.
+    let (again, _) = usecase::eval_fields(&Agent::Policy(spec.out.clone()), &FieldSetSpec::default()).unwrap();
+    assert_eq!(again.fields.len(), 6);
+    assert_eq!(again.pooled.success_rate, summary.eval.success_rate);
+    // A map-bound observation cannot span two sizes: one line says so and what to pass.
+    let coords = request(ObsEncoding::Coords, "coords").spec(dir.path()).unwrap();
+    let err = usecase::check_run(&coords).unwrap_err().to_string();
+    assert!(err.contains("mixes sizes") && err.contains("--obs local") && !err.contains('\n'), "{err}");
 }
 
 #[test]

@@ -48,7 +48,8 @@ def train(config: Mapping[str, Any]) -> Dict[str, Any]:
 
     ``config`` holds the command's flags by name (``algo``, ``terrain``, ``obs``, ``env``, ``levels``,
     ``episodes``, ``seed``, ``config`` (a TOML file), ``out`` (the run folder; one that holds a run is
-    refused unless ``overwrite`` is true), ``set`` (a list of ``KEY=VALUE`` strings)); every other key is a
+    refused unless ``overwrite`` is true), ``set`` (a list of ``KEY=VALUE`` strings)); ``terrain`` is one
+    string or a list of them (a pool of every field they name, sizes mixed under ``obs="local"``); every other key is a
     setting, dotted (``"dqn.gamma": 0.9``) or nested (``"dqn": {"gamma": 0.9}``), read by the library
     into its own request type. The run folder is written exactly as the command line writes it, without
     a recording. The GIL is released while training; Ctrl-C stops the run with its checkpoint saved and

@@ -56,10 +56,11 @@ pub(super) struct TrainArgs {
     #[arg(long, value_parser = parse_levels)]
     pub(super) levels: Option<Levels>,
     /// Terrain file (ASCII grid, or a continuous field as .json), generator spec gen:PRESET[:WxH][:SEED]
-    /// (SEED may be a range A-B: a pool of fields, a new one every pool.episodes_per_field episodes), or
-    /// bundled terrain name (paper-10x10, paper-20x20, paper-20x30)
+    /// (SEED may be a range A-B: a pool of fields, a new one every pool.episodes_per_field episodes),
+    /// bundled terrain name (paper-10x10, paper-20x20, paper-20x30) or pool file (.toml of [[fields]]);
+    /// repeat it to train on a pool of every field named
     #[arg(long)]
-    pub(super) terrain: Option<String>,
+    pub(super) terrain: Vec<String>,
     /// World to train in [default: grid, or the config file's]
     #[arg(long)]
     pub(super) env: Option<EnvKind>,

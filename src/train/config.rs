@@ -42,8 +42,11 @@ impl Default for RecordConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PoolConfig {
-    /// A generator spec with a seed range, `gen:PRESET:WxH:A-B`; empty: train on the terrain alone.
-    pub fields: String,
+    /// The pool's fields: generator specs (a seed range `gen:PRESET:WxH:A-B` gives a field per seed),
+    /// terrain files and bundled names, their fields together; empty: train on the terrain alone. One
+    /// string is read as a list of one.
+    #[serde(deserialize_with = "crate::settings::one_or_many")]
+    pub fields: Vec<String>,
     /// Training episodes on one field before the next is drawn.
     pub episodes_per_field: u64,
     /// Fields every evaluation runs on: the pool's first this many (0: every field of the pool).
@@ -55,7 +58,7 @@ pub struct PoolConfig {
 
 impl Default for PoolConfig {
     fn default() -> Self {
-        Self { fields: String::new(), episodes_per_field: 100, eval_fields: 20, eval_goals: 50 }
+        Self { fields: Vec::new(), episodes_per_field: 100, eval_fields: 20, eval_goals: 50 }
     }
 }
 

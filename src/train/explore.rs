@@ -6,6 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::agent::Dqn;
 use crate::agent::hierarchy::{Chooser, SubgoalSpace};
+use crate::world::CellFrame;
 use crate::world::env::{Env, Observation};
 
 /// ε-greedy subgoals of the high levels during training.
@@ -18,6 +19,8 @@ pub(super) struct Explore<'a> {
     /// [`HierConfig::explore_novelty`](crate::agent::hierarchy::HierConfig::explore_novelty).
     pub(super) novelty: f64,
     pub(super) visits: &'a [u32],
+    /// The numbering of `visits`: every field of a pool's by position.
+    pub(super) frame: &'a CellFrame,
     /// Each high level's action space, level 1 first.
     pub(super) spaces: &'a [SubgoalSpace],
     pub(super) weight: &'a mut Vec<f64>,
@@ -35,8 +38,7 @@ impl Chooser for Explore<'_> {
             return self.agents[level].greedy_masked(self.x, valid);
         }
         let pool = if fresh.contains(&true) { fresh } else { valid };
-        let grid = &self.env.task().terrain.grid;
-        self.spaces[level - 1].novelty_weights(grid, obs.agent, pool, self.visits, self.novelty, self.weight);
+        self.spaces[level - 1].novelty_weights(self.frame, obs.agent, pool, self.visits, self.novelty, self.weight);
         self.agents[level].explore_weighted(self.x, valid, self.weight, self.rng)
     }
 

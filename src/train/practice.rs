@@ -4,7 +4,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::world::{Cell, Grid};
+use crate::world::{Cell, CellFrame};
 
 /// Practice episodes: a share of the training episodes draws its goal towards the goals the run reaches
 /// least often, instead of uniformly from the task's goal set (a curriculum over goals), and may start
@@ -51,9 +51,9 @@ impl PracticeConfig {
     }
 
     /// A practice goal among `goals`: drawn with weight `1 − s` (at least [`floor`](Self::floor)), `s`
-    /// the goal's running success estimate in `estimate` (per cell of `grid`; 0 for a goal never tried).
-    pub fn goal(&self, goals: &[Cell], grid: &Grid, estimate: &[f32], rng: &mut impl rand::Rng) -> Cell {
-        let weight = |c: &Cell| (1.0f32 - estimate[grid.index(*c)]).max(self.floor) as f64;
+    /// the goal's running success estimate in `estimate` (per slot of `frame`; 0 for a goal never tried).
+    pub fn goal(&self, goals: &[Cell], frame: &CellFrame, estimate: &[f32], rng: &mut impl rand::Rng) -> Cell {
+        let weight = |c: &Cell| (1.0f32 - estimate[frame.index(*c)]).max(self.floor) as f64;
         let total: f64 = goals.iter().map(weight).sum();
         let mut r = rng.random_range(0.0..total);
         for c in goals {
@@ -79,9 +79,9 @@ impl PracticeConfig {
         }
     }
 
-    /// Moves `goal`'s estimate in `estimate` towards an episode's outcome on it.
-    pub fn update(&self, estimate: &mut [f32], grid: &Grid, goal: Cell, success: bool) {
-        let s = &mut estimate[grid.index(goal)];
+    /// Moves `goal`'s estimate in `estimate` (per slot of `frame`) towards an episode's outcome on it.
+    pub fn update(&self, estimate: &mut [f32], frame: &CellFrame, goal: Cell, success: bool) {
+        let s = &mut estimate[frame.index(goal)];
         *s += self.rate * (success as u8 as f32 - *s);
     }
 }

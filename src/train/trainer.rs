@@ -21,7 +21,7 @@ use crate::agent::replay::{ReplayBuffer, Sample, Transition};
 use crate::agent::{Batch, Dqn, HighLearningKind, Recipe};
 use crate::error::Error;
 use crate::world::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
-use crate::world::{Cell, Grid};
+use crate::world::{Cell, CellFrame, Grid};
 
 /// The learners of every level and what the loop keeps between moves.
 pub(super) struct Trainer<'c> {
@@ -58,6 +58,8 @@ pub(super) struct Parts {
     pub(super) turned_replay: bool,
     /// Each high level's action space, level 1 first.
     pub(super) spaces: Vec<SubgoalSpace>,
+    /// The numbering of the per-cell figures (visits, goal estimates): by position over every field.
+    pub(super) frame: CellFrame,
 }
 
 /// What the episode under way has made so far, committed to the replay buffers as its levels' episodes
@@ -124,20 +126,22 @@ impl<'c> Trainer<'c> {
             })
             .collect();
         let low = Dqn::new(&cfg.dqn, obs_dim, env.n_actions(), &mut rng);
-        let (lo, hi) = low_value_range(cfg, recipe, env.task());
+        let (lo, hi) = low_value_range(cfg, recipe, env.largest_task());
         let mut agents = vec![if cfg.dqn.clip_targets { low.with_value_range(lo, hi) } else { low }];
         for (level, how) in (1..spec.levels).zip(&learning) {
             let agent = Dqn::new(&cfg.high, obs_dim, spec.space(level).n_actions(), &mut rng);
             let (lo, hi) = how.value_range(cfg.high.gamma);
             agents.push(if cfg.high.clip_targets { agent.with_value_range(lo, hi) } else { agent });
         }
-        let cells = env.task().terrain.grid.len();
+        let frame = CellFrame::covering((0..env.fields()).map(|i| &env.field_task(i).terrain.grid));
+        let cells = frame.len();
         let virtual_options = recipe.high == HighLearningKind::Hindsight && high > 0 && cfg.hier.virtual_fraction > 0.0;
         let parts = Parts {
             recipe,
             virtual_options,
             turned_replay: cfg.local.turns_replay(cfg.obs),
             spaces: spec.spaces.clone(),
+            frame,
         };
         let st = RunLog {
             buffer: ReplayBuffer::new(cfg.dqn.buffer_size),
@@ -242,8 +246,8 @@ impl<'c> Trainer<'c> {
             return (false, ResetOptions::default());
         }
         let task = env.task();
-        let (goals, grid) = (&task.goals, &task.terrain.grid);
-        let goal = p.goal(goals, grid, &self.st.goal_success, &mut self.st.rng);
+        let goals = &task.goals;
+        let goal = p.goal(goals, &self.parts.frame, &self.st.goal_success, &mut self.st.rng);
         let start = p.random_start.then(|| p.start(goals, task.terrain.start, goal, &mut self.st.rng));
         (true, ResetOptions { goal: Some(goal), start, ..ResetOptions::default() })
     }
@@ -262,6 +266,9 @@ impl<'c> Trainer<'c> {
     ) -> Result<(Outcome, u32, Cell), Error> {
         let mut obs = env.reset(reset)?;
         self.episode.grid.clone_from(&env.task().terrain.grid);
+        let (w, h) = (self.episode.grid.width(), self.episode.grid.height());
+        self.stack.fit_map(w, h);
+        self.parts.spaces.iter_mut().for_each(|s| *s = s.on_map(w, h));
         self.stack.begin();
         self.episode.subgoals = SubgoalCount::default();
         if let Some(s) = sink.as_deref_mut() {
@@ -279,6 +286,7 @@ impl<'c> Trainer<'c> {
                 rng: &mut self.st.rng,
                 novelty: self.cfg.hier.explore_novelty,
                 visits: &self.st.visits,
+                frame: &self.parts.frame,
                 spaces: &self.parts.spaces,
                 weight: &mut self.scratch.weight,
             };
@@ -300,7 +308,7 @@ impl<'c> Trainer<'c> {
             let (next, next_view) = (step.obs.agent, step.obs.view);
             self.episode.moves.push(Transition { obs: low_obs, action: action as u32, next, next_view, info });
             self.st.env_steps += 1;
-            self.st.visits[self.episode.grid.index(step.obs.agent)] += 1;
+            self.st.visits[self.parts.frame.index(step.obs.agent)] += 1;
             self.learn_level(&*env, 0, self.st.env_steps);
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
@@ -327,10 +335,10 @@ impl<'c> Trainer<'c> {
         goal: Cell,
         epsilon: f64,
     ) -> Option<WindowStats> {
-        let (cfg, st, grid) = (self.cfg, &mut self.st, &self.episode.grid);
+        let (cfg, st, frame) = (self.cfg, &mut self.st, &self.parts.frame);
         st.episodes += 1;
         if !(practice && cfg.practice.random_start) {
-            cfg.practice.update(&mut st.goal_success, grid, goal, outcome == Outcome::Success);
+            cfg.practice.update(&mut st.goal_success, frame, goal, outcome == Outcome::Success);
         }
         if practice {
             st.practice_episodes += 1;

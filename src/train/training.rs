@@ -108,7 +108,8 @@ pub fn train_from(
 /// alone for the others.
 pub fn hierarchy_of(cfg: &TrainConfig, env: &dyn Env) -> Result<HierSpec, Error> {
     if cfg.algo.is_hierarchical() {
-        let mut spec = HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task())?;
+        // A pool of several sizes: resolved on its largest field, named on each field as it comes.
+        let mut spec = HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.largest_task())?;
         // A local policy knows only what it sensed: its subgoals are judged on its window.
         spec.on_view = cfg.obs == crate::world::env::ObsEncoding::Local;
         Ok(spec)

@@ -105,6 +105,7 @@ impl Trainer<'_> {
             s.batch.push(env, sample, sample.reward);
             // Judged on the field the option ran on, not the one in use now.
             let grid = &env.field_task(sample.field as usize).terrain.grid;
+            let space = space.on_map(grid.width(), grid.height());
             space.valid(&blocked_for(spec, grid, &sample.next), sample.next.agent, reach, &mut s.valid);
             s.batch.next_valid.extend_from_slice(&s.valid);
             if per_move {

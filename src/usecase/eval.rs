@@ -174,7 +174,7 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
     };
     let fields = match (&loaded, &own_set, spec.fields.is_empty()) {
         (_, _, false) => spec.fields.clone(),
-        (_, Some(set), true) => field_set(std::slice::from_ref(&set.terrain), &spec.physics.raster)?.fields,
+        (_, Some(set), true) => field_set(&set.specs(), &spec.physics.raster)?.fields,
         (Loaded::Policy(dir, c), None, true) => vec![terrain_of(dir, c.meta.terrain.clone())?],
         (Loaded::Planner(..), _, true) => return Err(Error::Config("a planner needs a terrain to run on".into())),
     };

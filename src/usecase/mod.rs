@@ -21,7 +21,7 @@ pub use crate::world::env::{MAX_EPISODES, draw_goals};
 pub use eval::{
     Agent, EvalSpec, EvalSummary, FieldEval, FieldSetSpec, FieldSetSummary, eval_fields, eval_policy, policy_terrain,
 };
-pub use fields::{FieldSet, field_set};
+pub use fields::{FieldSet, SPEC_SEPARATOR, expand_specs, field_set, is_pool_file, read_pool_file};
 pub use folder::{
     FolderKind, Found, MARKER, check as check_folder, check_report_dir, claim as claim_folder,
     inspect as inspect_folder,

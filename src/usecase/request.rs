@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::fields::field_set;
+use super::fields::{SPEC_SEPARATOR, expand_specs, field_set};
 use super::run::{RunSpec, default_out_dir};
 use crate::agent::hierarchy::Levels;
 use crate::error::Error;
@@ -39,9 +39,11 @@ pub struct TrainRequest {
     pub record: Option<bool>,
     /// Record every n-th training episode (`record.every`).
     pub record_every: Option<u64>,
-    /// Terrain file, bundled name or generator spec; a spec with a seed range trains on a pool of its
-    /// fields ([`DEFAULT_TERRAIN`] when `None`).
-    pub terrain: Option<String>,
+    /// Terrain files, bundled names, generator specs or pool files (one string or a list); several, a
+    /// spec with a seed range, or a pool file train on a pool of all their fields ([`DEFAULT_TERRAIN`]
+    /// when empty).
+    #[serde(deserialize_with = "crate::settings::one_or_many")]
+    pub terrain: Vec<String>,
     /// The run folder (a fresh one under the runs root when `None`, [`default_out_dir`]).
     pub out: Option<PathBuf>,
     /// Whether a run already in `out` is replaced; without it such a folder is refused.
@@ -100,18 +102,20 @@ impl TrainRequest {
     /// folder (for [`continue_run`](super::continue_run), which takes up what the folder holds).
     pub fn plan(&self, runs_root: &Path) -> Result<RunSpec, Error> {
         let mut config = self.config()?;
-        let name = self.terrain.as_deref().unwrap_or(DEFAULT_TERRAIN);
-        let (terrain, trained_on) = match GenSpec::parse(name)? {
-            Some(g) if g.last_seed.is_some() => {
-                config.pool.fields = name.to_string();
-                let first = field_set(&[name.to_string()], &config.physics.raster)?.fields.swap_remove(0);
-                (first, name.to_string())
-            }
-            _ => {
-                let t = Terrain::resolve(name, &config.physics.raster)?;
-                let shown = t.name.clone();
-                (t, shown)
-            }
+        let named = if self.terrain.is_empty() { vec![DEFAULT_TERRAIN.to_string()] } else { self.terrain.clone() };
+        let specs = expand_specs(&named)?;
+        let pool = match specs.as_slice() {
+            [one] => named.len() > 1 || one != &named[0] || GenSpec::parse(one)?.is_some_and(|g| g.last_seed.is_some()),
+            _ => true,
+        };
+        let (terrain, trained_on) = if pool {
+            let first = field_set(&specs, &config.physics.raster)?.fields.swap_remove(0);
+            config.pool.fields = specs;
+            (first, config.pool.fields.join(SPEC_SEPARATOR))
+        } else {
+            let t = Terrain::resolve(&specs[0], &config.physics.raster)?;
+            let shown = t.name.clone();
+            (t, shown)
         };
         let config = config.resolve()?;
         let out = self.out.clone().unwrap_or_else(|| default_out_dir(runs_root, &config, &trained_on));
@@ -138,7 +142,7 @@ mod tests {
             algo: Some(Algo::DqnHer),
             episodes: Some(7),
             set: vec!["dqn.adam.lr=0.002".into()],
-            terrain: Some("gen:gusev:30x30:0-3".into()),
+            terrain: vec!["gen:gusev:30x30:0-3".into()],
             out: Some("x".into()),
             ..TrainRequest::default()
         };
@@ -147,7 +151,7 @@ mod tests {
         assert_eq!(spec.config.algo, Algo::DqnHer);
         assert_eq!(spec.config.episodes, 7);
         assert_eq!(spec.config.dqn.adam.lr, 0.002);
-        assert_eq!(spec.config.pool.fields, "gen:gusev:30x30:0-3");
+        assert_eq!(spec.config.pool.fields, ["gen:gusev:30x30:0-3"]);
         assert_eq!(spec.out, PathBuf::from("x"));
         let bad = TrainRequest { set: vec!["dqn.nope=1".into()], ..TrainRequest::default() };
         assert!(bad.config().unwrap_err().to_string().contains("dqn.nope"));
@@ -174,7 +178,7 @@ mod tests {
         // The default folder names the learner, the observation and the pool.
         let pool = TrainRequest {
             obs: Some(ObsEncoding::Local),
-            terrain: Some("gen:gusev:10x10:0-3".into()),
+            terrain: vec!["gen:gusev:10x10:0-3".into()],
             ..TrainRequest::default()
         };
         let spec = pool.spec(d.path()).unwrap();

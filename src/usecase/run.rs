@@ -62,8 +62,20 @@ pub fn default_out_dir(root: &Path, cfg: &TrainConfig, trained_on: &str) -> Path
 }
 
 /// A terrain as a folder name: a generator spec without `gen:` and with its colons as dashes, a path
-/// by its file's stem, anything but letters, digits, `.`, `_` and `-` as a dash.
+/// by its file's stem, anything but letters, digits, `.`, `_` and `-` as a dash; the specs of a set
+/// ([`SPEC_SEPARATOR`](super::fields::SPEC_SEPARATOR)) each so, joined by `_`, the first two named and
+/// the others counted.
 pub fn slug(terrain: &str) -> String {
+    let parts: Vec<&str> = terrain.split(super::fields::SPEC_SEPARATOR).collect();
+    match parts.as_slice() {
+        [one] => slug_one(one),
+        [a, b] => format!("{}_{}", slug_one(a), slug_one(b)),
+        [a, b, rest @ ..] => format!("{}_{}_and-{}-more", slug_one(a), slug_one(b), rest.len()),
+        [] => unreachable!("split gives at least one part"),
+    }
+}
+
+fn slug_one(terrain: &str) -> String {
     let t = terrain.strip_prefix("gen:").unwrap_or(terrain);
     let t = if t.contains(['/', '\\']) {
         Path::new(t).file_stem().map_or(t.into(), |s| s.to_string_lossy())
@@ -119,13 +131,24 @@ fn world_of(spec: &RunSpec) -> Result<World, Error> {
         let env = make_env(c.env, spec.terrain.clone(), &c.physics, c.obs, &sensing, c.seed)?;
         return Ok(World { env, pool: None });
     }
-    if crate::world::terrain::GenSpec::parse(&c.pool.fields)?.is_none() {
-        return Err(Error::Config(format!(
-            "pool.fields: '{}' is not a generator spec gen:PRESET:WxH:A-B",
-            c.pool.fields
-        )));
+    let set = field_set(&c.pool.fields, &c.physics.raster)?.eval_first(c.pool.eval_fields as usize);
+    let sizes = |t: &Terrain| (t.grid.width(), t.grid.height());
+    if let Some(other) = set.fields.iter().find(|t| sizes(t) != sizes(&set.fields[0])) {
+        let (first, (w, h), (u, v)) = (&set.fields[0].name, sizes(&set.fields[0]), sizes(other));
+        let why = if c.obs.is_map_bound() {
+            Some("a map-bound observation needs fields of one size: train with --obs local")
+        } else if c.algo.is_hierarchical() && c.hier.action_space == crate::agent::hierarchy::ActionSpace::Map {
+            Some("subgoals over the whole map need fields of one size: use hier.action_space = \"window\"")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(Error::Config(format!(
+                "the pool mixes sizes ({first} is {w}×{h}, {} is {u}×{v}): {why}",
+                other.name
+            )));
+        }
     }
-    let set = field_set(std::slice::from_ref(&c.pool.fields), &c.physics.raster)?;
     let envs = set
         .fields
         .iter()

@@ -84,6 +84,54 @@ pub struct Grid {
     blocked: Vec<bool>,
 }
 
+/// A numbering of the cells of every map up to `width × height`, row-major by position: per-cell
+/// figures kept across the fields of a pool of several sizes share one numbering, so that a cell's slot
+/// means the same position on every field. On one map it is that map's own [`Grid::index`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellFrame {
+    width: u16,
+    height: u16,
+}
+
+impl CellFrame {
+    /// The frame of `grid`'s size.
+    pub fn of(grid: &Grid) -> Self {
+        Self { width: grid.width, height: grid.height }
+    }
+
+    /// The smallest frame holding each of `grids` (placed at the south-west corner).
+    pub fn covering<'a>(grids: impl IntoIterator<Item = &'a Grid>) -> Self {
+        grids.into_iter().fold(Self { width: 0, height: 0 }, |f, g| Self {
+            width: f.width.max(g.width),
+            height: f.height.max(g.height),
+        })
+    }
+
+    /// Slots: `width × height`.
+    pub fn len(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// Whether the frame holds no cell.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Columns and rows.
+    pub fn size(&self) -> (u16, u16) {
+        (self.width, self.height)
+    }
+
+    /// The slot of `c`.
+    ///
+    /// # Panics
+    /// If `c` lies outside the frame.
+    pub fn index(&self, c: Cell) -> usize {
+        assert!(c.x < self.width && c.y < self.height, "cell {c} outside a {}×{} frame", self.width, self.height);
+        c.y as usize * self.width as usize + c.x as usize
+    }
+}
+
 /// Distances in moves from one source cell to every cell (`None`: unreachable or blocked).
 #[derive(Clone, Debug)]
 pub struct DistanceField {

@@ -11,5 +11,5 @@ mod settings;
 pub mod symmetry;
 pub mod terrain;
 
-pub use grid::{Cell, DistanceField, Grid, Move};
+pub use grid::{Cell, CellFrame, DistanceField, Grid, Move};
 pub use settings::WorldSettings;

@@ -16,7 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::world::{Cell, Grid};
+use crate::world::{Cell, CellFrame};
 
 /// Subgoal actions, resolved for one map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -99,10 +99,10 @@ impl SubgoalSpace {
 
     /// Writes into `out` (resized to [`n_actions`](Self::n_actions)) the exploration weight of each
     /// action for an agent at `agent`: `(1 + n)^−exponent` for the actions marked in `pool`, `n` the
-    /// visits of the cell it names (`visits`, per cell of `grid`), 0 for the others.
+    /// visits of the cell it names (`visits`, per slot of `frame`), 0 for the others.
     pub fn novelty_weights(
         &self,
-        grid: &Grid,
+        frame: &CellFrame,
         agent: Cell,
         pool: &[bool],
         visits: &[u32],
@@ -111,7 +111,7 @@ impl SubgoalSpace {
     ) {
         out.clear();
         out.extend(pool.iter().enumerate().map(|(a, &on)| match self.cell(agent, a).filter(|_| on) {
-            Some(c) => (1.0 + visits[grid.index(c)] as f64).powf(-exponent),
+            Some(c) => (1.0 + visits[frame.index(c)] as f64).powf(-exponent),
             None => 0.0,
         }));
     }
@@ -145,6 +145,7 @@ impl SubgoalSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::Grid;
 
     fn grid() -> Grid {
         // 4 × 3, one obstacle at (1, 1).
@@ -204,7 +205,7 @@ mod tests {
         visits[g.index(Cell::new(0, 2))] = 0;
         visits[g.index(Cell::new(1, 0))] = 3;
         let mut w = Vec::new();
-        s.novelty_weights(&g, agent, &pool, &visits, 1.0, &mut w);
+        s.novelty_weights(&CellFrame::of(&g), agent, &pool, &visits, 1.0, &mut w);
         let at = |c: Cell| w[s.index(agent, c).unwrap() as usize];
         assert_eq!(w.len(), 9);
         assert_eq!((at(Cell::new(0, 2)), at(Cell::new(1, 0)), at(Cell::new(0, 0))), (1.0, 0.25, 0.01));
@@ -212,7 +213,7 @@ mod tests {
         assert_eq!(at(Cell::new(1, 1)), 0.0, "the obstacle is never in the pool");
         assert_eq!(w.iter().filter(|&&x| x > 0.0).count(), 3);
         // Exponent 0: the pool, uniformly.
-        s.novelty_weights(&g, agent, &pool, &visits, 0.0, &mut w);
+        s.novelty_weights(&CellFrame::of(&g), agent, &pool, &visits, 0.0, &mut w);
         assert!(w.iter().zip(&pool).all(|(&x, &on)| x == on as u8 as f64));
     }
 }

@@ -179,6 +179,13 @@ pub trait Env: GoalReward {
         debug_assert_eq!(i, 0, "a world has one field");
         self.task()
     }
+    /// The task of the largest field (by cells; the first of equals): what sizes a learner's per-map
+    /// parts for a pool of several sizes.
+    fn largest_task(&self) -> &Task {
+        let area = |i: usize| self.field_task(i).terrain.grid.len();
+        let best = (0..self.fields()).fold(0, |b, i| if area(i) > area(b) { i } else { b });
+        self.field_task(best)
+    }
     /// Makes field `i` the one in use (an evaluation over a pool's fields); a world has field 0 only.
     fn select_field(&mut self, i: usize) {
         debug_assert_eq!(i, 0, "a world has one field");

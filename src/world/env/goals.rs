@@ -35,7 +35,8 @@ pub fn draw_goals(all: &[Cell], n: Option<usize>, seed: u64) -> Result<Vec<Cell>
 /// `seed + i` (every reachable goal when `None`, or when a field has fewer).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct EvalSet {
-    /// The fields: a terrain, or a generator spec with a seed range.
+    /// The fields: a terrain, a generator spec with a seed range, or several such joined by
+    /// [`SPEC_SEPARATOR`].
     pub terrain: String,
     /// How many fields that names (those without a reachable goal left out).
     pub fields: usize,
@@ -47,7 +48,15 @@ pub struct EvalSet {
     pub seed: u64,
 }
 
+/// How the specs of a set of fields are joined when a run, a policy or a report names it.
+pub const SPEC_SEPARATOR: &str = " + ";
+
 impl EvalSet {
+    /// The specs [`EvalSet::terrain`] names, in order.
+    pub fn specs(&self) -> Vec<String> {
+        self.terrain.split(SPEC_SEPARATOR).map(str::to_string).collect()
+    }
+
     /// The goals of field `i` of the set, whose goal set is `all`.
     pub fn goals_of(&self, i: usize, all: &[Cell]) -> Result<Option<Vec<Cell>>, Error> {
         self.goals.map(|n| draw_goals(all, Some(n.min(all.len())), self.seed.wrapping_add(i as u64))).transpose()

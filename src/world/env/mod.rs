@@ -27,7 +27,7 @@ pub use continuous::{ContinuousConfig, ContinuousEnv, ContinuousStep, continuous
 pub use contract::{
     Action, Collision, Env, GoalReward, Outcome, PhysicsInfo, ResetOptions, Step, StepInfo, sparse_reward,
 };
-pub use goals::{EvalSet, MAX_EPISODES, draw_goals};
+pub use goals::{EvalSet, MAX_EPISODES, SPEC_SEPARATOR, draw_goals};
 pub use grid::GridEnv;
 pub use kind::EnvKind;
 pub use physics::PhysicsEnv;

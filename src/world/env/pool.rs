@@ -1,5 +1,7 @@
-//! A pool of fields as one [`Env`]: training draws a new field (of the same size, with the same start) for
-//! every batch of episodes, so that a policy meets many fields rather than one.
+//! A pool of fields as one [`Env`]: training draws a new field for every batch of episodes, so that a
+//! policy meets many fields rather than one. The fields may differ in size and start; they must agree on
+//! what the learner sees and does (observation length, actions), which a local observation always does
+//! and a map-bound one only on fields of one size.
 //!
 //! Each field is its own world (grid or physics); the pool forwards every call to the current one. A
 //! reset without a fixed goal counts an episode and, every `episodes_per_field` of them, moves to a field
@@ -36,19 +38,23 @@ struct PoolState {
 }
 
 impl PoolEnv {
-    /// A pool of `envs` (at least one, all of one size and start), a new field every
-    /// `episodes_per_field` training episodes, drawn by `seed`.
+    /// A pool of `envs` (at least one, all with one observation length and action count), a new field
+    /// every `episodes_per_field` training episodes, drawn by `seed`.
     pub fn new(envs: Vec<Box<dyn Env>>, episodes_per_field: u64, seed: u64) -> Result<Self, Error> {
         let first = envs.first().ok_or_else(|| Error::Config("a pool needs at least one field".into()))?;
-        let (t, dim) = (&first.task().terrain, first.obs_dim());
+        let (t, dim, actions) = (&first.task().terrain, first.obs_dim(), first.n_actions());
         for e in &envs[1..] {
-            let u = &e.task().terrain;
-            if (u.grid.width(), u.grid.height(), u.start) != (t.grid.width(), t.grid.height(), t.start)
-                || e.obs_dim() != dim
-            {
+            if (e.obs_dim(), e.n_actions()) != (dim, actions) {
+                let u = &e.task().terrain;
                 return Err(Error::Terrain {
                     name: u.name.clone(),
-                    reason: format!("a pool's fields must share size and start with {}", t.name),
+                    reason: format!(
+                        "its observation has {} values and {} actions, {} has {dim} and {actions}: a map-bound \
+                         observation needs fields of one size (use --obs local for a pool of several sizes)",
+                        e.obs_dim(),
+                        e.n_actions(),
+                        t.name
+                    ),
                 });
             }
         }
