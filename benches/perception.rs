@@ -46,17 +46,27 @@ fn sense_encode_act(c: &mut Criterion) {
     let name = format!("local net {:?}: window capture + encode + forward + argmax", net.sizes());
     c.bench_function(&name, |b| {
         b.iter(|| {
-            let view = View::capture(&belief, black_box(at), cfg.window);
+            let view = View::capture(&belief, black_box(at), cfg.layout());
             write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
             argmax(net.forward_one(&x, &mut buf))
         })
     });
+    // The view with the trace and the three coarse rings (blocks of 3, 9 and 27 cells).
+    let full = SensingConfig { scales: 3, trace: true, ..cfg }.layout();
+    let mut y = vec![0.0; full.dim()];
+    c.bench_function("view capture + encode, window 4, trace and 3 coarse rings", |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), full);
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut y);
+            y[0]
+        })
+    });
     // What a local policy does at every decision: the values averaged over the eight symmetries.
-    let mut sym = SymmetricValues::new(cfg.window, ActionFrame::Moves);
+    let mut sym = SymmetricValues::new(cfg.layout(), ActionFrame::Moves);
     let name = format!("local net {:?}: capture + encode + forward ×8 (symmetric) + argmax", net.sizes());
     c.bench_function(&name, |b| {
         b.iter(|| {
-            let view = View::capture(&belief, black_box(at), cfg.window);
+            let view = View::capture(&belief, black_box(at), cfg.layout());
             write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
             argmax(sym.q_values(&net, &mut buf, &x))
         })

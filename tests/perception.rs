@@ -238,6 +238,46 @@ fn bad_perception_inputs_are_refused_with_their_reason() {
     assert!(usecase::eval_fields(&planner, &spec).unwrap_err().to_string().contains("--goals"));
     let err = "bfs".parse::<Planner>().unwrap_err().to_string();
     assert!(err.contains("astar, dstar-lite"), "{err}");
+    // Coarse rings: at most three, and none with blocks larger than the map.
+    let err = cfg.set("sensing.scales=4").unwrap_err().to_string();
+    assert!(err.contains("sensing.scales must be between 0 and 3"), "{err}");
+    let coarse = SensingConfig { scales: 3, ..SensingConfig::default() };
+    let small = Terrain::bundled("paper-10x10").unwrap();
+    let err = GridEnv::new(small, 0).unwrap().with_sensing(coarse).err().unwrap().to_string();
+    assert!(
+        err.contains("blocks of 27 cells, larger than the 10×10 map") && err.contains("sensing.scales = 2"),
+        "{err}"
+    );
+    assert!(!err.contains('\n'), "one line: {err}");
+}
+
+/// The trace counts the rover's visits in the episode, and a reset clears it: the first observation
+/// of an episode shows the start visited once and nothing else.
+#[test]
+fn the_trace_counts_visits_and_is_cleared_at_reset() {
+    let sensing = SensingConfig { window: 3, scales: 1, trace: true, ..SensingConfig::default() };
+    let mut env = local_env(".......\n.......\n.......\n.......\nS......\n", sensing);
+    let goal = Cell::new(6, 4);
+    let obs = env.reset(ResetOptions::goal(goal)).unwrap();
+    assert_eq!(obs.view.visits(0, 0), 1, "the start, visited once");
+    let mut obs = obs;
+    for m in [Move::Right, Move::Left, Move::Right, Move::Left, Move::Right] {
+        obs = env.step(m as usize).obs;
+    }
+    // At (1, 0): the start west of it visited three times, its own cell three.
+    assert_eq!((obs.view.visits(-1, 0), obs.view.visits(0, 0), obs.view.visits(1, 0)), (3, 3, 0));
+    let centre = obs.view.block(0, 12);
+    assert_eq!(centre[2] as u32, 255 * 2 / 9, "the centre block: two of its nine cells visited");
+    let mut x = vec![0.0; env.obs_dim()];
+    env.encode(&obs, &mut x);
+    assert_eq!(x.len(), sensing.layout().dim());
+    let n = sensing.layout().cells();
+    assert_eq!(x[2 * n + n / 2 - 1], 1.0, "the west neighbour's visits, 3 of 3");
+    let obs = env.reset(ResetOptions::goal(goal)).unwrap();
+    let seen: Vec<u8> =
+        (-3..=3).flat_map(|dy| (-3..=3).map(move |dx| (dx, dy))).map(|(dx, dy)| obs.view.visits(dx, dy)).collect();
+    assert_eq!(seen.iter().map(|&v| v as u32).sum::<u32>(), 1, "after a reset only the start: {seen:?}");
+    assert_eq!(env.belief().unwrap().visits_at(1, 0), 0);
 }
 
 /// A flat policy that masks repeats leaves the moves it already took from a cell and never turns a

@@ -74,10 +74,9 @@ impl PolicyCore {
             None => self.home.as_ref(),
         };
         let g = &env.task().terrain.grid;
-        let window = m.sensing().window;
         let obs = observation_of(
             m.obs,
-            window,
+            m.sensing().layout(),
             observation.as_slice().map_err(value_error)?,
             achieved_goal.as_slice().map_err(value_error)?,
             desired_goal.as_slice().map_err(value_error)?,

@@ -16,7 +16,7 @@ use marsnav::usecase::make_env;
 use marsnav::world::env::{Collision, Env, EnvKind, ObsEncoding, Observation, ResetOptions, Step};
 use marsnav::world::env::{StepInfo, sparse_reward};
 use marsnav::world::physics::PhysicsConfig;
-use marsnav::world::sensing::{GOAL_FEATURES, Knowledge, SensingConfig, View};
+use marsnav::world::sensing::{GOAL_FEATURES, Knowledge, LocalLayout, SensingConfig, View};
 use marsnav::world::terrain::Terrain;
 use marsnav::world::{Cell, Grid, WorldSettings};
 
@@ -376,7 +376,7 @@ impl WorldCore {
 /// read back from `observation` under the local encoding).
 pub(crate) fn observation_of(
     encoding: ObsEncoding,
-    window: u16,
+    layout: LocalLayout,
     observation: &[f32],
     achieved: &[f32],
     desired: &[f32],
@@ -385,11 +385,14 @@ pub(crate) fn observation_of(
     let agent = cell_of(achieved, size.0, size.1)?;
     let goal = cell_of(desired, size.0, size.1)?;
     let view = match encoding {
-        ObsEncoding::Local => View::from_inputs(window, observation).ok_or_else(|| {
+        ObsEncoding::Local => View::from_inputs(layout, observation).ok_or_else(|| {
             value_error(format!(
-                "the observation holds {} values; a window of radius {window} needs {}",
+                "the observation holds {} values; a local observation of window radius {}{}{} needs {}",
                 observation.len(),
-                2 * (2 * window as usize + 1).pow(2)
+                layout.window,
+                if layout.scales > 0 { format!(", {} coarse rings", layout.scales) } else { String::new() },
+                if layout.trace { " and the trace" } else { "" },
+                layout.dim()
             ))
         })?,
         _ => View::default(),

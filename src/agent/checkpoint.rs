@@ -125,7 +125,7 @@ impl PolicyMeta {
                 mask_repeats: flag("mask_repeats"),
             };
             let window = s.get("window").and_then(|w| w.as_u64()).unwrap_or(4) as u16;
-            (local, window)
+            (local, crate::world::sensing::LocalLayout::window(window))
         });
         let recorded = value.get("acting").is_some();
         let mut meta: PolicyMeta = serde_json::from_value(value).map_err(unreadable)?;
@@ -303,7 +303,7 @@ mod tests {
             hierarchy: None,
             high_sizes: Vec::new(),
             sensing: Some(SensingConfig::default()),
-            acting: Acting { symmetric: Some(4), mask_repeats: true },
+            acting: Acting { symmetric: Some(crate::world::sensing::LocalLayout::window(4)), mask_repeats: true },
         }
     }
 
@@ -311,7 +311,7 @@ mod tests {
     fn a_local_policy_acts_as_recorded_or_as_it_did_when_saved_before_it_was() {
         let path = Path::new("policy.json");
         let json = serde_json::to_string_pretty(&local_meta()).unwrap();
-        let acting = Acting { symmetric: Some(4), mask_repeats: true };
+        let acting = Acting { symmetric: Some(crate::world::sensing::LocalLayout::window(4)), mask_repeats: true };
         assert_eq!(PolicyMeta::from_json(&json, path).unwrap().acting(), acting);
         // A file of the release that kept the switches among the sensing settings.
         let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -321,7 +321,10 @@ mod tests {
         sensing.insert("mask_repeats".into(), false.into());
         sensing.insert("turned_replay".into(), true.into());
         let meta = PolicyMeta::from_json(&old.to_string(), path).unwrap();
-        assert_eq!(meta.acting(), Acting { symmetric: Some(4), mask_repeats: false });
+        assert_eq!(
+            meta.acting(),
+            Acting { symmetric: Some(crate::world::sensing::LocalLayout::window(4)), mask_repeats: false }
+        );
         // One written before the switches existed names none: it acts as it did, plainly.
         let sensing = old["sensing"].as_object_mut().unwrap();
         for key in ["turned_replay", "symmetric_acting", "mask_repeats"] {

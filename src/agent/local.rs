@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::policy::Acting;
 use crate::world::env::ObsEncoding;
+use crate::world::sensing::LocalLayout;
 
 /// The local learner's switches (`[local]` in a configuration file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -33,13 +34,13 @@ impl Default for LocalConfig {
 }
 
 impl LocalConfig {
-    /// How a policy of observation `obs` acts, its window of radius `window`: a local policy as these
+    /// How a policy of observation `obs` acts, its local inputs of `layout`: a local policy as these
     /// switches say, any other plainly.
-    pub fn acting(&self, obs: ObsEncoding, window: u16) -> Acting {
+    pub fn acting(&self, obs: ObsEncoding, layout: LocalLayout) -> Acting {
         if obs != ObsEncoding::Local {
             return Acting::PLAIN;
         }
-        Acting { symmetric: self.symmetric_acting.then_some(window), mask_repeats: self.mask_repeats }
+        Acting { symmetric: self.symmetric_acting.then_some(layout), mask_repeats: self.mask_repeats }
     }
 
     /// Whether replayed batches are turned: a local learner's, as `turned_replay` says.
@@ -55,10 +56,13 @@ mod tests {
     #[test]
     fn only_local_policies_use_the_acting_rules() {
         let on = LocalConfig::default();
-        assert_eq!(on.acting(ObsEncoding::Local, 4), Acting { symmetric: Some(4), mask_repeats: true });
-        assert_eq!(on.acting(ObsEncoding::OneHot, 4), Acting::PLAIN);
+        assert_eq!(
+            on.acting(ObsEncoding::Local, LocalLayout::window(4)),
+            Acting { symmetric: Some(LocalLayout::window(4)), mask_repeats: true }
+        );
+        assert_eq!(on.acting(ObsEncoding::OneHot, LocalLayout::window(4)), Acting::PLAIN);
         let off = LocalConfig { symmetric_acting: false, mask_repeats: false, ..on };
-        assert_eq!(off.acting(ObsEncoding::Local, 4), Acting::PLAIN);
+        assert_eq!(off.acting(ObsEncoding::Local, LocalLayout::window(4)), Acting::PLAIN);
         assert!(on.turns_replay(ObsEncoding::Local) && !on.turns_replay(ObsEncoding::Coords));
     }
 }

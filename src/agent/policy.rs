@@ -13,9 +13,9 @@ use crate::world::{Cell, Move};
 /// `policy.json` records it ([`LocalConfig::acting`](super::LocalConfig::acting) makes it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Acting {
-    /// The window radius of local inputs whose values are averaged over the grid's eight symmetries
+    /// The layout of local inputs whose values are averaged over the grid's eight symmetries
     /// ([`SymmetricValues`]); `None`: the network's own values.
-    pub symmetric: Option<u16>,
+    pub symmetric: Option<crate::world::sensing::LocalLayout>,
     /// Whether a flat policy leaves out the moves already taken from the rover's cell in the episode
     /// ([`RepeatMask`]; a hierarchy's high levels mask their subgoals by `hier.mask_repeats`, and its low
     /// level, which heads for subgoals, does not mask).
@@ -154,7 +154,7 @@ mod tests {
 
     #[test]
     fn map_subgoals_are_not_turned() {
-        let local = Acting { symmetric: Some(4), mask_repeats: true };
+        let local = Acting { symmetric: Some(crate::world::sensing::LocalLayout::window(4)), mask_repeats: true };
         let map = HierSpec { levels: 2, spaces: vec![SubgoalSpace::Map { width: 5, height: 5 }], ..HierSpec::flat() };
         let levels = local.levels(&map);
         assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");

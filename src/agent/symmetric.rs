@@ -11,6 +11,7 @@ use rand::{Rng, RngExt};
 use super::dqn::Batch;
 use super::nn::{Mlp, SingleBuffer};
 use crate::world::Move;
+use crate::world::sensing::LocalLayout;
 use crate::world::symmetry::Symmetry;
 
 /// How a network's outputs name directions, so that they turn with its input.
@@ -47,16 +48,16 @@ impl ActionFrame {
 /// Scratch space for the symmetrised values of one network.
 #[derive(Clone, Debug)]
 pub struct SymmetricValues {
-    window: u16,
+    layout: LocalLayout,
     actions: ActionFrame,
     turned: Vec<f32>,
     mean: Vec<f32>,
 }
 
 impl SymmetricValues {
-    /// For a network of local inputs of window radius `window` whose outputs are `actions`.
-    pub fn new(window: u16, actions: ActionFrame) -> Self {
-        Self { window, actions, turned: Vec::new(), mean: vec![0.0; actions.n_actions()] }
+    /// For a network of local inputs of `layout` whose outputs are `actions`.
+    pub fn new(layout: LocalLayout, actions: ActionFrame) -> Self {
+        Self { layout, actions, turned: Vec::new(), mean: vec![0.0; actions.n_actions()] }
     }
 
     /// The mean over the eight symmetries `T` of `net`'s value of `T·a` at `T·input`, for every action
@@ -66,7 +67,7 @@ impl SymmetricValues {
         self.turned.resize(input.len(), 0.0);
         self.mean.fill(0.0);
         for s in Symmetry::ALL {
-            s.apply_local(self.window, input, &mut self.turned);
+            s.apply_local(self.layout, input, &mut self.turned);
             let q = net.forward_one(&self.turned, buf);
             for (a, m) in self.mean.iter_mut().enumerate() {
                 *m += q[self.actions.apply(s, a)];
@@ -77,11 +78,17 @@ impl SymmetricValues {
     }
 }
 
-/// Turns every transition of `batch` (local inputs of window radius `window`, actions named as
+/// Turns every transition of `batch` (local inputs of `layout`, actions named as
 /// `actions` says) by a symmetry drawn from `rng`: its inputs before and after the move, its action
 /// and the actions valid after it. A turned transition is one the turned field would have given, so
 /// the learner sees each of its experiences in all eight orientations over training.
-pub fn turn_batch(batch: &mut Batch, window: u16, actions: ActionFrame, rng: &mut impl Rng, scratch: &mut Vec<f32>) {
+pub fn turn_batch(
+    batch: &mut Batch,
+    layout: LocalLayout,
+    actions: ActionFrame,
+    rng: &mut impl Rng,
+    scratch: &mut Vec<f32>,
+) {
     let n = batch.len();
     if n == 0 {
         return;
@@ -96,7 +103,7 @@ pub fn turn_batch(batch: &mut Batch, window: u16, actions: ActionFrame, rng: &mu
         }
         for rows in [&mut batch.obs, &mut batch.next_obs] {
             let row = &mut rows[i * dim..(i + 1) * dim];
-            s.apply_local(window, row, &mut scratch[..dim]);
+            s.apply_local(layout, row, &mut scratch[..dim]);
             row.copy_from_slice(&scratch[..dim]);
         }
         batch.actions[i] = actions.apply(s, batch.actions[i]);
@@ -118,16 +125,15 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     use super::*;
-    use crate::world::sensing::local_dim;
 
     /// The averaged values turn with the observation: `Q̄(T·s)[T·a] = Q̄(s)[a]` for every symmetry,
     /// whatever the weights, while the network's own values do not.
     fn check_equivariant(frame: ActionFrame) {
-        let r = 2;
+        let r = LocalLayout { window: 2, scales: 2, trace: true };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let net = Mlp::new(&[local_dim(r), 16, frame.n_actions()], &mut rng);
+        let net = Mlp::new(&[r.dim(), 16, frame.n_actions()], &mut rng);
         let mut buf = net.single_buffer();
-        let x: Vec<f32> = (0..local_dim(r)).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let x: Vec<f32> = (0..r.dim()).map(|_| rng.random_range(-1.0..1.0)).collect();
         let mut sym = SymmetricValues::new(r, frame);
         let base = sym.q_values(&net, &mut buf, &x).to_vec();
         let mut turned = vec![0.0; x.len()];
@@ -159,9 +165,9 @@ mod tests {
     /// the actions valid after it, consistently; over many draws every symmetry occurs.
     #[test]
     fn a_turned_batch_turns_each_transition_as_a_whole() {
-        let (r, frame) = (2, ActionFrame::Window { radius: 2 });
+        let (r, frame) = (LocalLayout { window: 2, scales: 1, trace: true }, ActionFrame::Window { radius: 2 });
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let dim = local_dim(r);
+        let dim = r.dim();
         let n = 64;
         let mut batch = Batch::default();
         for i in 0..n {

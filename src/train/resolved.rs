@@ -25,7 +25,7 @@ impl TrainConfig {
         self.validate()?;
         let mut cfg = self.clone();
         cfg.sensing = cfg.sensing.resolved(cfg.algo.is_hierarchical());
-        let acting = cfg.local.acting(cfg.obs, cfg.sensing.window);
+        let acting = cfg.local.acting(cfg.obs, cfg.sensing.layout());
         Ok(RunConfig { cfg, acting })
     }
 }
@@ -71,7 +71,10 @@ mod tests {
         let local = TrainConfig::defaults_for(ObsEncoding::Local);
         let hier = local.resolve().unwrap();
         assert_eq!(hier.sensing.goal_distance, GoalDistance::Clipped);
-        assert_eq!(hier.acting(), Acting { symmetric: Some(4), mask_repeats: true });
+        assert_eq!(
+            hier.acting(),
+            Acting { symmetric: Some(crate::world::sensing::LocalLayout::window(4)), mask_repeats: true }
+        );
         let flat = TrainConfig { algo: Algo::DqnHer, ..local.clone() }.resolve().unwrap();
         assert_eq!(flat.sensing.goal_distance, GoalDistance::Capped);
         assert_eq!(TrainConfig::default().resolve().unwrap().acting(), Acting::PLAIN);

@@ -70,7 +70,7 @@ impl Trainer<'_> {
             s.batch.push(env, sample, sample.reward + bonus);
         }
         if self.parts.turned_replay {
-            turn_batch(&mut s.batch, cfg.sensing.window, ActionFrame::Moves, &mut st.rng, &mut s.turn);
+            turn_batch(&mut s.batch, cfg.sensing.layout(), ActionFrame::Moves, &mut st.rng, &mut s.turn);
         }
     }
 
@@ -116,7 +116,7 @@ impl Trainer<'_> {
             && self.parts.turned_replay
         {
             let frame = ActionFrame::Window { radius };
-            turn_batch(&mut s.batch, cfg.sensing.window, frame, &mut st.rng, &mut s.turn);
+            turn_batch(&mut s.batch, cfg.sensing.layout(), frame, &mut st.rng, &mut s.turn);
         }
     }
 

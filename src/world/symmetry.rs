@@ -9,7 +9,7 @@
 //! values over them (see [`crate::agent::symmetric`]).
 
 use super::Move;
-use super::sensing::GOAL_FEATURES;
+use super::sensing::{GOAL_FEATURES, LocalLayout, RING_BLOCKS, RING_SIDE};
 
 /// One symmetry of the square grid: `turns` quarter turns anticlockwise, then a mirror across the
 /// vertical axis (x → −x) when `mirror`.
@@ -85,19 +85,28 @@ impl Symmetry {
         ((y + r) * side + x + r) as usize
     }
 
-    /// Writes into `out` the local observation `input` (window radius `r`: blocked and unknown per
-    /// window cell, then the goal features, as [`write_local`](super::sensing::write_local) writes
-    /// them) seen under this symmetry: the window's cells moved, the goal's offset and direction turned,
-    /// its distance kept. Exactly the observation the turned field would give.
-    pub fn apply_local(self, r: u16, input: &[f32], out: &mut [f32]) {
-        let n = (2 * r as usize + 1).pow(2);
-        assert_eq!(input.len(), 2 * n + GOAL_FEATURES, "a local observation of window radius {r}");
+    /// Writes into `out` the local observation `input` (of `layout`, as
+    /// [`write_local`](super::sensing::write_local) writes it) seen under this symmetry: the window's
+    /// cells and every coarse ring's blocks moved, the goal's offset and direction turned, its distance
+    /// kept. Exactly the observation the turned field would give.
+    pub fn apply_local(self, layout: LocalLayout, input: &[f32], out: &mut [f32]) {
+        assert_eq!(input.len(), layout.dim(), "a local observation of {layout:?}");
+        let (r, n, ch) = (layout.window, layout.cells(), layout.channels());
         for i in 0..n {
             let j = self.window_index(r, i);
-            out[j] = input[i];
-            out[n + j] = input[n + i];
+            for c in 0..ch {
+                out[c * n + j] = input[c * n + i];
+            }
         }
-        let (g, o) = (&input[2 * n..], &mut out[2 * n..2 * n + GOAL_FEATURES]);
+        let ring = RING_SIDE / 2;
+        for group in 0..layout.scales as usize * ch {
+            let at = layout.coarse_offset() + group * RING_BLOCKS;
+            for b in 0..RING_BLOCKS {
+                out[at + self.window_index(ring, b)] = input[at + b];
+            }
+        }
+        let g0 = layout.goal_offset();
+        let (g, o) = (&input[g0..], &mut out[g0..g0 + GOAL_FEATURES]);
         (o[0], o[1]) = self.apply_f32(g[0], g[1]);
         (o[2], o[3]) = self.apply_f32(g[2], g[3]);
         o[4] = g[4];
@@ -108,7 +117,7 @@ impl Symmetry {
 mod tests {
     use super::*;
     use crate::world::Cell;
-    use crate::world::sensing::{Belief, GoalDistance, Knowledge, View, local_dim, write_local};
+    use crate::world::sensing::{Belief, GoalDistance, Knowledge, View, write_local};
 
     #[test]
     fn the_eight_are_distinct_and_each_has_an_inverse() {
@@ -131,10 +140,17 @@ mod tests {
         assert_eq!(Symmetry::ALL[4].apply(1, 2), (-1, 2), "the mirror flips x");
     }
 
-    /// Turning a field, the rover and the goal together gives exactly the turned observation.
+    /// Turning a field, the rover, its trace and the goal together gives exactly the turned observation,
+    /// for the window alone and with the trace and the coarse rings.
     #[test]
     fn a_turned_observation_is_the_turned_fields_observation() {
-        let (size, r) = (11u16, 3u16);
+        for layout in [LocalLayout::window(3), LocalLayout { window: 3, scales: 2, trace: true }] {
+            turned_observation(layout);
+        }
+    }
+
+    fn turned_observation(layout: LocalLayout) {
+        let size = 11u16;
         let c = size as i32 / 2;
         let rocks = [(6, 5), (5, 8), (2, 3), (7, 7), (9, 5)];
         let unknown = [(4, 4), (8, 6)];
@@ -157,18 +173,21 @@ mod tests {
                     b.mark(at(x, y), k);
                 }
             }
+            for (x, y) in [(3, 5), (4, 5), (4, 5), (5, 5), (5, 4), (5, 4), (5, 4), (5, 4), (8, 2)] {
+                b.visit(at(x, y));
+            }
             (b, at(agent.x as i32, agent.y as i32), at(goal.x as i32, goal.y as i32))
         };
         let encode = |s| {
             let (b, a, g) = belief_of(s);
-            let mut x = vec![0.0; local_dim(r)];
-            write_local(&View::capture(&b, a, r), a, g, GoalDistance::Growing, &mut x);
+            let mut x = vec![0.0; layout.dim()];
+            write_local(&View::capture(&b, a, layout), a, g, GoalDistance::Growing, &mut x);
             x
         };
         let plain = encode(Symmetry::IDENTITY);
         for s in Symmetry::ALL {
             let mut turned = vec![0.0; plain.len()];
-            s.apply_local(r, &plain, &mut turned);
+            s.apply_local(layout, &plain, &mut turned);
             let want = encode(s);
             for (i, (a, b)) in turned.iter().zip(&want).enumerate() {
                 assert!((a - b).abs() < 1e-6, "{s:?}: input {i} is {a}, the turned field gives {b}");

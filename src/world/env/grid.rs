@@ -49,6 +49,8 @@ impl GridEnv {
     /// The same env with the sensor and window `sensing` (checked).
     pub fn with_sensing(mut self, sensing: SensingConfig) -> Result<Self, Error> {
         sensing.validate()?;
+        let t = &self.task.terrain;
+        sensing.check_map(t.grid.width(), t.grid.height(), &t.name)?;
         self.sensing = sensing;
         Ok(self)
     }
@@ -90,7 +92,7 @@ impl GridEnv {
     /// The current observation.
     pub fn observation(&self) -> Observation {
         let view = match self.encoding {
-            ObsEncoding::Local => View::capture(&self.belief, self.agent, self.sensing.window),
+            ObsEncoding::Local => View::capture(&self.belief, self.agent, self.sensing.layout()),
             _ => View::default(),
         };
         Observation { agent: self.agent, goal: self.goal, view }
@@ -99,6 +101,7 @@ impl GridEnv {
     /// Senses from the agent's cell.
     fn sense(&mut self) {
         sense_grid(&self.task.terrain.grid, self.agent, &self.sensing, &mut self.belief);
+        self.belief.visit(self.agent);
     }
 }
 

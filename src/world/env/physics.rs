@@ -89,6 +89,8 @@ impl PhysicsEnv {
     /// The same env with the ray fan and window `sensing` (checked).
     pub fn with_sensing(mut self, sensing: SensingConfig) -> Result<Self, Error> {
         sensing.validate()?;
+        let t = &self.task.terrain;
+        sensing.check_map(t.grid.width(), t.grid.height(), &t.name)?;
         self.sensing = sensing;
         Ok(self)
     }
@@ -101,7 +103,7 @@ impl PhysicsEnv {
     /// The current observation.
     pub fn observation(&self) -> Observation {
         let view = match self.encoding {
-            ObsEncoding::Local => View::capture(&self.belief, self.agent, self.sensing.window),
+            ObsEncoding::Local => View::capture(&self.belief, self.agent, self.sensing.layout()),
             _ => View::default(),
         };
         Observation { agent: self.agent, goal: self.goal, view }
@@ -115,6 +117,7 @@ impl PhysicsEnv {
         let rays = self.sim.cast_fan(s.rays, s.fov, range);
         let p = self.sim.pose();
         sense_rays(&mut self.belief, [p.x, p.y], rays, range, cell, self.margin);
+        self.belief.visit(self.agent);
     }
 
     /// Puts the rover at the start cell's centre with the field's start heading.

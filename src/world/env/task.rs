@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::names::named;
-use crate::world::sensing::{SensingConfig, View, local_dim, write_local};
+use crate::world::sensing::{SensingConfig, View, write_local};
 use crate::world::terrain::Terrain;
 use crate::world::{Cell, DistanceField};
 
@@ -133,7 +133,7 @@ impl Task {
         match encoding {
             ObsEncoding::Coords => 4,
             ObsEncoding::OneHot => 2 * (g.width() as usize + g.height() as usize),
-            ObsEncoding::Local => local_dim(sensing.window),
+            ObsEncoding::Local => sensing.layout().dim(),
         }
     }
 

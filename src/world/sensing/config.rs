@@ -50,6 +50,13 @@ pub struct SensingConfig {
     pub fov: f32,
     /// How the goal's distance is encoded.
     pub goal_distance: GoalDistance,
+    /// Coarse rings of the local observation around the window: the first this many of
+    /// [`COARSE_SCALES`](super::COARSE_SCALES) (blocks of 3, 9 and 27 cells), 0–3 (see
+    /// [`LocalLayout`](super::LocalLayout)).
+    pub scales: u8,
+    /// Whether the local observation holds the rover's trace: its visits per window cell, and the
+    /// visited fraction of every coarse block.
+    pub trace: bool,
 }
 
 impl Default for SensingConfig {
@@ -61,6 +68,8 @@ impl Default for SensingConfig {
             rays: 90,
             fov: std::f32::consts::TAU,
             goal_distance: GoalDistance::Auto,
+            scales: 0,
+            trace: false,
         }
     }
 }
@@ -76,8 +85,37 @@ impl SensingConfig {
         Self { goal_distance, ..self }
     }
 
+    /// The local observation's layout.
+    pub fn layout(&self) -> super::LocalLayout {
+        super::LocalLayout { window: self.window, scales: self.scales, trace: self.trace }
+    }
+
+    /// Checks that the coarse rings fit a `width × height` map: a block larger than the whole map tells
+    /// nothing a smaller one does not. The error names the setting and the largest that fits.
+    pub fn check_map(&self, width: u16, height: u16, name: &str) -> Result<(), Error> {
+        let side = width.max(height);
+        match self.layout().scales().last() {
+            Some(&s) if s > side => {
+                let fits = super::COARSE_SCALES.iter().take_while(|&&c| c <= side).count();
+                Err(Error::Config(format!(
+                    "sensing.scales = {} has blocks of {s} cells, larger than the {width}×{height} map '{name}': \
+                     use sensing.scales = {fits} or less",
+                    self.scales
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// Checks ranges; the error names the setting.
     pub fn validate(&self) -> Result<(), Error> {
+        if self.scales as usize > super::COARSE_SCALES.len() {
+            return Err(Error::Config(format!(
+                "sensing.scales must be between 0 and {}, got {}",
+                super::COARSE_SCALES.len(),
+                self.scales
+            )));
+        }
         if self.window == 0 || self.window > MAX_WINDOW {
             return Err(Error::Config(format!(
                 "sensing.window must be between 1 and {MAX_WINDOW} cells, got {}",

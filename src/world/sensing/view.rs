@@ -2,8 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::belief::{Belief, Knowledge};
+use super::belief::{Belief, BlockCounts, Knowledge};
 use super::config::{DISTANCE_CAP, GoalDistance};
+use super::layout::{COARSE_SCALES, LocalLayout, RING_BLOCKS, RING_SIDE};
 use crate::world::Cell;
 
 /// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
@@ -12,22 +13,35 @@ use crate::world::Cell;
 /// ([`GoalDistance`]).
 pub const GOAL_FEATURES: usize = 5;
 
-/// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked.
-/// Off the map is known and blocked. Small and `Copy`, so that a stored transition keeps the window as
-/// the rover saw it.
+/// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked;
+/// with the trace, the rover's visits per window cell (two bits: 0–3 or more); with coarse rings, each
+/// ring's blocks as fractions in 1/255 (see [`LocalLayout`]). Off the map is known and blocked. Small
+/// and `Copy`, so that a stored transition keeps the view as the rover saw it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct View {
     radius: u8,
     known: [u64; 4],
     blocked: [u64; 4],
+    scales: u8,
+    trace: bool,
+    /// Visits per window cell: bit 0, then bit 1, of `min(visits, 3)`.
+    visits: [[u64; 4]; 2],
+    /// Per scale and channel (`3·scale + channel`: blocked, unknown, visited), per block row-major from
+    /// the south-west: the fraction of the block's cells, `⌊255·n / s²⌋` (255 only when every one).
+    coarse: [[u8; RING_BLOCKS]; 9],
+}
+
+/// A fraction as [`View`] keeps it: `⌊255·n / total⌋`.
+fn fraction(n: u32, total: u32) -> u8 {
+    (n * 255 / total) as u8
 }
 
 impl View {
-    /// The window of radius `radius` (at most [`MAX_WINDOW`](super::MAX_WINDOW)) of `belief` around
-    /// `at`.
-    pub fn capture(belief: &Belief, at: Cell, radius: u16) -> Self {
-        let r = radius.min(super::MAX_WINDOW) as i32;
-        let mut v = Self { radius: r as u8, ..Self::default() };
+    /// The view of `layout` (a window radius at most [`MAX_WINDOW`](super::MAX_WINDOW)) of `belief`
+    /// around `at`.
+    pub fn capture(belief: &Belief, at: Cell, layout: LocalLayout) -> Self {
+        let r = layout.window.min(super::MAX_WINDOW) as i32;
+        let mut v = Self { radius: r as u8, scales: layout.scales, trace: layout.trace, ..Self::default() };
         let (ax, ay) = (at.x as i32, at.y as i32);
         let mut i = 0;
         for dy in -r..=r {
@@ -43,21 +57,39 @@ impl View {
                         v.blocked[i / 64] |= 1 << (i % 64);
                     }
                 }
+                if layout.trace {
+                    let n = belief.visits_at(ax + dx, ay + dy).min(3) as u64;
+                    v.visits[0][i / 64] |= (n & 1) << (i % 64);
+                    v.visits[1][i / 64] |= (n >> 1) << (i % 64);
+                }
                 i += 1;
+            }
+        }
+        for (k, &side) in layout.scales().iter().enumerate() {
+            let (s, half, ring) = (side as i32, side as i32 / 2, RING_SIDE as i32 / 2);
+            for (b, (by, bx)) in (-ring..=ring).flat_map(|by| (-ring..=ring).map(move |bx| (by, bx))).enumerate() {
+                let (cx, cy) = (ax + bx * s, ay + by * s);
+                let BlockCounts { blocked, unknown, visited } =
+                    belief.block(cx - half, cx + half, cy - half, cy + half);
+                let total = (side as u32).pow(2);
+                v.coarse[3 * k][b] = fraction(blocked, total);
+                v.coarse[3 * k + 1][b] = fraction(unknown, total);
+                v.coarse[3 * k + 2][b] = if layout.trace { fraction(visited, total) } else { 0 };
             }
         }
         v
     }
 
-    /// The window of radius `radius` that [`write_local`] wrote as `inputs` (its first `2·(2r + 1)²`
-    /// values: blocked, then unknown, per cell); `None` when `inputs` is shorter or `radius` too large.
-    pub fn from_inputs(radius: u16, inputs: &[f32]) -> Option<Self> {
-        if radius > super::MAX_WINDOW {
+    /// The view of `layout` that [`write_local`] wrote as `inputs` (its first
+    /// [`LocalLayout::goal_offset`] values); `None` when `inputs` is shorter or the window too large.
+    pub fn from_inputs(layout: LocalLayout, inputs: &[f32]) -> Option<Self> {
+        if layout.window > super::MAX_WINDOW || layout.scales as usize > COARSE_SCALES.len() {
             return None;
         }
-        let n = (2 * radius as usize + 1).pow(2);
-        let (blocked, unknown) = (inputs.get(..n)?, inputs.get(n..2 * n)?);
-        let mut v = Self { radius: radius as u8, ..Self::default() };
+        let n = layout.cells();
+        let body = inputs.get(..layout.goal_offset())?;
+        let (blocked, unknown) = (&body[..n], &body[n..2 * n]);
+        let mut v = Self { radius: layout.window as u8, scales: layout.scales, trace: layout.trace, ..Self::default() };
         for i in 0..n {
             if unknown[i] < 0.5 {
                 v.known[i / 64] |= 1 << (i % 64);
@@ -65,8 +97,45 @@ impl View {
                     v.blocked[i / 64] |= 1 << (i % 64);
                 }
             }
+            if layout.trace {
+                let c = (body[2 * n + i] * 3.0).round().clamp(0.0, 3.0) as u64;
+                v.visits[0][i / 64] |= (c & 1) << (i % 64);
+                v.visits[1][i / 64] |= (c >> 1) << (i % 64);
+            }
+        }
+        let ch = layout.channels();
+        for k in 0..layout.scales as usize {
+            for c in 0..ch {
+                let at = layout.coarse_offset() + (k * ch + c) * RING_BLOCKS;
+                for (b, x) in body[at..at + RING_BLOCKS].iter().enumerate() {
+                    v.coarse[3 * k + c][b] = (x * 255.0).round().clamp(0.0, 255.0) as u8;
+                }
+            }
         }
         Some(v)
+    }
+
+    /// Its layout.
+    pub fn layout(&self) -> LocalLayout {
+        LocalLayout { window: self.radius as u16, scales: self.scales, trace: self.trace }
+    }
+
+    /// The rover's visits this episode to the window cell `(dx, dy)` from the centre, up to 3 (0 outside
+    /// the window or without the trace).
+    pub fn visits(&self, dx: i32, dy: i32) -> u8 {
+        let r = self.radius as i32;
+        if dx.abs() > r || dy.abs() > r {
+            return 0;
+        }
+        let i = ((dy + r) * (2 * r + 1) + dx + r) as usize;
+        let bit = |m: &[u64; 4]| (m[i / 64] >> (i % 64) & 1) as u8;
+        bit(&self.visits[0]) | bit(&self.visits[1]) << 1
+    }
+
+    /// The fractions (in 1/255) of block `b` (row-major from the south-west) of coarse ring `scale`
+    /// (0: the innermost): blocked, unknown, visited.
+    pub fn block(&self, scale: usize, b: usize) -> [u8; 3] {
+        [self.coarse[3 * scale][b], self.coarse[3 * scale + 1][b], self.coarse[3 * scale + 2][b]]
     }
 
     /// The radius (0: no window, an observation of a map-bound encoding).
@@ -90,29 +159,41 @@ impl View {
     }
 }
 
-/// Inputs of the local observation of window radius `radius`: blocked and unknown per window cell, then
-/// the goal features.
+/// Inputs of the local observation of window radius `radius` alone: blocked and unknown per window
+/// cell, then the goal features ([`LocalLayout::dim`] for the others).
 pub fn local_dim(radius: u16) -> usize {
-    2 * (2 * radius as usize + 1).pow(2) + GOAL_FEATURES
+    LocalLayout::window(radius).dim()
 }
 
-/// Writes the local observation (`local_dim(view.radius())` values) of `view` around `agent` with goal
-/// `goal` into `out`, the distance encoded as `distance` says (`Auto` taken as `Clipped`). Nothing in it
-/// grows with the map.
+/// Writes the local observation ([`LocalLayout::dim`] values of `view`'s layout) of `view` around
+/// `agent` with goal `goal` into `out`, the distance encoded as `distance` says (`Auto` taken as
+/// `Clipped`). Nothing in it grows with the map.
 pub fn write_local(view: &View, agent: Cell, goal: Cell, distance: GoalDistance, out: &mut [f32]) {
+    let layout = view.layout();
     let r = view.radius as i32;
-    let side = 2 * r + 1;
-    let n = (side * side) as usize;
+    let n = layout.cells();
     let mut i = 0;
     for dy in -r..=r {
         for dx in -r..=r {
             let k = view.at(dx, dy);
             out[i] = (k == Knowledge::Blocked) as u8 as f32;
             out[n + i] = (k == Knowledge::Unknown) as u8 as f32;
+            if layout.trace {
+                out[2 * n + i] = view.visits(dx, dy) as f32 / 3.0;
+            }
             i += 1;
         }
     }
-    let g = &mut out[2 * n..2 * n + GOAL_FEATURES];
+    let ch = layout.channels();
+    for k in 0..layout.scales as usize {
+        for c in 0..ch {
+            let at = layout.coarse_offset() + (k * ch + c) * RING_BLOCKS;
+            for (o, &q) in out[at..at + RING_BLOCKS].iter_mut().zip(&view.coarse[3 * k + c]) {
+                *o = q as f32 / 255.0;
+            }
+        }
+    }
+    let g = &mut out[layout.goal_offset()..layout.dim()];
     let (dx, dy) = (goal.x as f32 - agent.x as f32, goal.y as f32 - agent.y as f32);
     let reach = (r + 1) as f32;
     let d = dx.hypot(dy);
@@ -135,12 +216,22 @@ mod tests {
         let mut belief = Belief::new(12, 12);
         belief.mark(Cell::new(4, 5), Knowledge::Blocked);
         belief.mark(Cell::new(6, 5), Knowledge::Free);
-        let v = View::capture(&belief, Cell::new(5, 5), 3);
+        let v = View::capture(&belief, Cell::new(5, 5), LocalLayout::window(3));
         let mut out = vec![0.0; local_dim(3)];
         write_local(&v, Cell::new(5, 5), Cell::new(9, 9), GoalDistance::Clipped, &mut out);
-        assert_eq!(View::from_inputs(3, &out), Some(v));
-        assert_eq!(View::from_inputs(3, &out[..10]), None);
-        assert_eq!(View::from_inputs(8, &out), None);
+        assert_eq!(View::from_inputs(LocalLayout::window(3), &out), Some(v));
+        assert_eq!(View::from_inputs(LocalLayout::window(3), &out[..10]), None);
+        assert_eq!(View::from_inputs(LocalLayout::window(8), &out), None);
+        // With the trace and the coarse rings too.
+        belief.visit(Cell::new(5, 5));
+        belief.visit(Cell::new(6, 5));
+        belief.visit(Cell::new(6, 5));
+        let full = LocalLayout { window: 3, scales: 2, trace: true };
+        let v = View::capture(&belief, Cell::new(5, 5), full);
+        let mut out = vec![0.0; full.dim()];
+        write_local(&v, Cell::new(5, 5), Cell::new(9, 9), GoalDistance::Clipped, &mut out);
+        assert_eq!(View::from_inputs(full, &out), Some(v));
+        assert_eq!((v.visits(0, 0), v.visits(1, 0), v.visits(-1, 0)), (1, 2, 0));
     }
 
     #[test]
@@ -148,7 +239,7 @@ mod tests {
         let mut b = Belief::new(10, 10);
         b.mark(Cell::new(1, 0), Knowledge::Free);
         b.mark(Cell::new(0, 1), Knowledge::Blocked);
-        let v = View::capture(&b, Cell::new(0, 0), 7);
+        let v = View::capture(&b, Cell::new(0, 0), LocalLayout::window(7));
         assert_eq!((v.at(1, 0), v.at(0, 1), v.at(2, 2)), (Knowledge::Free, Knowledge::Blocked, Knowledge::Unknown));
         assert_eq!((v.at(-1, 0), v.at(0, -7)), (Knowledge::Blocked, Knowledge::Blocked), "off the map");
         b.clear();
@@ -167,5 +258,33 @@ mod tests {
         assert_eq!(x[2 * n + 4], 30.0 / DISTANCE_CAP, "a capped one too, as far as the cap");
         write_local(&v, Cell::new(0, 0), Cell::new(60, 0), GoalDistance::Capped, &mut x);
         assert_eq!(x[2 * n + 4], 1.0, "and no farther");
+    }
+
+    #[test]
+    fn coarse_blocks_pool_the_belief_and_off_the_map_is_blocked() {
+        // A 30×30 map, the rover at (4, 4): known free everywhere but a 3×3 rock at (7..=9, 3..=5).
+        let mut b = Belief::new(30, 30);
+        for y in 0..30 {
+            for x in 0..30 {
+                let rock = (7..=9).contains(&x) && (3..=5).contains(&y);
+                b.mark(Cell::new(x, y), if rock { Knowledge::Blocked } else { Knowledge::Free });
+            }
+        }
+        b.visit(Cell::new(4, 4));
+        let layout = LocalLayout { window: 2, scales: 2, trace: true };
+        let v = View::capture(&b, Cell::new(4, 4), layout);
+        let block = |scale, bx: usize, by: usize| v.block(scale, by * 5 + bx);
+        // Scale 3: the block east of the rover's (centre (7, 4)) covers x 6..=8, two thirds rock.
+        assert_eq!(block(0, 3, 2)[0] as u32, 255 * 6 / 9, "{:?}", block(0, 3, 2));
+        // Two blocks west (centre (−2, 4)) lies off the map.
+        assert_eq!(block(0, 0, 2), [255, 0, 0]);
+        // The block centred on the rover: free, known, a ninth visited.
+        assert_eq!(block(0, 2, 2), [0, 0, 255 / 9]);
+        // Scale 9: the south-west block (centre (−14, −14)) lies off the map: wholly blocked.
+        assert_eq!(block(1, 0, 0)[0], 255);
+        let mut fresh = b.clone();
+        fresh.clear();
+        let v = View::capture(&fresh, Cell::new(4, 4), layout);
+        assert_eq!(v.block(0, 12), [0, 255, 0], "after a reset: unknown, no trace");
     }
 }

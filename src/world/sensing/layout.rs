@@ -1,0 +1,128 @@
+//! What a local observation holds, and in which order: the layout every encoder, reader and symmetry of
+//! the local observation shares.
+//!
+//! In order, each a block of inputs:
+//! 1. the fine window of `(2r + 1)²` cells: blocked per cell, then unknown per cell;
+//! 2. with the trace, the rover's visits per window cell this episode (0, 1, 2, 3 or more, as `n / 3`);
+//! 3. per coarse scale `s` (block sides [`COARSE_SCALES`], innermost first), a ring of 5 × 5 blocks of
+//!    `s × s` cells centred on the rover: the blocked fraction of each block (off the map counts as
+//!    blocked), then the unknown fraction, then with the trace the visited fraction;
+//! 4. the goal features ([`GOAL_FEATURES`]).
+//!
+//! Every block is centred on the rover and the rings are square, so a symmetry of the grid permutes
+//! blocks as it permutes window cells, and the layout stays closed under the grid's eight symmetries.
+
+use serde::{Deserialize, Serialize};
+
+use super::view::GOAL_FEATURES;
+
+/// Block sides of the coarse rings, in cells, innermost first: each ring of 5 × 5 blocks reaches
+/// `2.5 s` cells from the rover (7, 22 and 67 cells: 21 m, 67 m and 202 m).
+pub const COARSE_SCALES: [u16; 3] = [3, 9, 27];
+
+/// Blocks a side of a coarse ring.
+pub const RING_SIDE: u16 = 5;
+
+/// Blocks of a coarse ring.
+pub const RING_BLOCKS: usize = (RING_SIDE * RING_SIDE) as usize;
+
+/// The shape of a local observation: its fine window's radius, how many coarse rings, whether the trace.
+/// It reads from a bare radius too, as policies of releases before the rings recorded it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(from = "Written")]
+pub struct LocalLayout {
+    /// Radius r of the fine window.
+    pub window: u16,
+    /// Coarse rings, the first this many of [`COARSE_SCALES`] (0–3).
+    pub scales: u8,
+    /// Whether the rover's visits are observed.
+    pub trace: bool,
+}
+
+/// A layout as written: a radius (earlier releases) or whole.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Written {
+    Radius(u16),
+    Whole {
+        window: u16,
+        #[serde(default)]
+        scales: u8,
+        #[serde(default)]
+        trace: bool,
+    },
+}
+
+impl From<Written> for LocalLayout {
+    fn from(w: Written) -> Self {
+        match w {
+            Written::Radius(r) => Self::window(r),
+            Written::Whole { window, scales, trace } => Self { window, scales, trace },
+        }
+    }
+}
+
+impl LocalLayout {
+    /// The window of radius `r` alone (the layout of releases before coarse rings and the trace).
+    pub const fn window(r: u16) -> Self {
+        Self { window: r, scales: 0, trace: false }
+    }
+
+    /// Cells of the fine window.
+    pub fn cells(&self) -> usize {
+        (2 * self.window as usize + 1).pow(2)
+    }
+
+    /// Values per cell or block: blocked and unknown, and visited with the trace.
+    pub fn channels(&self) -> usize {
+        2 + self.trace as usize
+    }
+
+    /// The block sides of its coarse rings, innermost first.
+    pub fn scales(&self) -> &'static [u16] {
+        &COARSE_SCALES[..self.scales as usize]
+    }
+
+    /// Where the coarse rings begin among the inputs.
+    pub fn coarse_offset(&self) -> usize {
+        self.cells() * self.channels()
+    }
+
+    /// Where the goal features begin.
+    pub fn goal_offset(&self) -> usize {
+        self.coarse_offset() + self.scales as usize * RING_BLOCKS * self.channels()
+    }
+
+    /// Inputs in all.
+    pub fn dim(&self) -> usize {
+        self.goal_offset() + GOAL_FEATURES
+    }
+
+    /// The farthest cell it shows, in cells from the rover along an axis.
+    pub fn reach(&self) -> u16 {
+        match self.scales().last() {
+            Some(&s) => RING_SIDE / 2 * s + s / 2,
+            None => self.window,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_blocks_follow_each_other_without_gaps() {
+        let plain = LocalLayout::window(4);
+        assert_eq!((plain.cells(), plain.goal_offset(), plain.dim()), (81, 162, 167));
+        let full = LocalLayout { window: 4, scales: 3, trace: true };
+        assert_eq!(full.coarse_offset(), 243);
+        assert_eq!(full.goal_offset(), 243 + 3 * 25 * 3);
+        assert_eq!(full.dim(), 243 + 225 + GOAL_FEATURES);
+        assert_eq!((plain.reach(), full.reach()), (4, 67));
+        // Read back as written, and from a bare radius (policies of earlier releases).
+        let text = serde_json::to_string(&full).unwrap();
+        assert_eq!(serde_json::from_str::<LocalLayout>(&text).unwrap(), full);
+        assert_eq!(serde_json::from_str::<LocalLayout>("4").unwrap(), plain);
+    }
+}
