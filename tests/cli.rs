@@ -599,3 +599,33 @@ fn recordings_and_their_bad_input() {
     let o = marsnav(&["transfer", "--policy", "r", "--out", "t"], d.path());
     assert!(o.status.success() && d.path().join("t/transfer.rrd").is_file(), "{}", stderr(&o));
 }
+
+/// A suite runs every agent named on every set with the same goals, writes its table and report only
+/// where told and never over a file unless forced, and refuses an unknown name in one line.
+#[test]
+fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
+    let d = tempfile::tempdir().unwrap();
+    let o = marsnav(&["suite", "smoke-v1", "--planner", "astar", "--planner", "dstar-lite", "--out", "s"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = std::fs::read_to_string(d.path().join("s.md")).unwrap();
+    assert!(table.starts_with("Suite smoke-v1 (grid world), marsnav "), "{table}");
+    assert_eq!(table.lines().filter(|l| l.starts_with("| ")).count(), 1 + 2 * 2 + 2, "{table}");
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(d.path().join("s.json")).unwrap()).unwrap();
+    let (sets, pooled) = (r["sets"].as_array().unwrap(), r["pooled"].as_array().unwrap());
+    assert_eq!((sets.len(), pooled.len()), (4, 2));
+    // The same goals for both: A* on the true map reaches each; the pooled goals are the sets' sum.
+    assert_eq!(sets[0]["goals"], sets[1]["goals"]);
+    assert_eq!(pooled[0]["success_rate"], 1.0);
+    let sum: u64 = sets.iter().filter(|s| s["agent"] == "astar").map(|s| s["goals"].as_u64().unwrap()).sum();
+    assert_eq!(pooled[0]["goals"].as_u64().unwrap(), sum);
+    assert!(sets.iter().all(|s| s["us_per_move"].as_f64().unwrap() > 0.0));
+    // Run again into the same files: refused before anything runs, the files as they were.
+    let o = marsnav(&["suite", "smoke-v1", "--planner", "astar", "--out", "s"], d.path());
+    assert!(!o.status.success() && stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(d.path().join("s.md")).unwrap(), table);
+    let o = marsnav(&["suite", "standard", "--planner", "astar"], d.path());
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains("unknown suite 'standard'") && e.trim().lines().count() == 1, "{e}");
+    let o = marsnav(&["suite", "smoke-v1"], d.path());
+    assert!(!o.status.success() && stderr(&o).contains("--planner"), "{}", stderr(&o));
+}

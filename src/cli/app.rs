@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use super::args::{Cli, Command, TerrainCommand};
-use super::commands::{eval, record, report, reproduce, terrain_generate, terrain_show, transfer};
+use super::commands::{eval, record, report, reproduce, suite, terrain_generate, terrain_show, transfer};
 use super::train::train;
 
 /// Runs the command line; errors are printed on one line.
@@ -31,6 +31,7 @@ pub fn main() -> ExitCode {
         Command::Terrain(TerrainCommand::Show(a)) => terrain_show(a),
         Command::Reproduce(a) => reproduce(a),
         Command::Report(a) => report(a),
+        Command::Suite(a) => suite(a),
     };
     match result {
         Ok(()) => match super::progress::stopped_by() {

@@ -43,6 +43,38 @@ pub(super) enum Command {
     Reproduce(ReproduceArgs),
     /// Tabulate run folders from their summaries: one row per run (a single seed or the mean over seeds).
     Report(ReportArgs),
+    /// Run a benchmark suite: fixed, versioned sets of held-out fields, every policy and planner named on
+    /// the same goals, one table per set and pooled.
+    Suite(SuiteArgs),
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub(super) struct SuiteArgs {
+    /// The suite: standard-v1 (every preset, 30×30 to 300×300, the paper's maps) or smoke-v1 (two small
+    /// sets)
+    pub(super) name: String,
+    /// Policy folder, or a run folder holding policy/ (repeatable)
+    #[arg(long)]
+    pub(super) policy: Vec<PathBuf>,
+    /// A classical planner beside them, with the sensor's settings: astar or dstar-lite (repeatable)
+    #[arg(long)]
+    pub(super) planner: Vec<Planner>,
+    /// The world: grid or physics
+    #[arg(long, value_enum, default_value_t = EnvKind::Grid)]
+    pub(super) env: EnvKind,
+    /// Write the table as STEM.md and the report as STEM.json (files that exist are replaced only with
+    /// --force)
+    #[arg(long, value_name = "STEM")]
+    pub(super) out: Option<PathBuf>,
+    /// Replace the files --out names if they exist
+    #[arg(long, requires = "out")]
+    pub(super) force: bool,
+    #[command(flatten)]
+    pub(super) settings: SettingsArgs,
+    /// Print the report as JSON on stdout instead of the table
+    #[arg(long)]
+    pub(super) json: bool,
 }
 
 #[derive(clap::Args)]

@@ -10,7 +10,7 @@ use marsnav::world::terrain::{
     GenSpec, GeneratorConfig, LARGE_FIELD_CELLS, RasterConfig, Terrain, check_cells, generate, parse_cells, survey,
 };
 
-use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, TransferArgs};
+use super::args::{EvalArgs, GenerateArgs, RecordArgs, ReportArgs, ReproduceArgs, ShowArgs, SuiteArgs, TransferArgs};
 use super::progress::{ProgressDisplay, Working, interrupt_flag};
 use super::settings::{base_config, default_jobs, load_fields};
 
@@ -97,6 +97,38 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         outln!("  {:<width$}  {:>5} goals  {}", f.terrain, f.stats.goals, eval_figures(&f.stats));
     }
     outln!("  {:<width$}  {:>5} goals  {}", "pooled", summary.pooled.goals, eval_figures(&summary.pooled));
+    Ok(())
+}
+
+pub(super) fn suite(a: SuiteArgs) -> Result<()> {
+    let suite = usecase::suite(&a.name)?;
+    let cfg = a.settings.config_for("suite", !a.planner.is_empty())?;
+    let mut agents: Vec<usecase::Agent> = a.policy.iter().cloned().map(usecase::Agent::Policy).collect();
+    agents.extend(a.planner.iter().map(|&p| usecase::Agent::Planner(p, cfg.sensing)));
+    if agents.is_empty() {
+        anyhow::bail!("name what to run: --policy DIR and/or --planner astar|dstar-lite (each repeatable)");
+    }
+    // Outputs are checked before anything runs: a suite can take a while.
+    let outputs = a.out.as_ref().map(|stem| (stem.with_extension("md"), stem.with_extension("json")));
+    if let Some((md, json)) = &outputs {
+        claim_file(md, FileKind::Table, a.force)?;
+        claim_file(json, FileKind::Report, a.force)?;
+    }
+    let spec = usecase::SuiteSpec { agents, env: a.env, physics: cfg.physics };
+    let working = Working::start(&format!("suite {}", suite.name));
+    let report =
+        usecase::run_suite(suite, &spec, &mut |set, agent| working.say(&format!("{}: {set}, {agent}", suite.name)))
+            .with_context(|| format!("running suite {}", suite.name))?;
+    drop(working);
+    if let Some((md, json)) = &outputs {
+        marsnav::output::write_text(md, &report.markdown())?;
+        marsnav::output::write_text(json, &serde_json::to_string_pretty(&report)?)?;
+    }
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        out!("{}", report.markdown());
+    }
     Ok(())
 }
 

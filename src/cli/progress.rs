@@ -58,6 +58,13 @@ impl Working {
         bar.enable_steady_tick(std::time::Duration::from_millis(120));
         Self(Some(bar))
     }
+
+    /// Says what the step is at now: the spinner's message on a terminal, nothing otherwise.
+    pub(super) fn say(&self, what: &str) {
+        if let Some(bar) = &self.0 {
+            bar.set_message(what.to_string());
+        }
+    }
 }
 
 impl Drop for Working {

@@ -20,6 +20,10 @@ pub enum FileKind {
     Field,
     /// A recording for the Rerun viewer.
     Recording,
+    /// A table for people: Markdown.
+    Table,
+    /// A report for programs: JSON.
+    Report,
 }
 
 impl FileKind {
@@ -29,6 +33,8 @@ impl FileKind {
             FileKind::Picture => ".png",
             FileKind::Field => ".json",
             FileKind::Recording => ".rrd",
+            FileKind::Table => ".md",
+            FileKind::Report => ".json",
         }
     }
 
@@ -37,6 +43,8 @@ impl FileKind {
             FileKind::Picture => "a picture",
             FileKind::Field => "a field file",
             FileKind::Recording => "a recording",
+            FileKind::Table => "a Markdown table",
+            FileKind::Report => "a JSON report",
         }
     }
 }

@@ -15,6 +15,7 @@ mod reproduce;
 mod request;
 mod run;
 mod seeds;
+mod suite;
 mod transfer;
 
 pub use crate::world::env::{MAX_EPISODES, draw_goals};
@@ -39,6 +40,7 @@ pub use seeds::{
     ObserverFactory, SeedRun, SeedsRun, aggregate_runs, aggregate_seeds, continue_run, resume_seeds, seed_specs,
     seeds_of, train_jobs, train_seeds,
 };
+pub use suite::{SUITES, Suite, SuiteReport, SuiteRow, SuiteSet, SuiteSpec, run_suite, suite};
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;
 pub use transfer::{

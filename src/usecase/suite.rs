@@ -1,0 +1,240 @@
+//! A benchmark suite: fixed, versioned sets of held-out fields that any policies and both planners run
+//! on with the same goals and step limits, tabulated per set and pooled (`marsnav suite`).
+//!
+//! A suite's name carries its version (`standard-v1`): its sets, seeds and goal counts never change
+//! under that name, so that figures from different releases and machines compare. Its seeds (7000 and
+//! up) lie outside every seed range the project trained, validated or reported on before the suite
+//! existed. Each set runs every agent on the same goals (drawn by seed 0 + the field's index) with the
+//! fields' own step limit (width + height); time per decision is the evaluation's wall time over the
+//! moves it made, on the machine the report names.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::eval::{Agent, FieldSetSpec, eval_fields};
+use super::fields::field_set;
+use crate::error::Error;
+use crate::train::{EnvKind, EpisodeResult, EvalStats};
+use crate::world::physics::PhysicsConfig;
+
+/// One set of a suite: fields named as `--terrain` names them, goals per field.
+#[derive(Clone, Copy, Debug)]
+pub struct SuiteSet {
+    /// The set's name in the table.
+    pub name: &'static str,
+    /// Its fields.
+    pub specs: &'static [&'static str],
+    /// Goals per field (`None`: every reachable goal).
+    pub goals: Option<usize>,
+}
+
+/// A named, versioned suite.
+#[derive(Clone, Copy, Debug)]
+pub struct Suite {
+    /// Its name, version included.
+    pub name: &'static str,
+    /// What it is for.
+    pub about: &'static str,
+    /// Its sets, in the table's order.
+    pub sets: &'static [SuiteSet],
+}
+
+const fn set(name: &'static str, specs: &'static [&'static str], goals: Option<usize>) -> SuiteSet {
+    SuiteSet { name, specs, goals }
+}
+
+/// Every suite marsnav knows.
+pub const SUITES: &[Suite] = &[
+    Suite {
+        name: "standard-v1",
+        about: "every preset, 30×30 to 300×300, and the paper's three maps",
+        sets: &[
+            set("gusev 30×30", &["gen:gusev:30x30:7000-7009"], Some(100)),
+            set("gusev 100×100", &["gen:gusev:100x100:7000-7002"], Some(200)),
+            set("gusev 300×300", &["gen:gusev:300x300:7000-7002"], Some(200)),
+            set("insight 40×40", &["gen:insight:40x40:7000-7004"], Some(100)),
+            set("phoenix 60×60", &["gen:phoenix:60x60:7000-7004"], Some(100)),
+            set("jezero 30×30", &["gen:jezero:30x30:7000-7009"], Some(100)),
+            set("jezero 100×100", &["gen:jezero:100x100:7000-7002"], Some(200)),
+            set("pathfinder 30×30", &["gen:pathfinder:30x30:7000-7009"], Some(100)),
+            set("paper 10×10", &["paper-10x10"], None),
+            set("paper 20×20", &["paper-20x20"], None),
+            set("paper 20×30", &["paper-20x30"], None),
+        ],
+    },
+    Suite {
+        name: "smoke-v1",
+        about: "two small sets, for a quick check of the tooling",
+        sets: &[
+            set("gusev 12×12", &["gen:gusev:12x12:7000-7001"], Some(10)),
+            set("paper 10×10", &["paper-10x10"], None),
+        ],
+    },
+];
+
+/// The suite named `name`; an unknown name is refused in one line naming the known ones.
+pub fn suite(name: &str) -> Result<&'static Suite, Error> {
+    SUITES.iter().find(|s| s.name == name).ok_or_else(|| {
+        let known: Vec<&str> = SUITES.iter().map(|s| s.name).collect();
+        Error::Config(format!("unknown suite '{name}': the suites are {}", known.join(", ")))
+    })
+}
+
+/// What a suite runs: which agents, in which world.
+#[derive(Clone, Debug, Default)]
+pub struct SuiteSpec {
+    /// The agents (policies and planners), in the table's order.
+    pub agents: Vec<Agent>,
+    /// The world.
+    pub env: EnvKind,
+    /// The physics world's settings (and the rasterisation of generated fields).
+    pub physics: PhysicsConfig,
+}
+
+/// One agent on one set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SuiteRow {
+    /// The set's name.
+    pub set: String,
+    /// The policy folder, or the planner's name.
+    pub agent: String,
+    /// The learner or the planner.
+    pub algo: String,
+    /// Its figures over the set's goals.
+    #[serde(flatten)]
+    pub stats: EvalStats,
+    /// Moves made over the set.
+    pub moves: u64,
+    /// Wall time of the evaluation per move (a policy's decision, a planner's step), microseconds.
+    pub us_per_move: f64,
+}
+
+/// A suite's report: every agent on every set, then every agent pooled over the sets.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SuiteReport {
+    /// The suite's name, version included.
+    pub suite: String,
+    /// The release that ran it.
+    pub marsnav_version: String,
+    /// The machine it ran on.
+    pub machine: String,
+    /// The world.
+    pub env: EnvKind,
+    /// Per set, each agent in order.
+    pub sets: Vec<SuiteRow>,
+    /// Each agent over every goal of every set (`set` is `pooled`).
+    pub pooled: Vec<SuiteRow>,
+}
+
+/// Runs every agent of `spec` on every set of `suite`; `progress` hears of each (set, agent) as it
+/// starts.
+pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str, &str)) -> Result<SuiteReport, Error> {
+    if spec.agents.is_empty() {
+        return Err(Error::Config("a suite needs at least one policy or planner to run".into()));
+    }
+    let mut sets = Vec::new();
+    let mut pooled: Vec<(Vec<EpisodeResult>, f64, u64, String, String)> = Vec::new();
+    for s in suite.sets {
+        let specs: Vec<String> = s.specs.iter().map(|x| x.to_string()).collect();
+        let fields = field_set(&specs, &spec.physics.raster)?.fields;
+        for (i, agent) in spec.agents.iter().enumerate() {
+            let shown = match agent {
+                Agent::Policy(dir) => dir.display().to_string(),
+                Agent::Planner(p, _) => p.name().to_string(),
+            };
+            progress(s.name, &shown);
+            let run = FieldSetSpec {
+                fields: fields.clone(),
+                env: spec.env,
+                physics: spec.physics,
+                goals: s.goals,
+                seed: 0,
+                per_episode: false,
+            };
+            let clock = Instant::now();
+            let (summary, reports) = eval_fields(agent, &run)?;
+            let wall = clock.elapsed().as_secs_f64();
+            let episodes: Vec<EpisodeResult> = reports.into_iter().flat_map(|r| r.episodes).collect();
+            let moves: u64 = episodes.iter().map(|e| e.steps as u64).sum();
+            let algo = summary.algo.name().to_string();
+            sets.push(row(s.name, &shown, &algo, summary.pooled, moves, wall));
+            if pooled.len() <= i {
+                pooled.push((Vec::new(), 0.0, 0, shown.clone(), algo.clone()));
+            }
+            let p = &mut pooled[i];
+            p.0.extend(episodes);
+            (p.1, p.2) = (p.1 + wall, p.2 + moves);
+        }
+    }
+    let pooled = pooled
+        .into_iter()
+        .map(|(episodes, wall, moves, agent, algo)| row("pooled", &agent, &algo, EvalStats::of(&episodes), moves, wall))
+        .collect();
+    Ok(SuiteReport {
+        suite: suite.name.to_string(),
+        marsnav_version: env!("CARGO_PKG_VERSION").to_string(),
+        machine: crate::output::machine(),
+        env: spec.env,
+        sets,
+        pooled,
+    })
+}
+
+fn row(set: &str, agent: &str, algo: &str, stats: EvalStats, moves: u64, wall: f64) -> SuiteRow {
+    let us_per_move = if moves > 0 { 1e6 * wall / moves as f64 } else { 0.0 };
+    SuiteRow { set: set.into(), agent: agent.into(), algo: algo.into(), stats, moves, us_per_move }
+}
+
+impl SuiteReport {
+    /// The report as a Markdown table, one row per set and agent, then the pooled rows, with the
+    /// command, release and machine above it.
+    pub fn markdown(&self) -> String {
+        let mut t = format!(
+            "Suite {} ({} world), marsnav {}, {}:\n\n",
+            self.suite, self.env, self.marsnav_version, self.machine
+        );
+        t.push_str("| set | agent | goals | success | collision | timeout | SPL | µs per move |\n");
+        t.push_str("|---|---|---:|---:|---:|---:|---:|---:|\n");
+        for r in self.sets.iter().chain(&self.pooled) {
+            let s = &r.stats;
+            let set = if r.set == "pooled" { "**pooled**".to_string() } else { r.set.clone() };
+            let agent = if r.agent == r.algo { r.algo.clone() } else { format!("{} ({})", r.algo, r.agent) };
+            t.push_str(&format!(
+                "| {set} | {agent} | {} | {:.1} % | {:.1} % | {:.1} % | {:.3} | {:.1} |\n",
+                s.goals,
+                100.0 * s.success_rate,
+                100.0 * s.collision_rate,
+                100.0 * s.timeout_rate,
+                s.spl,
+                r.us_per_move
+            ));
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suites_are_found_by_name_and_an_unknown_one_is_named() {
+        assert_eq!(suite("smoke-v1").unwrap().sets.len(), 2);
+        let e = suite("standard").unwrap_err().to_string();
+        assert!(e.contains("unknown suite 'standard'") && e.contains("standard-v1, smoke-v1"), "{e}");
+        assert!(!e.contains('\n'));
+        // Every set of every suite names fields that parse (generating them is the suite's run).
+        for s in SUITES {
+            for set in s.sets {
+                for spec in set.specs {
+                    assert!(
+                        crate::world::terrain::GenSpec::parse(spec).unwrap().is_some()
+                            || crate::world::terrain::Terrain::bundled(spec).is_ok(),
+                        "{spec}"
+                    );
+                }
+            }
+        }
+    }
+}
