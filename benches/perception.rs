@@ -16,6 +16,7 @@ use marsnav::train::{Algo, Quiet, TrainConfig, train};
 use marsnav::world::Cell;
 use marsnav::world::env::{Env, GridEnv, ObsEncoding, ResetOptions};
 use marsnav::world::sensing::{Belief, GoalDistance, SensingConfig, View, local_dim, sense_grid, write_local};
+use marsnav::world::symmetry::Symmetry;
 use marsnav::world::terrain::GenSpec;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -61,7 +62,8 @@ fn sense_encode_act(c: &mut Criterion) {
             y[0]
         })
     });
-    // What a local policy does at every decision: the values averaged over the eight symmetries.
+    // What a local policy does at every decision: the values averaged over the eight symmetries, eight
+    // single forward passes that skip the inputs ReLU zeroed.
     let mut sym = SymmetricValues::new(cfg.layout(), ActionFrame::Moves);
     let name = format!("local net {:?}: capture + encode + forward ×8 (symmetric) + argmax", net.sizes());
     c.bench_function(&name, |b| {
@@ -69,6 +71,27 @@ fn sense_encode_act(c: &mut Criterion) {
             let view = View::capture(&belief, black_box(at), cfg.layout());
             write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
             argmax(sym.q_values(&net, &mut buf, &x))
+        })
+    });
+    // The same as one batch of eight rows, one matrix product per layer: measured slower (the dense
+    // product cannot skip ReLU's zeros), kept here as the comparison.
+    let (mut rows, mut mean, mut ws) = (vec![0.0; 8 * x.len()], [0.0f32; 4], net.workspace(8));
+    let name = format!("local net {:?}: capture + encode + one batch of 8 rows (symmetric) + argmax", net.sizes());
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), cfg.layout());
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Clipped, &mut x);
+            for (s, row) in Symmetry::ALL.into_iter().zip(rows.chunks_exact_mut(x.len())) {
+                s.apply_local(cfg.layout(), &x, row);
+            }
+            let q = net.forward(&rows, 8, &mut ws);
+            mean.fill(0.0);
+            for (s, q) in Symmetry::ALL.into_iter().zip(q.chunks_exact(4)) {
+                for (a, m) in mean.iter_mut().enumerate() {
+                    *m += q[ActionFrame::Moves.apply(s, a)];
+                }
+            }
+            argmax(&mean)
         })
     });
 }

@@ -232,3 +232,25 @@ fn small_things_say_what_they_mean() {
         &[],
     );
 }
+
+/// `marsnav … | head`: the pipe closes after a few lines, and the command ends as Unix tools end (by
+/// SIGPIPE), not with a panic's message and exit code 101.
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let d = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_marsnav"))
+        .args(["train", "--episodes", "600", "--no-record", "--out", "r"])
+        .current_dir(d.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    assert!(lines.next().unwrap().is_ok(), "a first line of progress");
+    drop(lines);
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(libc::SIGPIPE), "ended by the closed pipe: {status:?}");
+}

@@ -11,6 +11,7 @@ ENVS = [
     ("marsnav/Grid-v0", {}),
     ("marsnav/Grid-v0", {"obs": "coords", "terrain": "paper-20x30"}),
     ("marsnav/Grid-v0", {"obs": "local", "terrain": "gen:gusev:30x30:5"}),
+    ("marsnav/Grid-v0", {"obs": "local", "terrain": "gen:gusev:30x30:5", "sensing": {"scales": 2, "trace": True}}),
     ("marsnav/Physics-v0", {}),
     ("marsnav/Physics-v0", {"obs": "local", "terrain": "gen:gusev:30x30:5"}),
     ("marsnav/RoverContinuous-v0", {}),
@@ -86,6 +87,21 @@ def test_the_local_observation_is_the_sensed_window():
     assert blocked[12] == 0 and unknown[12] == 0  # the rover's own cell is known free
     belief = env.unwrapped.core.belief()
     assert belief is not None and (belief == 2).any()
+
+
+def test_the_trace_and_the_coarse_rings_follow_the_window():
+    env = gymnasium.make("marsnav/Grid-v0", obs="local", terrain="gen:gusev:30x30:5",
+                         sensing={"window": 2, "scales": 2, "trace": True})
+    obs, _ = env.reset(seed=0)
+    window = obs["observation"]
+    # Blocked, unknown and visits per window cell, then two rings of 25 blocks with three fractions each.
+    assert window.shape == (3 * 25 + 2 * 3 * 25,)
+    visits = window[50:75]
+    assert visits[12] == pytest.approx(1 / 3) and visits.sum() == pytest.approx(1 / 3)  # the start, once
+    rings = window[75:]
+    assert ((rings >= 0) & (rings <= 1)).all()
+    with pytest.raises(ValueError, match="sensing.scales must be between 0 and 3"):
+        gymnasium.make("marsnav/Grid-v0", obs="local", sensing={"scales": 4})
 
 
 def test_the_continuous_world_drives_and_collides():

@@ -10,6 +10,13 @@ use super::train::train;
 
 /// Runs the command line; errors are printed on one line.
 pub fn main() -> ExitCode {
+    // A closed pipe (`marsnav … | head`) ends the command quietly, as it ends other Unix tools, instead
+    // of a panic at the next line printed. Runs keep what they saved: every file is written whole.
+    #[cfg(target_os = "linux")]
+    // SAFETY: setting a signal's disposition to its default before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if !e.use_stderr() => {

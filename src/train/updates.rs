@@ -169,3 +169,52 @@ impl Trainer<'_> {
         self.episode.path.clear();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::config::TrainConfig;
+    use super::super::trainer::Trainer;
+    use super::*;
+    use crate::agent::Algo;
+    use crate::agent::Dqn;
+    use crate::agent::hierarchy::HierSpec;
+    use crate::agent::hierarchy::{HierConfig, Levels};
+    use crate::world::env::GridEnv;
+    use crate::world::terrain::Terrain;
+
+    fn ranges(cfg: &TrainConfig) -> Vec<(f32, f32)> {
+        let env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+        let spec = if cfg.algo.is_hierarchical() {
+            HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task()).unwrap()
+        } else {
+            HierSpec::flat()
+        };
+        let run = cfg.resolve().unwrap();
+        Trainer::new(&run, spec, &env).unwrap().agents.iter().map(Dqn::value_range).collect()
+    }
+
+    #[test]
+    fn each_level_clips_its_targets_to_its_own_returns() {
+        let unclipped = (f32::NEG_INFINITY, f32::INFINITY);
+        let mut cfg = TrainConfig {
+            hier: HierConfig { levels: Levels::Fixed(2), ..HierConfig::default() },
+            ..TrainConfig::default()
+        };
+        let by_default = ranges(&cfg);
+        assert_eq!(by_default[0], unclipped, "the moves are not clipped by default");
+        let (lo, hi) = by_default[1];
+        assert!((lo + 1.0).abs() < 1e-5 && (hi - 1.1).abs() < 1e-5, "GDH-DQN's high level: [{lo}, {hi}]");
+        cfg.dqn.clip_targets = true;
+        cfg.high.clip_targets = false;
+        assert_eq!(ranges(&cfg), vec![(-1.0, 1.0), unclipped]);
+        cfg.algo = Algo::HDqn;
+        cfg.high.clip_targets = true;
+        assert_eq!(ranges(&cfg), vec![(-1.0, 1.0), (-1.0, 1.0)]);
+        // DQN-SHAPE's returns carry the potential: up to 0.1 per cell of the 10×10 map's diagonal.
+        cfg.algo = Algo::DqnShape;
+        let shaped = ranges(&cfg);
+        let d = 0.1 * 200f32.sqrt();
+        assert_eq!(shaped.len(), 1);
+        assert!((shaped[0].0 + 1.0 + d).abs() < 1e-5 && (shaped[0].1 - 1.0 - d).abs() < 1e-5, "{shaped:?}");
+    }
+}

@@ -14,7 +14,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::view::GOAL_FEATURES;
+/// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
+/// (x, y), its direction (a unit vector) and its distance, clipped there too, capped further out or
+/// growing without bound
+/// ([`GoalDistance`]).
+pub const GOAL_FEATURES: usize = 5;
 
 /// Block sides of the coarse rings, in cells, innermost first: each ring of 5 × 5 blocks reaches
 /// `2.5 s` cells from the rover (7, 22 and 67 cells: 21 m, 67 m and 202 m).

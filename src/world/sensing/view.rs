@@ -7,12 +7,6 @@ use super::config::{DISTANCE_CAP, GoalDistance};
 use super::layout::{COARSE_SCALES, LocalLayout, RING_BLOCKS, RING_SIDE};
 use crate::world::Cell;
 
-/// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
-/// (x, y), its direction (a unit vector) and its distance, clipped there too, capped further out or
-/// growing without bound
-/// ([`GoalDistance`]).
-pub const GOAL_FEATURES: usize = 5;
-
 /// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked;
 /// with the trace, the rover's visits per window cell (two bits: 0–3 or more); with coarse rings, each
 /// ring's blocks as fractions in 1/255 (see [`LocalLayout`]). Off the map is known and blocked. Small
