@@ -188,7 +188,8 @@ fn row(set: &str, agent: &str, algo: &str, stats: EvalStats, moves: u64, wall: f
 
 impl SuiteReport {
     /// The report as a Markdown table, one row per set and agent, then the pooled rows, with the
-    /// command, release and machine above it.
+    /// suite, release and machine above it; with several policies of one learner, [`SuiteReport::by_algo`]
+    /// after it.
     pub fn markdown(&self) -> String {
         let mut t = format!(
             "Suite {} ({} world), marsnav {}, {}:\n\n",
@@ -210,7 +211,60 @@ impl SuiteReport {
                 r.us_per_move
             ));
         }
+        let algos = self.pooled.iter().map(|r| &r.algo).collect::<std::collections::BTreeSet<_>>().len();
+        if algos < self.pooled.len() {
+            t.push_str("\nPer learner, the mean over its policies (lowest–highest success):\n\n");
+            t.push_str(&self.by_algo());
+        }
         t
+    }
+
+    /// Per set and pooled, each learner or planner over its policies: success, timeout and SPL as the
+    /// mean with the lowest and highest in brackets (a planner's one figure alone), for a suite run on
+    /// several seeds of a learner. Every policy's own figures are in [`SuiteReport::markdown`].
+    pub fn by_algo(&self) -> String {
+        let mut algos: Vec<&str> = Vec::new();
+        for r in &self.pooled {
+            if !algos.contains(&r.algo.as_str()) {
+                algos.push(&r.algo);
+            }
+        }
+        let mut t = format!("| set | {} |\n|---|{}\n", algos.join(" | "), "---|".repeat(algos.len()));
+        let mut set_names: Vec<&str> = Vec::new();
+        for r in &self.sets {
+            if !set_names.contains(&r.set.as_str()) {
+                set_names.push(&r.set);
+            }
+        }
+        let rows =
+            |set: &str| -> Vec<&SuiteRow> { self.sets.iter().chain(&self.pooled).filter(|r| r.set == set).collect() };
+        for set in set_names.into_iter().chain(["pooled"]) {
+            let rows = rows(set);
+            let cells: Vec<String> = algos
+                .iter()
+                .map(|a| {
+                    let of: Vec<&EvalStats> = rows.iter().filter(|r| r.algo == *a).map(|r| &r.stats).collect();
+                    spread(&of)
+                })
+                .collect();
+            let name = if set == "pooled" { "**pooled**" } else { set };
+            t.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
+        }
+        t
+    }
+}
+
+/// `success % (lo–hi), SPL s` over `of`, the brackets only for more than one.
+fn spread(of: &[&EvalStats]) -> String {
+    let n = of.len().max(1) as f64;
+    let mean = |f: &dyn Fn(&EvalStats) -> f64| of.iter().map(|s| f(s)).sum::<f64>() / n;
+    let (lo, hi) = of.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.success_rate), h.max(s.success_rate)));
+    let success = 100.0 * mean(&|s| s.success_rate);
+    let spl = mean(&|s| s.spl);
+    match of.len() {
+        0 => String::new(),
+        1 => format!("{success:.1} %, SPL {spl:.3}"),
+        _ => format!("{success:.1} % ({:.1}–{:.1}), SPL {spl:.3}", 100.0 * lo, 100.0 * hi),
     }
 }
 
