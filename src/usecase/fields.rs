@@ -167,7 +167,7 @@ impl FieldSet {
     }
 
     /// `n` of the set's fields (all when `n` is 0 or at least their number), each spec's first ones
-    /// ([`FieldSet::eval_shares`]), named as specs that give exactly them again, with `goals` goals drawn
+    /// (shared as evenly as the specs allow), named as specs that give exactly them again, with `goals` goals drawn
     /// on each by seed 0: the evaluation set of a pool. [`FieldSet::eval_first`] puts those fields first.
     pub fn eval_set(&self, n: usize, goals: Option<usize>) -> EvalSet {
         let (mut specs, mut fields) = (Vec::new(), 0);

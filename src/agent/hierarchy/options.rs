@@ -113,7 +113,7 @@ impl OptionStack {
 
     /// Names the subgoal spaces on a `width × height` map (a pool's field of another size than the one
     /// the hierarchy was resolved on): a window keeps its radius and so its actions
-    /// ([`SubgoalSpace::on_map`]). The map must fit the cells the stack was made for.
+    /// ([`SubgoalSpace::on_map`](super::SubgoalSpace::on_map)). The map must fit the cells the stack was made for.
     pub fn fit_map(&mut self, width: u16, height: u16) {
         assert!(width as usize * height as usize <= self.first_visit.len(), "a map larger than the stack's");
         self.spec.spaces.iter_mut().for_each(|s| *s = s.on_map(width, height));

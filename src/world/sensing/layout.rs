@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 /// Goal inputs of the local observation: the offset to the goal clipped to just outside the window
 /// (x, y), its direction (a unit vector) and its distance, clipped there too, capped further out or
 /// growing without bound
-/// ([`GoalDistance`]).
+/// ([`GoalDistance`](super::GoalDistance)).
 pub const GOAL_FEATURES: usize = 5;
 
 /// Block sides of the coarse rings, in cells, innermost first: each ring of 5 × 5 blocks reaches
