@@ -180,7 +180,8 @@ pub(super) fn transfer(a: TransferArgs) -> Result<()> {
         Some(t) => t.clone(),
         None => usecase::policy_terrain(&a.policy)?,
     };
-    let mut recorded = None;
+    #[cfg_attr(not(feature = "rerun"), allow(unused_mut))]
+    let mut recorded: Option<usize> = None;
     marsnav::durable::replace_dir(&out, |at| {
         usecase::write_transfer(at, &report, &shown)?;
         #[cfg(feature = "rerun")]

@@ -31,9 +31,10 @@ pub const RING_SIDE: u16 = 5;
 pub const RING_BLOCKS: usize = (RING_SIDE * RING_SIDE) as usize;
 
 /// The shape of a local observation: its fine window's radius, how many coarse rings, whether the trace.
-/// It reads from a bare radius too, as policies of releases before the rings recorded it.
+/// The window alone is written as its bare radius, as releases before the rings wrote it (so their
+/// `policy.json` and this release's read alike); a layout with more is written whole.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(from = "Written")]
+#[serde(from = "Written", into = "Written")]
 pub struct LocalLayout {
     /// Radius r of the fine window.
     pub window: u16,
@@ -43,8 +44,8 @@ pub struct LocalLayout {
     pub trace: bool,
 }
 
-/// A layout as written: a radius (earlier releases) or whole.
-#[derive(Deserialize)]
+/// A layout as written: a radius (the window alone) or whole.
+#[derive(Clone, Serialize, Deserialize)]
 #[serde(untagged)]
 enum Written {
     Radius(u16),
@@ -55,6 +56,15 @@ enum Written {
         #[serde(default)]
         trace: bool,
     },
+}
+
+impl From<LocalLayout> for Written {
+    fn from(l: LocalLayout) -> Self {
+        match l {
+            LocalLayout { window, scales: 0, trace: false } => Written::Radius(window),
+            LocalLayout { window, scales, trace } => Written::Whole { window, scales, trace },
+        }
+    }
 }
 
 impl From<Written> for LocalLayout {
@@ -128,5 +138,6 @@ mod tests {
         let text = serde_json::to_string(&full).unwrap();
         assert_eq!(serde_json::from_str::<LocalLayout>(&text).unwrap(), full);
         assert_eq!(serde_json::from_str::<LocalLayout>("4").unwrap(), plain);
+        assert_eq!(serde_json::to_string(&plain).unwrap(), "4", "the window alone as earlier releases wrote it");
     }
 }
