@@ -623,6 +623,10 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
     let o = marsnav(&["suite", "smoke-v1", "--planner", "astar", "--out", "s"], d.path());
     assert!(!o.status.success() && stderr(&o).contains("--force"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(d.path().join("s.md")).unwrap(), table);
+    // A stem in a folder not made yet, and one with a dot: the folder is made, the extensions added.
+    let o = marsnav(&["suite", "smoke-v1", "--planner", "astar", "--out", "results/run.v2"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.path().join("results/run.v2.md").is_file() && d.path().join("results/run.v2.json").is_file());
     let o = marsnav(&["suite", "standard", "--planner", "astar"], d.path());
     let e = stderr(&o);
     assert!(!o.status.success() && e.contains("unknown suite 'standard'") && e.trim().lines().count() == 1, "{e}");

@@ -109,10 +109,15 @@ pub(super) fn suite(a: SuiteArgs) -> Result<()> {
         anyhow::bail!("name what to run: --policy DIR and/or --planner astar|dstar-lite (each repeatable)");
     }
     // Outputs are checked before anything runs: a suite can take a while.
-    let outputs = a.out.as_ref().map(|stem| (stem.with_extension("md"), stem.with_extension("json")));
+    // STEM.md and STEM.json, the extensions added to the stem as given (`run.v2` → `run.v2.md`).
+    let with = |stem: &Path, ext: &str| PathBuf::from(format!("{}.{ext}", stem.display()));
+    let outputs = a.out.as_ref().map(|stem| (with(stem, "md"), with(stem, "json")));
     if let Some((md, json)) = &outputs {
         claim_file(md, FileKind::Table, a.force)?;
         claim_file(json, FileKind::Report, a.force)?;
+        if let Some(dir) = md.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("making the folder {}", dir.display()))?;
+        }
     }
     let spec = usecase::SuiteSpec { agents, env: a.env, physics: cfg.physics };
     let working = Working::start(&format!("suite {}", suite.name));

@@ -133,43 +133,54 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
     if spec.agents.is_empty() {
         return Err(Error::Config("a suite needs at least one policy or planner to run".into()));
     }
+    // Each agent's episodes, wall time and moves over every set, for its pooled row.
+    struct Pooled {
+        episodes: Vec<EpisodeResult>,
+        wall: f64,
+        moves: u64,
+        algo: String,
+    }
+    let names: Vec<String> = spec
+        .agents
+        .iter()
+        .map(|agent| match agent {
+            Agent::Policy(dir) => dir.display().to_string(),
+            Agent::Planner(p, _) => p.name().to_string(),
+        })
+        .collect();
+    let mut pooled: Vec<Pooled> = Vec::new();
     let mut sets = Vec::new();
-    let mut pooled: Vec<(Vec<EpisodeResult>, f64, u64, String, String)> = Vec::new();
     for s in suite.sets {
         let specs: Vec<String> = s.specs.iter().map(|x| x.to_string()).collect();
-        let fields = field_set(&specs, &spec.physics.raster)?.fields;
-        for (i, agent) in spec.agents.iter().enumerate() {
-            let shown = match agent {
-                Agent::Policy(dir) => dir.display().to_string(),
-                Agent::Planner(p, _) => p.name().to_string(),
-            };
-            progress(s.name, &shown);
-            let run = FieldSetSpec {
-                fields: fields.clone(),
-                env: spec.env,
-                physics: spec.physics,
-                goals: s.goals,
-                seed: 0,
-                per_episode: false,
-            };
+        let run = FieldSetSpec {
+            fields: field_set(&specs, &spec.physics.raster)?.fields,
+            env: spec.env,
+            physics: spec.physics,
+            goals: s.goals,
+            seed: 0,
+            per_episode: false,
+        };
+        for (i, (agent, name)) in spec.agents.iter().zip(&names).enumerate() {
+            progress(s.name, name);
             let clock = Instant::now();
             let (summary, reports) = eval_fields(agent, &run)?;
             let wall = clock.elapsed().as_secs_f64();
             let episodes: Vec<EpisodeResult> = reports.into_iter().flat_map(|r| r.episodes).collect();
             let moves: u64 = episodes.iter().map(|e| e.steps as u64).sum();
             let algo = summary.algo.name().to_string();
-            sets.push(row(s.name, &shown, &algo, summary.pooled, moves, wall));
-            if pooled.len() <= i {
-                pooled.push((Vec::new(), 0.0, 0, shown.clone(), algo.clone()));
+            sets.push(row(s.name, name, &algo, summary.pooled, moves, wall));
+            if pooled.len() == i {
+                pooled.push(Pooled { episodes: Vec::new(), wall: 0.0, moves: 0, algo });
             }
             let p = &mut pooled[i];
-            p.0.extend(episodes);
-            (p.1, p.2) = (p.1 + wall, p.2 + moves);
+            p.episodes.extend(episodes);
+            (p.wall, p.moves) = (p.wall + wall, p.moves + moves);
         }
     }
     let pooled = pooled
-        .into_iter()
-        .map(|(episodes, wall, moves, agent, algo)| row("pooled", &agent, &algo, EvalStats::of(&episodes), moves, wall))
+        .iter()
+        .zip(&names)
+        .map(|(p, name)| row("pooled", name, &p.algo, EvalStats::of(&p.episodes), p.moves, p.wall))
         .collect();
     Ok(SuiteReport {
         suite: suite.name.to_string(),

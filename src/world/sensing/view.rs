@@ -254,6 +254,12 @@ mod tests {
         assert_eq!(x[2 * n + 4], 1.0, "and no farther");
     }
 
+    /// A view is stored twice in every replayed transition: its size is the replay's memory per move.
+    #[test]
+    fn a_view_stays_small() {
+        assert_eq!(std::mem::size_of::<View>(), 360);
+    }
+
     #[test]
     fn coarse_blocks_pool_the_belief_and_off_the_map_is_blocked() {
         // A 30×30 map, the rover at (4, 4): known free everywhere but a 3×3 rock at (7..=9, 3..=5).
