@@ -50,6 +50,7 @@ fn every_level_count_and_both_action_spaces_train() {
         match space {
             ActionSpace::Map => assert!(outputs.iter().all(|&n| n == 100), "{outputs:?}"),
             ActionSpace::Window => assert_eq!(outputs, vec![17 * 17]),
+            ActionSpace::Rings => unreachable!("rings need the local observation: the next test"),
         }
         let e = r.final_eval.stats;
         assert!((e.success_rate + e.collision_rate + e.timeout_rate - 1.0).abs() < 1e-9);
@@ -78,6 +79,28 @@ fn a_saved_hierarchy_evaluates_as_in_training_and_refuses_other_maps() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("10×10"), "{err}");
+}
+
+/// Far subgoals: the high level's actions are the window's cells and the rings' blocks, its policy
+/// saves and evaluates exactly as in training (symmetric acting over the blocks included).
+#[test]
+fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut config = TrainConfig::defaults_for(marsnav::world::env::ObsEncoding::Local);
+    for s in ["sensing.scales=2", "hier.action_space=\"rings\"", "episodes=150", "eval_every=0", "seed=4"] {
+        config.set(s).unwrap();
+    }
+    let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:30x30:5").unwrap().unwrap();
+    let spec = RunSpec {
+        terrain: terrain.terrain(&Default::default()).unwrap(),
+        config: config.resolve().unwrap(),
+        out: dir.path().to_path_buf(),
+    };
+    let (_, run) = train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    assert_eq!(run.high[0].n_outputs(), 81 + 2 * 25, "the window's cells, then two rings of 25 blocks");
+    assert!(matches!(run.spec.spaces[0], marsnav::agent::hierarchy::SubgoalSpace::Rings { radius: 4, scales: 2, .. }));
+    let (_, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
+    assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
 }
 
 #[test]

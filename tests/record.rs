@@ -209,6 +209,36 @@ fn a_planner_recording_shows_what_was_sensed_and_the_plan() {
     assert!((3..=moves + 3).contains(&belief) && rows["/world/grid/belief/blocked"] == belief);
 }
 
+/// A hierarchy with far subgoals, observing coarse rings and its trace: the recording shows the rings'
+/// blocks and the trace after every sensing, and joins the rover to each far subgoal by a line.
+#[test]
+fn a_recording_shows_the_rings_the_trace_and_far_subgoals() {
+    let d = tempfile::tempdir().unwrap();
+    let mut cfg = TrainConfig::defaults_for(marsnav::world::env::ObsEncoding::Local);
+    for s in ["sensing.scales=1", "sensing.trace=true", "hier.action_space=\"rings\"", "episodes=20", "eval_every=20"] {
+        cfg.set(s).unwrap();
+    }
+    cfg.record = RecordConfig { every: 10, ..RecordConfig::default() };
+    let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:20x20:3").unwrap().unwrap();
+    let terrain = terrain.terrain(&Default::default()).unwrap();
+    let file = d.path().join("recording.rrd");
+    let rec = open(&file, &Viewer::None, Layout::Training).unwrap();
+    let setup = RecordSetup { hazard_height: 0.35, rover: Default::default(), encoding: cfg.obs };
+    let mut recorder = RunRecorder::new(rec, &terrain, setup, cfg.record.clone(), Quiet).unwrap();
+    let mut env = marsnav::usecase::grid_env(terrain, cfg.obs, &cfg.sensing, cfg.seed).unwrap();
+    train(&mut env, &cfg, &mut recorder, &AtomicBool::new(false)).unwrap();
+    drop(recorder);
+    let (rows, _) = decode(&file);
+    for world in ["train", "eval"] {
+        let windows = rows[&format!("/world/{world}/window")];
+        assert_eq!(rows.get(&format!("/world/{world}/rings")), Some(&windows), "{rows:#?}");
+        assert_eq!(rows.get(&format!("/world/{world}/trace")), Some(&windows));
+    }
+    // A clear as each episode begins; more rows only when a far subgoal was drawn (exploring, in
+    // training episodes 10 and 20).
+    assert!(rows["/world/train/far_subgoal"] > rows["/world/train/goal"], "{rows:#?}");
+}
+
 #[test]
 fn a_recording_cut_short_by_a_kill_reads_up_to_where_it_stops() {
     let d = tempfile::tempdir().unwrap();

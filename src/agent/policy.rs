@@ -2,7 +2,7 @@
 
 use std::collections::HashSet;
 
-use super::hierarchy::{HierSpec, SubgoalSpace};
+use super::hierarchy::HierSpec;
 use super::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use super::symmetric::{ActionFrame, SymmetricValues};
 use crate::world::env::{Action, Env, Observation};
@@ -31,10 +31,7 @@ impl Acting {
     /// are map cells, which have no frame to turn).
     pub fn levels(self, spec: &HierSpec) -> Vec<Option<SymmetricValues>> {
         let Some(window) = self.symmetric else { return vec![None; spec.levels] };
-        let high = spec.spaces.iter().map(|s| match *s {
-            SubgoalSpace::Window { radius, .. } => Some(SymmetricValues::new(window, ActionFrame::Window { radius })),
-            SubgoalSpace::Map { .. } => None,
-        });
+        let high = spec.spaces.iter().map(|s| ActionFrame::of_space(s).map(|f| SymmetricValues::new(window, f)));
         std::iter::once(Some(SymmetricValues::new(window, ActionFrame::Moves))).chain(high).collect()
     }
 }
@@ -155,7 +152,11 @@ mod tests {
     #[test]
     fn map_subgoals_are_not_turned() {
         let local = Acting { symmetric: Some(crate::world::sensing::LocalLayout::window(4)), mask_repeats: true };
-        let map = HierSpec { levels: 2, spaces: vec![SubgoalSpace::Map { width: 5, height: 5 }], ..HierSpec::flat() };
+        let map = HierSpec {
+            levels: 2,
+            spaces: vec![crate::agent::hierarchy::SubgoalSpace::Map { width: 5, height: 5 }],
+            ..HierSpec::flat()
+        };
         let levels = local.levels(&map);
         assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");
     }

@@ -9,9 +9,10 @@
 use rand::{Rng, RngExt};
 
 use super::dqn::Batch;
+use super::hierarchy::SubgoalSpace;
 use super::nn::{Mlp, SingleBuffer};
 use crate::world::Move;
-use crate::world::sensing::LocalLayout;
+use crate::world::sensing::{LocalLayout, RING_BLOCKS, RING_SIDE};
 use crate::world::symmetry::Symmetry;
 
 /// How a network's outputs name directions, so that they turn with its input.
@@ -25,14 +26,43 @@ pub enum ActionFrame {
         /// Half the window's side.
         radius: u16,
     },
+    /// A window's cells, then the blocks of `scales` coarse rings, each row-major from the south-west
+    /// (a high level's far subgoals, [`SubgoalSpace::Rings`]).
+    Rings {
+        /// Half the window's side.
+        radius: u16,
+        /// Coarse rings.
+        scales: u8,
+    },
 }
 
 impl ActionFrame {
+    /// The frame of a high level's subgoals; `None` for a space over the whole map, which no symmetry
+    /// of the rover's surroundings turns.
+    pub fn of_space(space: &SubgoalSpace) -> Option<Self> {
+        match *space {
+            SubgoalSpace::Window { radius, .. } => Some(ActionFrame::Window { radius }),
+            SubgoalSpace::Rings { radius, scales, .. } => Some(ActionFrame::Rings { radius, scales }),
+            SubgoalSpace::Map { .. } => None,
+        }
+    }
+
     /// The action `a` becomes under `s`.
     pub fn apply(self, s: Symmetry, a: usize) -> usize {
         match self {
             ActionFrame::Moves => s.apply_move(Move::ALL[a]) as usize,
             ActionFrame::Window { radius } => s.window_index(radius, a),
+            ActionFrame::Rings { radius, .. } => {
+                let window = (2 * radius as usize + 1).pow(2);
+                match a.checked_sub(window) {
+                    None => s.window_index(radius, a),
+                    // Blocks turn within their ring as the cells of a window of radius RING_SIDE / 2.
+                    Some(far) => {
+                        let (ring, b) = (far / RING_BLOCKS, far % RING_BLOCKS);
+                        window + ring * RING_BLOCKS + s.window_index(RING_SIDE / 2, b)
+                    }
+                }
+            }
         }
     }
 
@@ -41,6 +71,7 @@ impl ActionFrame {
         match self {
             ActionFrame::Moves => Move::ALL.len(),
             ActionFrame::Window { radius } => (2 * radius as usize + 1).pow(2),
+            ActionFrame::Rings { radius, scales } => (2 * radius as usize + 1).pow(2) + scales as usize * RING_BLOCKS,
         }
     }
 }
@@ -159,6 +190,7 @@ mod tests {
     #[test]
     fn averaged_subgoal_values_turn_with_the_observation() {
         check_equivariant(ActionFrame::Window { radius: 3 });
+        check_equivariant(ActionFrame::Rings { radius: 2, scales: 2 });
     }
 
     /// Each turned transition is the transition turned by one symmetry: both inputs, the action and

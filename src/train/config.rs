@@ -238,6 +238,17 @@ impl TrainConfig {
             return Err(Error::Config(format!("shape.scale must be non-negative, got {}", self.shape.scale)));
         }
         self.hier.validate()?;
+        if self.algo.is_hierarchical()
+            && self.hier.action_space == crate::agent::hierarchy::ActionSpace::Rings
+            && (self.obs != ObsEncoding::Local || self.sensing.scales == 0)
+        {
+            return Err(Error::Config(format!(
+                "hier.action_space = \"rings\" names the blocks of the local observation's coarse rings as \
+                 subgoals: train with --obs local and --set sensing.scales=1 (to 3); this run has obs {} and \
+                 sensing.scales {}",
+                self.obs, self.sensing.scales
+            )));
+        }
         self.practice.validate()?;
         self.sensing.validate()?;
         self.physics.raster.validate(crate::world::terrain::CELL_SIZE_M)?;

@@ -2,7 +2,8 @@
 //! user wrote them and a run.
 //!
 //! [`TrainConfig::resolve`] checks every range once and fills in what the settings leave to the run —
-//! the local observation's goal distance (`auto`: clipped for a hierarchy, capped for a flat learner)
+//! the local observation's goal distance (`auto`: clipped for a hierarchy of window subgoals, capped for
+//! a flat learner and for far subgoals)
 //! and how its policies act (the `[local]` switches on the sensed window) —, so that nothing downstream
 //! validates or derives them again. The resolved values are what `config.toml` and `policy.json` record.
 
@@ -24,7 +25,8 @@ impl TrainConfig {
     pub fn resolve(&self) -> Result<RunConfig, Error> {
         self.validate()?;
         let mut cfg = self.clone();
-        cfg.sensing = cfg.sensing.resolved(cfg.algo.is_hierarchical());
+        let far_subgoals = cfg.hier.action_space == crate::agent::hierarchy::ActionSpace::Rings;
+        cfg.sensing = cfg.sensing.resolved(cfg.algo.is_hierarchical() && !far_subgoals);
         let acting = cfg.local.acting(cfg.obs, cfg.sensing.layout());
         Ok(RunConfig { cfg, acting })
     }
@@ -77,6 +79,12 @@ mod tests {
         );
         let flat = TrainConfig { algo: Algo::DqnHer, ..local.clone() }.resolve().unwrap();
         assert_eq!(flat.sensing.goal_distance, GoalDistance::Capped);
+        // Far subgoals: the high level must tell far goals apart.
+        let mut far = local.clone();
+        far.set("hier.action_space=rings").unwrap_err();
+        far.set("sensing.scales=2").unwrap();
+        far.set("hier.action_space=rings").unwrap();
+        assert_eq!(far.resolve().unwrap().sensing.goal_distance, GoalDistance::Capped);
         assert_eq!(TrainConfig::default().resolve().unwrap().acting(), Acting::PLAIN);
         // Resolving what was resolved changes nothing: a run's config.toml reads back as the run.
         assert_eq!(hier.config().resolve().unwrap(), hier);

@@ -290,7 +290,8 @@ impl<'c> Trainer<'c> {
                 spaces: &self.parts.spaces,
                 weight: &mut self.scratch.weight,
             };
-            let target = self.stack.target(&self.episode.grid, &obs, &mut explore, &mut self.episode.ended);
+            let target =
+                self.stack.target(&self.episode.grid, env.belief(), &obs, &mut explore, &mut self.episode.ended);
             self.options_ended(&*env);
 
             let low_obs = obs.with_goal(target);

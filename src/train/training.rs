@@ -109,13 +109,18 @@ pub fn train_from(
 pub fn hierarchy_of(cfg: &TrainConfig, env: &dyn Env) -> Result<HierSpec, Error> {
     if cfg.algo.is_hierarchical() {
         // A pool of several sizes: resolved on its largest field, named on each field as it comes.
-        let mut spec = HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.largest_task())?;
+        let mut spec = HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, coarse_scales(cfg), env.largest_task())?;
         // A local policy knows only what it sensed: its subgoals are judged on its window.
         spec.on_view = cfg.obs == crate::world::env::ObsEncoding::Local;
         Ok(spec)
     } else {
         Ok(HierSpec::flat())
     }
+}
+
+/// The coarse rings a run's observation holds: its sensing's for the local observation, none otherwise.
+fn coarse_scales(cfg: &TrainConfig) -> u8 {
+    if cfg.obs == crate::world::env::ObsEncoding::Local { cfg.sensing.scales } else { 0 }
 }
 
 /// What a training run produced.

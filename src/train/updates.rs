@@ -8,8 +8,7 @@
 use super::trainer::Trainer;
 use crate::agent::DqnConfig;
 use crate::agent::hierarchy::{
-    Discount, HighLearning, OptionTransition, SubgoalSpace, VirtualLevel, blocked_for, sample_options,
-    sample_virtual_options,
+    Discount, HighLearning, OptionTransition, VirtualLevel, blocked_for, sample_options, sample_virtual_options,
 };
 use crate::agent::replay::sample_her;
 use crate::agent::symmetric::{ActionFrame, turn_batch};
@@ -106,16 +105,21 @@ impl Trainer<'_> {
             // Judged on the field the option ran on, not the one in use now.
             let grid = &env.field_task(sample.field as usize).terrain.grid;
             let space = space.on_map(grid.width(), grid.height());
-            space.valid(&blocked_for(spec, grid, &sample.next), sample.next.agent, reach, &mut s.valid);
+            space.valid(
+                &blocked_for(spec, grid, &sample.next),
+                &sample.next.view,
+                sample.next.agent,
+                reach,
+                &mut s.valid,
+            );
             s.batch.next_valid.extend_from_slice(&s.valid);
             if per_move {
                 s.batch.discounts.push(h.gamma.powi(sample.moves as i32));
             }
         }
-        if let SubgoalSpace::Window { radius, .. } = space
+        if let Some(frame) = ActionFrame::of_space(&space)
             && self.parts.turned_replay
         {
-            let frame = ActionFrame::Window { radius };
             turn_batch(&mut s.batch, cfg.sensing.layout(), frame, &mut st.rng, &mut s.turn);
         }
     }
@@ -185,7 +189,7 @@ mod tests {
     fn ranges(cfg: &TrainConfig) -> Vec<(f32, f32)> {
         let env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
         let spec = if cfg.algo.is_hierarchical() {
-            HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, env.task()).unwrap()
+            HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, 0, env.task()).unwrap()
         } else {
             HierSpec::flat()
         };

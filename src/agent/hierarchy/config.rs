@@ -75,6 +75,8 @@ pub enum ActionSpace {
     Map,
     /// A square window of cells around the agent (relative subgoals).
     Window,
+    /// The window's cells and the blocks of the local observation's coarse rings (far subgoals).
+    Rings,
 }
 
 /// How a high level discounts the value after an option.

@@ -206,7 +206,8 @@ pub struct VirtualLevel<'a> {
 }
 
 /// Draws up to `n` virtual options for `level` into `out` (cleared first): a stretch of 1 to `reach`
-/// moves from a uniformly drawn step, its last cell the hindsight action; the goal is the episode's (the
+/// moves (to the longest budget of a far subgoal, [`SubgoalSpace::longest_budget`], with rings) from a
+/// uniformly drawn step, no longer than its subgoal's budget, its last cell the hindsight action; the goal is the episode's (the
 /// top level only, with probability 1 / (k + 1)) or a cell reached at the stretch's end or later.
 /// Stretches that end in a collision, end where they began or that the level's space cannot name are
 /// skipped.
@@ -225,10 +226,18 @@ pub fn sample_virtual_options(
         let stored = paths.get(i).expect("sampled index is held");
         let first = stored.episode_start.max(paths.oldest());
         let start = stored.transition;
-        let k = rng.random_range(1..=reach.min(stored.episode_end - i));
+        let longest = space.longest_budget(reach.min(u32::MAX as u64) as u32) as u64;
+        let k = rng.random_range(1..=longest.min(stored.episode_end - i));
         let last = paths.get(i + k - 1).expect("within the episode").transition;
         let reached = last.next;
-        let Some(action) = space.index(start.agent, reached).filter(|_| !last.collision && reached != start.agent)
+        // A stretch longer than the budget its subgoal would have had is not an option the level
+        // below could have completed.
+        let within = |a: u32| {
+            let d = start.agent.manhattan(reached);
+            k <= space.budget(a as usize, d, reach.min(u32::MAX as u64) as u32) as u64
+        };
+        let Some(action) =
+            space.index(start.agent, reached).filter(|&a| !last.collision && reached != start.agent && within(a))
         else {
             continue;
         };

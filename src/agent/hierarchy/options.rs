@@ -2,7 +2,7 @@
 
 use super::spec::HierSpec;
 use crate::world::env::{Observation, Outcome};
-use crate::world::sensing::{Knowledge, View};
+use crate::world::sensing::{Belief, Knowledge, View};
 use crate::world::{Cell, Grid};
 
 /// One option under way: a subgoal that level `level` gave level `level − 1`.
@@ -24,6 +24,11 @@ pub struct Frame {
     pub handed_down: bool,
     /// Decisions of the level below made for it so far.
     pub used: u32,
+    /// Decisions the level below gets for it: the hierarchy's `subgoal_steps`, more for a far subgoal
+    /// ([`SubgoalSpace::budget`](super::SubgoalSpace::budget)).
+    pub budget: u32,
+    /// Whether the subgoal is a far one: a block of a coarse ring beyond the window.
+    pub far: bool,
     /// Moves made under it so far.
     pub moves: u32,
     /// Extrinsic reward summed over its moves.
@@ -77,9 +82,9 @@ pub struct OptionStack {
     first_visit: Vec<u32>,
     /// Per cell: the move count at the agent's latest visit.
     last_visit: Vec<u32>,
-    /// Per level above 0 (level 1 first): (start, subgoal) of the options of this level in this episode
-    /// that are not to be repeated (all of them, or those the level below missed).
-    tried: Vec<Vec<(Cell, Cell)>>,
+    /// Per level above 0 (level 1 first): (start, subgoal, action) of the options of this level in this
+    /// episode that are not to be repeated (all of them, or those the level below missed).
+    tried: Vec<Vec<(Cell, Cell, u32)>>,
     valid: Vec<bool>,
     fresh: Vec<bool>,
 }
@@ -131,19 +136,22 @@ impl OptionStack {
     }
 
     /// The goal of level 0 for the agent of `obs` heading for `obs.goal`: ends the options that are over
-    /// (`end_finished`: subgoal reached, out of decisions, or a loop), appending them to `ended` innermost first, then chooses new
-    /// subgoals from the top down as needed.
+    /// (`end_finished`: subgoal reached, out of decisions, a loop, or a far subgoal since seen
+    /// blocked), appending them to `ended` innermost first, then chooses new subgoals from the top down
+    /// as needed. `belief` is what the agent has sensed (far subgoals are placed and judged on it;
+    /// without one, on the map).
     pub fn target(
         &mut self,
         grid: &Grid,
+        belief: Option<&Belief>,
         obs: &Observation,
         chooser: &mut dyn Chooser,
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
-        self.end_finished(grid, obs, ended);
+        self.end_finished(grid, belief, obs, ended);
         while self.frames.len() + 1 < self.spec.levels {
             let level = self.spec.levels - 1 - self.frames.len();
-            let frame = self.choose(level, grid, obs, chooser);
+            let frame = self.choose(level, grid, belief, obs, chooser);
             self.frames.push(frame);
         }
         self.frames.last().map_or(obs.goal, |f| f.subgoal)
@@ -151,18 +159,24 @@ impl OptionStack {
 
     /// Ends the options that are over for the agent of `obs`: subgoal reached, the level below out of
     /// decisions, or level 0 back on a cell it already stood on under the innermost option (a loop,
-    /// certain under a greedy low level). The outermost finished option ends with every option below
-    /// it; its parent then counts one decision more, and may be finished in turn.
-    fn end_finished(&mut self, grid: &Grid, obs: &Observation, ended: &mut Vec<EndedOption>) {
+    /// certain under a greedy low level), or a far subgoal the agent has since seen blocked (an unknown
+    /// cell when it was chosen). The outermost finished option ends with every option below it; its
+    /// parent then counts one decision more, and may be finished in turn.
+    fn end_finished(&mut self, grid: &Grid, belief: Option<&Belief>, obs: &Observation, ended: &mut Vec<EndedOption>) {
         let agent = obs.agent;
         let cell = grid.index(agent);
         self.first_visit[cell] = self.first_visit[cell].min(self.moves);
         let last = std::mem::replace(&mut self.last_visit[cell], self.moves);
         let innermost = self.frames.len().wrapping_sub(1);
         let looped = |i: usize, f: &Frame| i == innermost && f.moves > 0 && last != u32::MAX && last >= f.started_at;
-        let h = self.spec.subgoal_steps;
-        while let Some(k) =
-            self.frames.iter().enumerate().position(|(i, f)| f.subgoal == agent || f.used >= h || looped(i, f))
+        let seen_blocked = |f: &Frame| {
+            f.far && belief.is_some_and(|b| b.at(f.subgoal.x as i32, f.subgoal.y as i32) == Knowledge::Blocked)
+        };
+        while let Some(k) = self
+            .frames
+            .iter()
+            .enumerate()
+            .position(|(i, f)| f.subgoal == agent || f.used >= f.budget || looped(i, f) || seen_blocked(f))
         {
             self.end_from(k, grid, obs, Ending::OptionOver, ended);
             if let Some(parent) = k.checked_sub(1) {
@@ -174,7 +188,14 @@ impl OptionStack {
     /// The option level `level` starts for the agent of `obs`: its goal handed down when the adaptive
     /// rule says the level below reaches it, else the chooser's subgoal among the valid cells (those
     /// not tried from this very cell already in the episode).
-    fn choose(&mut self, level: usize, grid: &Grid, obs: &Observation, chooser: &mut dyn Chooser) -> Frame {
+    fn choose(
+        &mut self,
+        level: usize,
+        grid: &Grid,
+        belief: Option<&Belief>,
+        obs: &Observation,
+        chooser: &mut dyn Chooser,
+    ) -> Frame {
         let agent = obs.agent;
         let level_goal = self.frames.last().map_or(obs.goal, |f| f.subgoal);
         let space = *self.spec.space(level);
@@ -182,19 +203,17 @@ impl OptionStack {
         let handed = self.spec.adaptive
             && (agent.manhattan(level_goal) as u64) <= reach
             && (level > 1 || chooser.low_value(&obs.with_goal(level_goal)) >= self.spec.hand_down_value);
-        space.valid(&blocked_for(&self.spec, grid, obs), agent, reach, &mut self.valid);
+        space.valid(&blocked_for(&self.spec, grid, obs), &obs.view, agent, reach, &mut self.valid);
         // A subgoal already tried from this very cell is not tried again from it in the episode (a
         // greedy choice would otherwise repeat it until the time runs out).
-        for &(_, subgoal) in self.tried[level - 1].iter().filter(|(from, _)| *from == agent) {
-            if let Some(a) = space.index(agent, subgoal) {
-                self.valid[a as usize] = false;
-            }
+        for &(_, _, a) in self.tried[level - 1].iter().filter(|(from, _, _)| *from == agent) {
+            self.valid[a as usize] = false;
         }
-        let handed = handed && !self.tried[level - 1].contains(&(agent, level_goal));
+        let handed = handed && !self.tried[level - 1].iter().any(|&(from, to, _)| (from, to) == (agent, level_goal));
         let named = space.index(agent, level_goal);
         let (subgoal, action) = match named.filter(|_| handed || !self.valid.contains(&true)) {
             Some(a) => (level_goal, a),
-            None => {
+            None => loop {
                 self.fresh.clone_from(&self.valid);
                 if self.spec.explore_new {
                     for (a, f) in self.fresh.iter_mut().enumerate().filter(|(_, f)| **f) {
@@ -203,9 +222,20 @@ impl OptionStack {
                     }
                 }
                 let a = chooser.choose(level, &obs.with_goal(level_goal), &self.valid, &self.fresh);
-                (space.cell(agent, a).expect("a valid action names a cell"), a as u32)
-            }
+                let target = match (space.block_of_action(a), belief) {
+                    (Some(_), Some(b)) => space.target(agent, a, b),
+                    _ => space.cell(agent, a),
+                };
+                // The view's blocks and the belief agree, so a valid block holds a cell not seen
+                // blocked; should one not, it is left out and the level chooses again.
+                match target {
+                    Some(c) => break (c, a as u32),
+                    None if self.valid.iter().filter(|&&v| v).count() > 1 => self.valid[a] = false,
+                    None => break (level_goal, named.unwrap_or(a as u32)),
+                }
+            },
         };
+        let budget = space.budget(action as usize, agent.manhattan(subgoal), self.spec.subgoal_steps);
         Frame {
             level,
             start: agent,
@@ -215,6 +245,8 @@ impl OptionStack {
             action,
             handed_down: handed,
             used: 0,
+            budget,
+            far: space.block_of_action(action as usize).is_some(),
             moves: 0,
             reward: 0.0,
             started_at: self.moves,
@@ -252,7 +284,7 @@ impl OptionStack {
         while self.frames.len() > k {
             let frame = self.frames.pop().expect("frames above k");
             if frame.subgoal != agent || self.spec.mask_repeats {
-                self.tried[frame.level - 1].push((frame.start, frame.subgoal));
+                self.tried[frame.level - 1].push((frame.start, frame.subgoal, frame.action));
             }
             let revisit = first <= frame.started_at;
             ended.push(EndedOption { frame, reached: agent, reached_view: obs.view, revisit, collision, terminated });
@@ -325,7 +357,7 @@ mod tests {
         let task = open_task();
         let grid = &task.terrain.grid;
         let cfg = HierConfig { levels: Levels::Fixed(3), subgoal_steps: 2, ..HierConfig::default() };
-        let spec = HierSpec::resolve(&cfg, 0.95, &task).unwrap();
+        let spec = HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap();
         assert_eq!(spec.levels, 3);
         let mut stack = OptionStack::new(spec, grid.len());
         let mut ended = Vec::new();
@@ -334,14 +366,14 @@ mod tests {
         stack.begin();
         // Level 2 picks 2 east, level 1 picks 2 east of the agent (within level 0's reach of 2 moves):
         // level 0 heads there.
-        let t = stack.target(grid, &Observation::at(start, goal), &mut East(2), &mut ended);
+        let t = stack.target(grid, None, &Observation::at(start, goal), &mut East(2), &mut ended);
         assert_eq!(t, Cell::new(start.x + 2, start.y));
         assert_eq!(stack.frames().len(), 2);
         // Two moves that make no progress exhaust level 0's budget: level 1's option ends, the agent
         // revisits its start, level 1 counts one decision and picks again.
         stack.moved(0.0);
         stack.moved(0.0);
-        let t = stack.target(grid, &Observation::at(start, goal), &mut East(1), &mut ended);
+        let t = stack.target(grid, None, &Observation::at(start, goal), &mut East(1), &mut ended);
         assert_eq!(ended.len(), 1);
         let e = ended[0];
         assert_eq!((e.frame.level, e.frame.start, e.reached, e.revisit, e.frame.moves), (1, start, start, true, 2));
@@ -352,7 +384,7 @@ mod tests {
         ended.clear();
         stack.moved(1.0);
         let at = Cell::new(start.x + 1, start.y);
-        stack.target(grid, &Observation::at(at, goal), &mut East(3), &mut ended);
+        stack.target(grid, None, &Observation::at(at, goal), &mut East(3), &mut ended);
         assert_eq!(ended.iter().map(|e| e.frame.level).collect::<Vec<_>>(), vec![1, 2]);
         assert!(ended.iter().all(|e| e.reached == at && !e.revisit));
         assert_eq!(ended[1].frame.reward, 1.0);
@@ -372,35 +404,36 @@ mod tests {
         let (next, goal) = (Cell::new(start.x + 1, start.y), Cell::new(9, 0));
         for mask_repeats in [true, false] {
             let cfg = HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, mask_repeats, ..HierConfig::default() };
-            let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
+            let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap(), grid.len());
             let mut ended = Vec::new();
             stack.begin();
             assert_eq!(
-                stack.target(grid, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended),
+                stack.target(grid, None, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended),
                 next
             );
             stack.moved(0.0);
             // At `next` the high level sends the agent back to the start: allowed, it is a new decision;
             // exploration is offered every valid cell but the two reached ones.
             let mut back = Prefer(start, Vec::new());
-            assert_eq!(stack.target(grid, &Observation::at(next, goal), &mut back, &mut ended), start);
+            assert_eq!(stack.target(grid, None, &Observation::at(next, goal), &mut back, &mut ended), start);
             assert_eq!(ended.len(), 1, "the first subgoal was reached");
             assert!(!back.1.is_empty() && !back.1.contains(&start) && !back.1.contains(&next));
             stack.moved(0.0);
             // Back at the start, `next` again would repeat the first decision: a loop.
-            let again = stack.target(grid, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended);
+            let again =
+                stack.target(grid, None, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended);
             assert_eq!(again == next, !mask_repeats, "mask_repeats {mask_repeats}: chose {again}");
         }
         // Without explore_new, exploration is offered every valid cell.
         let cfg =
             HierConfig { levels: Levels::Fixed(2), subgoal_steps: 4, explore_new: false, ..HierConfig::default() };
-        let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, &task).unwrap(), grid.len());
+        let mut stack = OptionStack::new(HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap(), grid.len());
         let mut ended = Vec::new();
         stack.begin();
-        stack.target(grid, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended);
+        stack.target(grid, None, &Observation::at(start, goal), &mut Prefer(next, Vec::new()), &mut ended);
         stack.moved(0.0);
         let mut back = Prefer(start, Vec::new());
-        stack.target(grid, &Observation::at(next, goal), &mut back, &mut ended);
+        stack.target(grid, None, &Observation::at(next, goal), &mut back, &mut ended);
         assert!(back.1.contains(&start));
     }
 
@@ -408,9 +441,11 @@ mod tests {
     fn adaptive_mode_hands_nearby_goals_down() {
         let task = open_task();
         let grid = &task.terrain.grid;
-        let four = HierSpec::resolve(&HierConfig { subgoal_steps: 4, ..HierConfig::default() }, 0.95, &task).unwrap();
+        let four =
+            HierSpec::resolve(&HierConfig { subgoal_steps: 4, ..HierConfig::default() }, 0.95, 0, &task).unwrap();
         assert_eq!(four.levels, 3, "the farthest goal lies 18 moves away: 4² = 16 does not cover it, 4³ does");
-        let spec = HierSpec::resolve(&HierConfig { subgoal_steps: 5, ..HierConfig::default() }, 0.95, &task).unwrap();
+        let spec =
+            HierSpec::resolve(&HierConfig { subgoal_steps: 5, ..HierConfig::default() }, 0.95, 0, &task).unwrap();
         assert!(spec.adaptive);
         assert_eq!(spec.levels, 2);
         let mut stack = OptionStack::new(spec, grid.len());
@@ -418,12 +453,15 @@ mod tests {
         let mut ended = Vec::new();
         // (1, 7) lies 3 moves from the start (0, 9), within level 0's reach of 5: handed down.
         let near = Cell::new(1, 7);
-        assert_eq!(stack.target(grid, &Observation::at(task.terrain.start, near), &mut East(1), &mut ended), near);
+        assert_eq!(
+            stack.target(grid, None, &Observation::at(task.terrain.start, near), &mut East(1), &mut ended),
+            near
+        );
         assert!(stack.frames()[0].handed_down);
         // (9, 0) lies 18 moves away: level 1 chooses.
         stack.begin();
         assert_eq!(
-            stack.target(grid, &Observation::at(task.terrain.start, Cell::new(9, 0)), &mut East(1), &mut ended),
+            stack.target(grid, None, &Observation::at(task.terrain.start, Cell::new(9, 0)), &mut East(1), &mut ended),
             Cell::new(1, 9)
         );
         assert!(!stack.frames()[0].handed_down);
@@ -432,10 +470,10 @@ mod tests {
     #[test]
     fn bad_hierarchies_are_refused() {
         let task = open_task();
-        let err = HierSpec::resolve(&HierConfig { levels: Levels::Fixed(0), ..HierConfig::default() }, 0.95, &task);
+        let err = HierSpec::resolve(&HierConfig { levels: Levels::Fixed(0), ..HierConfig::default() }, 0.95, 0, &task);
         assert!(err.unwrap_err().to_string().contains("hier.levels"));
         let cfg = HierConfig { action_space: ActionSpace::Window, window_radius: 10, ..HierConfig::default() };
-        let err = HierSpec::resolve(&cfg, 0.95, &task).unwrap_err().to_string();
+        let err = HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap_err().to_string();
         assert!(err.contains("larger than the 10×10 map"), "{err}");
         // A map of 300 × 300 cells is too large for a high level over every cell, not for a window.
         let row = ".".repeat(300) + "\n";
@@ -443,12 +481,75 @@ mod tests {
             crate::world::terrain::parse_ascii(&("S".to_string() + &row[1..] + &row.repeat(299)), "big").unwrap(),
         )
         .unwrap();
-        let err = HierSpec::resolve(&HierConfig::default(), 0.95, &big).unwrap_err().to_string();
+        let err = HierSpec::resolve(&HierConfig::default(), 0.95, 0, &big).unwrap_err().to_string();
         assert!(err.contains("90000 actions") && err.contains("window"), "{err}");
         let window =
             HierConfig { action_space: ActionSpace::Window, levels: Levels::Fixed(2), ..HierConfig::default() };
-        assert_eq!(HierSpec::resolve(&window, 0.95, &big).unwrap().space(1).n_actions(), 289);
+        assert_eq!(HierSpec::resolve(&window, 0.95, 0, &big).unwrap().space(1).n_actions(), 289);
         assert!("two".parse::<Levels>().is_err());
         assert_eq!("3".parse::<Levels>().unwrap(), Levels::Fixed(3));
+    }
+
+    /// Always picks action `.0` when valid (else the first valid one).
+    struct Pick(usize);
+    impl Chooser for Pick {
+        fn choose(&mut self, _level: usize, _obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
+            if valid[self.0] { self.0 } else { valid.iter().position(|&v| v).expect("some valid action") }
+        }
+
+        fn low_value(&mut self, _obs: &Observation) -> f32 {
+            0.0
+        }
+    }
+
+    #[test]
+    fn a_far_subgoal_gets_a_budget_by_its_distance_and_ends_once_seen_blocked() {
+        use crate::world::sensing::LocalLayout;
+        let row = ".".repeat(41) + "\n";
+        let text = row.repeat(20) + "....................S....................\n" + &row.repeat(20);
+        let task = Task::new(crate::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+        let grid = &task.terrain.grid;
+        let cfg = HierConfig {
+            levels: Levels::Fixed(2),
+            action_space: ActionSpace::Rings,
+            window_radius: 4,
+            ..HierConfig::default()
+        };
+        assert!(HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap_err().to_string().contains("sensing.scales"));
+        let mut spec = HierSpec::resolve(&cfg, 0.95, 3, &task).unwrap();
+        spec.on_view = true;
+        assert_eq!(spec.space(1).n_actions(), 81 + 75);
+        let mut stack = OptionStack::new(spec, grid.len());
+        let (start, goal) = (task.terrain.start, Cell::new(40, 20));
+        assert_eq!(start, Cell::new(20, 20));
+        // Nothing sensed yet but the rover's own cell and the one block 9 cells east's centre row.
+        let mut belief = Belief::new(41, 41);
+        belief.mark(start, Knowledge::Free);
+        for x in 25..=33 {
+            belief.mark(Cell::new(x, 20), Knowledge::Blocked);
+        }
+        let layout = LocalLayout { window: 4, scales: 3, trace: false };
+        let obs = |agent: Cell, b: &Belief| Observation { agent, goal, view: View::capture(b, agent, layout) };
+        let mut ended = Vec::new();
+        stack.begin();
+        // The block 9 cells east (second ring, block 13): its centre (29, 20) is seen blocked, so the
+        // subgoal is the nearest cell of the block not seen blocked: (29, 19), south first.
+        let t = stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(81 + 25 + 13), &mut ended);
+        assert_eq!(t, Cell::new(29, 19));
+        let f = stack.frames()[0];
+        assert!(f.far);
+        assert_eq!(f.budget, 2 * 10, "two moves per cell of its 10-cell distance");
+        // One move east, and the subgoal is then seen blocked: the option ends, missed.
+        stack.moved(0.0);
+        let next = Cell::new(21, 20);
+        belief.mark(Cell::new(29, 19), Knowledge::Blocked);
+        let t = stack.target(grid, Some(&belief), &obs(next, &belief), &mut Pick(81 + 25 + 13), &mut ended);
+        assert_eq!(ended.len(), 1);
+        assert_eq!((ended[0].frame.subgoal, ended[0].reached), (Cell::new(29, 19), next));
+        assert_ne!(belief.at(t.x as i32, t.y as i32), Knowledge::Blocked, "the new subgoal is not seen blocked");
+        // A window cell keeps the hierarchy's budget.
+        stack.begin();
+        stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(41), &mut ended);
+        assert_eq!((stack.frames()[0].budget, stack.frames()[0].far), (8, false));
     }
 }

@@ -111,7 +111,7 @@ impl Policy for HierPolicy {
             symmetric: &mut self.symmetric,
             env,
         };
-        let target = self.stack.target(grid, obs, &mut greedy, &mut self.ended);
+        let target = self.stack.target(grid, env.belief(), obs, &mut greedy, &mut self.ended);
         argmax(greedy.values(0, &obs.with_goal(target)))
     }
 }

@@ -50,9 +50,9 @@ impl HierSpec {
         }
     }
 
-    /// Resolves `cfg` on `task` for a low level of discount `low_gamma`; the error says what does not
-    /// fit the terrain.
-    pub fn resolve(cfg: &HierConfig, low_gamma: f32, task: &Task) -> Result<Self, Error> {
+    /// Resolves `cfg` on `task` for a low level of discount `low_gamma` observing `scales` coarse rings
+    /// (the blocks a [`ActionSpace::Rings`] space names); the error says what does not fit the terrain.
+    pub fn resolve(cfg: &HierConfig, low_gamma: f32, scales: u8, task: &Task) -> Result<Self, Error> {
         cfg.validate()?;
         let g = &task.terrain.grid;
         let (w, h) = (g.width(), g.height());
@@ -68,12 +68,19 @@ impl HierSpec {
             }
         };
         let largest = w.max(h) - 1;
-        if cfg.action_space == ActionSpace::Window && cfg.window_radius > largest {
+        if cfg.action_space != ActionSpace::Map && cfg.window_radius > largest {
             return Err(Error::Config(format!(
                 "hier.window_radius {} is larger than the {w}×{h} map '{}' (a radius of {largest} already \
                  reaches every cell from anywhere): use a smaller radius or hier.action_space = \"map\"",
                 cfg.window_radius, task.terrain.name
             )));
+        }
+        if cfg.action_space == ActionSpace::Rings && scales == 0 {
+            return Err(Error::Config(
+                "hier.action_space = \"rings\" names the blocks of the local observation's coarse rings as \
+                 subgoals: observe them with obs = \"local\" and sensing.scales = 1 to 3"
+                    .into(),
+            ));
         }
         let spaces: Vec<SubgoalSpace> = (1..levels)
             .map(|i| match cfg.action_space {
@@ -83,6 +90,7 @@ impl HierSpec {
                     let radius = (cfg.window_radius as u64).saturating_mul(scale).min(largest as u64) as u16;
                     SubgoalSpace::Window { radius, width: w, height: h }
                 }
+                ActionSpace::Rings => SubgoalSpace::Rings { radius: cfg.window_radius, scales, width: w, height: h },
             })
             .collect();
         if let Some(s) = spaces.iter().find(|s| s.n_actions() > MAX_SUBGOAL_ACTIONS) {

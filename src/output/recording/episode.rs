@@ -1,5 +1,7 @@
 //! One episode's moves as entities: the rover, its path, the goal, the subgoals, contacts, the value map,
-//! and what the rover sensed (its belief map, the sensor's range, the local window, a planner's plan).
+//! and what the rover sensed (its belief map, the sensor's range, the local window, a planner's plan,
+//! the coarse rings' blocks and the trace when the observation holds them). A subgoal beyond the
+//! window (a far one, a block of a coarse ring) is labelled so and joined to the rover by a line.
 
 use re_sdk::RecordingStream;
 use re_sdk_types::archetypes::{Boxes2D, LineStrips2D, Points2D, TextLog};
@@ -9,7 +11,7 @@ use crate::agent::nn::Mlp;
 use crate::train::{EpisodeSink, Sensed};
 use crate::world::env::{Action, ObsEncoding, Observation, Outcome, Step, Task};
 use crate::world::physics::RoverConfig;
-use crate::world::sensing::Knowledge;
+use crate::world::sensing::{Knowledge, RING_BLOCKS, View, block_offset};
 use crate::world::{Cell, Move};
 
 /// Colours of the levels' subgoals, level 1 first.
@@ -32,6 +34,10 @@ pub struct EpisodeLogger {
     values: Option<ValueMap>,
     /// Cells the belief knew when it was last logged (it is logged again only when it grew).
     known: usize,
+    /// The local window's radius, as last sensed (a subgoal beyond it is a far one).
+    window: Option<u16>,
+    /// Whether a far subgoal's line is on view (cleared when none is left).
+    far_shown: bool,
     /// Estimated bytes logged so far.
     pub bytes: u64,
 }
@@ -103,6 +109,8 @@ impl EpisodeLogger {
             start: Cell::new(0, 0),
             values: None,
             known: usize::MAX,
+            window: None,
+            far_shown: false,
             bytes: 0,
         }
     }
@@ -129,6 +137,55 @@ impl EpisodeLogger {
     /// The next episodes belong to training episode `episode`.
     pub fn at(&mut self, episode: u64) {
         self.episode = episode as i64;
+    }
+
+    /// The coarse rings' blocks as the network sees them (shaded by their blocked fraction, labelled
+    /// with all three), and the trace (the cells visited this episode, larger the more often), when the
+    /// observation holds them.
+    fn rings_and_trace(&mut self, s: &Sensed) {
+        let layout = s.sensing.layout();
+        if layout.scales > 0 {
+            let view = View::capture(s.belief, s.agent, layout);
+            let (mut centres, mut sizes, mut colors, mut labels) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for (ring, &side) in layout.scales().iter().enumerate() {
+                for b in 0..RING_BLOCKS {
+                    let (ox, oy) = block_offset(side, b);
+                    let [blocked, unknown, visited] = view.block(ring, b);
+                    let c = self.centre(s.agent);
+                    centres.push([c[0] + ox as f32 * self.cell_size, c[1] + oy as f32 * self.cell_size]);
+                    let w = side as f32 * self.cell_size;
+                    sizes.push([w, w]);
+                    colors.push(Color::from_unmultiplied_rgba(120, 20, 20, 30 + blocked / 2));
+                    let pct = |q: u8| q as f32 / 2.55;
+                    labels.push(format!(
+                        "ring {} ({side}×{side} cells), block {b}: blocked {:.0} %, unknown {:.0} %, visited {:.0} %",
+                        ring + 1,
+                        pct(blocked),
+                        pct(unknown),
+                        pct(visited)
+                    ));
+                }
+            }
+            let n = centres.len() as u64;
+            let boxes = Boxes2D::from_centers_and_sizes(centres, sizes).with_colors(colors).with_labels(labels);
+            self.log("rings", &boxes, 80 * n);
+        }
+        if layout.trace {
+            let b = s.belief;
+            let (mut points, mut radii) = (Vec::new(), Vec::new());
+            for y in 0..b.height() {
+                for x in 0..b.width() {
+                    let n = b.visits_at(x as i32, y as i32);
+                    if n > 0 {
+                        points.push(self.centre(Cell::new(x, y)));
+                        radii.push(0.12 * self.cell_size * n.min(3) as f32);
+                    }
+                }
+            }
+            let n = points.len() as u64;
+            let trace = Points2D::new(points).with_radii(radii).with_colors([Color::from_rgb(150, 60, 200)]);
+            self.log("trace", &trace, 12 * n);
+        }
     }
 
     fn times(&self) {
@@ -190,6 +247,8 @@ impl EpisodeSink for EpisodeLogger {
         self.log("path", &LineStrips2D::clear_fields(), 0);
         self.log("contacts", &Points2D::clear_fields(), 0);
         self.log("subgoals", &Points2D::clear_fields(), 0);
+        self.log("far_subgoal", &LineStrips2D::clear_fields(), 0);
+        self.far_shown = false;
         self.log("plan", &LineStrips2D::clear_fields(), 0);
         self.known = usize::MAX;
         if let Some(v) = &self.values {
@@ -246,8 +305,32 @@ impl EpisodeSink for EpisodeLogger {
                     Color::from_rgb(r, g, b)
                 })
                 .collect();
-            let labels: Vec<String> = subgoals.iter().map(|&(l, c)| format!("level {l}: {c}")).collect();
+            let agent = step.obs.agent;
+            let far = |c: Cell| {
+                let d = (c.x.abs_diff(agent.x)).max(c.y.abs_diff(agent.y));
+                self.window.is_some_and(|r| d > r)
+            };
+            let labels: Vec<String> = subgoals
+                .iter()
+                .map(|&(l, c)| match far(c) {
+                    true => format!("level {l}: far subgoal {c}, {} cells away", agent.manhattan(c)),
+                    false => format!("level {l}: {c}"),
+                })
+                .collect();
+            let lines: Vec<Vec<[f32; 2]>> =
+                subgoals.iter().filter(|&&(_, c)| far(c)).map(|&(_, c)| vec![at, self.centre(c)]).collect();
             self.log("subgoals", &Points2D::new(points).with_colors(colors).with_radii([0.7]).with_labels(labels), 24);
+            if lines.is_empty() {
+                if std::mem::take(&mut self.far_shown) {
+                    self.log("far_subgoal", &LineStrips2D::clear_fields(), 0);
+                }
+            } else {
+                self.far_shown = true;
+                let n = lines.len() as u64;
+                let (r, g, b) = LEVEL_COLORS[0];
+                let strips = LineStrips2D::new(lines).with_colors([Color::from_rgb(r, g, b)]).with_radii([0.2]);
+                self.log("far_subgoal", &strips, 16 * n);
+            }
         }
         if let Some(c) = step.info.physics.and_then(|p| p.contact) {
             self.log(
@@ -291,6 +374,8 @@ impl EpisodeSink for EpisodeLogger {
             self.bytes += 8 * n;
         }
         let at = self.centre(s.agent);
+        self.window = Some(s.sensing.window);
+        self.rings_and_trace(s);
         let w = (2 * s.sensing.window as usize + 1) as f32 * self.cell_size;
         self.log(
             "window",
@@ -323,6 +408,7 @@ impl EpisodeSink for EpisodeLogger {
     }
 
     fn end(&mut self, outcome: Outcome) {
+        self.window = None;
         let what = match self.eval_episode {
             Some(e) if self.episode > 0 => {
                 format!("{} episode {e} (after training episode {})", self.prefix, self.episode)

@@ -12,8 +12,10 @@ pub const MAX_WINDOW: u16 = 7;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum GoalDistance {
-    /// `clipped` for the hierarchical learners, `capped` for the flat ones (resolved when a run starts;
-    /// a policy records the resolved one).
+    /// `clipped` for the hierarchical learners whose subgoals lie in the window, `capped` for the flat
+    /// ones and for a hierarchy with far subgoals (`hier.action_space = "rings"`, whose high level must
+    /// tell a goal 10 cells away from one 40 away to choose among blocks that far) (resolved when a run
+    /// starts; a policy records the resolved one).
     #[default]
     Auto,
     /// `min(d, r + 1) / (r + 1)`: every goal beyond the window alike but for its direction, so that
@@ -75,10 +77,11 @@ impl Default for SensingConfig {
 }
 
 impl SensingConfig {
-    /// The settings with [`GoalDistance::Auto`] resolved for a learner that is `hierarchical` or not.
-    pub fn resolved(self, hierarchical: bool) -> Self {
+    /// The settings with [`GoalDistance::Auto`] resolved for a learner whose every goal lies in the
+    /// window (`near_goals`: a hierarchy of window subgoals) or not.
+    pub fn resolved(self, near_goals: bool) -> Self {
         let goal_distance = match self.goal_distance {
-            GoalDistance::Auto if hierarchical => GoalDistance::Clipped,
+            GoalDistance::Auto if near_goals => GoalDistance::Clipped,
             GoalDistance::Auto => GoalDistance::Capped,
             chosen => chosen,
         };

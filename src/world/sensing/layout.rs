@@ -121,6 +121,21 @@ impl LocalLayout {
     }
 }
 
+/// The offset in cells from the rover to the centre of block `b` (row-major from the south-west) of a
+/// ring of blocks of side `side`.
+pub fn block_offset(side: u16, b: usize) -> (i32, i32) {
+    let (s, half) = (side as i32, RING_SIDE as i32 / 2);
+    ((b as i32 % RING_SIDE as i32 - half) * s, (b as i32 / RING_SIDE as i32 - half) * s)
+}
+
+/// The block of a ring of blocks of side `side` (odd) that holds the cell `(dx, dy)` from the rover;
+/// `None` beyond the ring.
+pub fn block_holding(side: u16, dx: i32, dy: i32) -> Option<usize> {
+    let (s, half) = (side as i32, RING_SIDE as i32 / 2);
+    let (bx, by) = ((dx + s / 2).div_euclid(s), (dy + s / 2).div_euclid(s));
+    (bx.abs() <= half && by.abs() <= half).then(|| ((by + half) * RING_SIDE as i32 + bx + half) as usize)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,5 +154,26 @@ mod tests {
         assert_eq!(serde_json::from_str::<LocalLayout>(&text).unwrap(), full);
         assert_eq!(serde_json::from_str::<LocalLayout>("4").unwrap(), plain);
         assert_eq!(serde_json::to_string(&plain).unwrap(), "4", "the window alone as earlier releases wrote it");
+    }
+
+    #[test]
+    fn every_cell_of_a_ring_lies_in_the_block_whose_centre_is_nearest() {
+        for side in COARSE_SCALES {
+            let reach = (RING_SIDE / 2 * side + side / 2) as i32;
+            for dy in -reach - 2..=reach + 2 {
+                for dx in -reach - 2..=reach + 2 {
+                    let inside = dx.abs() <= reach && dy.abs() <= reach;
+                    let b = block_holding(side, dx, dy);
+                    assert_eq!(b.is_some(), inside, "({dx}, {dy}) at side {side}");
+                    if let Some(b) = b {
+                        let (cx, cy) = block_offset(side, b);
+                        let half = side as i32 / 2;
+                        assert!((dx - cx).abs() <= half && (dy - cy).abs() <= half);
+                    }
+                }
+            }
+        }
+        assert_eq!(block_offset(3, 0), (-6, -6));
+        assert_eq!(block_offset(9, RING_BLOCKS / 2), (0, 0));
     }
 }

@@ -22,6 +22,6 @@ mod view;
 pub use belief::{Belief, BlockCounts, Knowledge};
 pub use config::{DISTANCE_CAP, GoalDistance, MAX_WINDOW, SensingConfig};
 pub use grid_sensor::sense_grid;
-pub use layout::{COARSE_SCALES, GOAL_FEATURES, LocalLayout, RING_BLOCKS, RING_SIDE};
+pub use layout::{COARSE_SCALES, GOAL_FEATURES, LocalLayout, RING_BLOCKS, RING_SIDE, block_holding, block_offset};
 pub use ray_sensor::sense_rays;
 pub use view::{View, local_dim, write_local};

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::belief::{Belief, BlockCounts, Knowledge};
 use super::config::{DISTANCE_CAP, GoalDistance};
-use super::layout::{COARSE_SCALES, LocalLayout, RING_BLOCKS, RING_SIDE};
+use super::layout::{COARSE_SCALES, LocalLayout, RING_BLOCKS, block_offset};
 use crate::world::Cell;
 
 /// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked;
@@ -60,9 +60,10 @@ impl View {
             }
         }
         for (k, &side) in layout.scales().iter().enumerate() {
-            let (s, half, ring) = (side as i32, side as i32 / 2, RING_SIDE as i32 / 2);
-            for (b, (by, bx)) in (-ring..=ring).flat_map(|by| (-ring..=ring).map(move |bx| (by, bx))).enumerate() {
-                let (cx, cy) = (ax + bx * s, ay + by * s);
+            let half = side as i32 / 2;
+            for b in 0..RING_BLOCKS {
+                let (ox, oy) = block_offset(side, b);
+                let (cx, cy) = (ax + ox, ay + oy);
                 let BlockCounts { blocked, unknown, visited } =
                     belief.block(cx - half, cx + half, cy - half, cy + half);
                 let total = (side as u32).pow(2);
