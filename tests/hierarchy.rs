@@ -103,6 +103,25 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
 }
 
+/// The shipped recipe of far subgoals reads as documented.
+#[test]
+fn the_far_subgoal_recipe_reads_as_documented() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/far-subgoals.toml");
+    let cfg = TrainConfig::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    assert_eq!(
+        (cfg.algo, cfg.hier.action_space, cfg.hier.levels),
+        (Algo::GdhDqn, ActionSpace::Rings, Levels::Fixed(2))
+    );
+    assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
+    let run = cfg.resolve().unwrap();
+    assert_eq!(run.sensing.goal_distance, marsnav::world::sensing::GoalDistance::Capped);
+    // Without the rings in the observation the far subgoals have nothing to name: refused in one line.
+    let err =
+        TrainConfig::from_toml("obs = \"local\"\nalgo = \"gdh-dqn\"\n[hier]\naction_space = \"rings\"\n", "c.toml");
+    let err = err.unwrap_err().to_string();
+    assert!(err.contains("sensing.scales") && !err.contains('\n'), "{err}");
+}
+
 #[test]
 fn hierarchies_that_do_not_fit_are_refused() {
     let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 10, ..TrainConfig::default() };

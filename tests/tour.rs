@@ -48,6 +48,12 @@ fn every_command_of_the_readme_runs_as_written() {
     let tour = commands(&readme, "## A tour");
     assert!(tour.len() >= 12, "the tour has its commands: {tour:?}");
     let d = tempfile::tempdir().unwrap();
+    // The tour runs from a clone of the repository: its `configs/` are there.
+    std::fs::create_dir(d.path().join("configs")).unwrap();
+    for f in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/configs")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, d.path().join("configs").join(f.file_name().unwrap())).unwrap();
+    }
     // The set-up command (`cargo run --release -- train`) trains the run the tour starts from.
     run(&small(&["train".to_string()]), d.path());
     for line in &tour {

@@ -2,11 +2,13 @@
 
 use super::options::{Chooser, EndedOption, Frame, OptionStack};
 use super::spec::HierSpec;
+use super::subgoal::SubgoalSpace;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use crate::agent::symmetric::SymmetricValues;
 use crate::agent::{Acting, Policy, QPolicy};
-use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
+use crate::world::sensing::Knowledge;
+use crate::world::{Cell, Move};
 
 /// The greedy policy of a hierarchy: every level argmax over its valid actions.
 #[derive(Clone, Debug)]
@@ -112,7 +114,19 @@ impl Policy for HierPolicy {
             env,
         };
         let target = self.stack.target(grid, env.belief(), obs, &mut greedy, &mut self.ended);
-        argmax(greedy.values(0, &obs.with_goal(target)))
+        let far = self.stack.spec().spaces.iter().any(|s| matches!(s, SubgoalSpace::Rings { .. }));
+        let q = greedy.values(0, &obs.with_goal(target));
+        if far && obs.view.radius() > 0 {
+            // Heading for a subgoal beyond its window, the low level's values can point into a rock
+            // it sees: it takes the best move into a cell its window does not show blocked, while one
+            // is left (the flat policies' rule, `Acting::mask_repeats`).
+            let open: Vec<bool> =
+                Move::ALL.iter().map(|m| obs.view.at(m.delta().0, m.delta().1) != Knowledge::Blocked).collect();
+            if open.contains(&true) {
+                return argmax_masked(q, &open);
+            }
+        }
+        argmax(q)
     }
 }
 
