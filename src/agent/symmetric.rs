@@ -156,6 +156,8 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     use super::*;
+    use crate::world::Cell;
+    use crate::world::sensing::{Belief, Knowledge, View};
 
     /// The averaged values turn with the observation: `Q̄(T·s)[T·a] = Q̄(s)[a]` for every symmetry,
     /// whatever the weights, while the network's own values do not.
@@ -234,5 +236,56 @@ mod tests {
         }
         assert_eq!(seen.len(), 8, "every symmetry is drawn");
         assert_eq!((batch.rewards, batch.terminated), (before.rewards, before.terminated));
+    }
+
+    /// A symmetry of the grid moves the rings' actions as it moves the field: the valid actions of the
+    /// turned belief are the turned valid actions, and each names the turned offset.
+    #[test]
+    fn rings_actions_turn_with_the_field() {
+        let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
+        let rings = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41 };
+        let frame = ActionFrame::of_space(&rings).unwrap();
+        let mut belief = Belief::new(41, 41);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for y in 0..41 {
+            for x in 0..41 {
+                let k = match rng.random_range(0..10) {
+                    0..=2 => Knowledge::Blocked,
+                    3 => continue,
+                    _ => Knowledge::Free,
+                };
+                belief.mark(Cell::new(x, y), k);
+            }
+        }
+        // A block 9 cells east wholly blocked, and one unknown corner: invalid and valid blocks both.
+        for (x, y) in (25..=33).flat_map(|x| (16..=24).map(move |y| (x, y))) {
+            belief.mark(Cell::new(x, y), Knowledge::Blocked);
+        }
+        let agent = Cell::new(20, 20);
+        let offset = |a: usize| {
+            let c = rings.cell(agent, a).unwrap();
+            (c.x as i32 - 20, c.y as i32 - 20)
+        };
+        let mut valid = Vec::new();
+        let view = View::capture(&belief, agent, layout);
+        rings.valid(&|_| false, &view, agent, 8, &mut valid);
+        for s in Symmetry::ALL {
+            let mut turned = Belief::new(41, 41);
+            for y in 0..41 {
+                for x in 0..41 {
+                    let (tx, ty) = s.apply(x - 20, y - 20);
+                    turned.mark(Cell::new((tx + 20) as u16, (ty + 20) as u16), belief.at(x, y));
+                }
+            }
+            let mut turned_valid = Vec::new();
+            let turned_view = View::capture(&turned, agent, layout);
+            rings.valid(&|_| false, &turned_view, agent, 8, &mut turned_valid);
+            for (a, &v) in valid.iter().enumerate() {
+                let t = frame.apply(s, a);
+                assert_eq!(turned_valid[t], v, "{s:?}, action {a}");
+                let (dx, dy) = offset(a);
+                assert_eq!(offset(t), s.apply(dx, dy), "{s:?}, action {a}");
+            }
+        }
     }
 }

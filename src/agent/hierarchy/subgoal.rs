@@ -466,41 +466,4 @@ mod tests {
         b.mark(Cell::new(26, 21), Knowledge::Blocked);
         assert_eq!(RINGS.target(agent, 81 + 14, &b), Some(Cell::new(26, 19)), "then the nearest unknown, south first");
     }
-
-    /// A symmetry of the grid moves the rings' actions as it moves the field: the valid actions of the
-    /// turned belief are the turned valid actions, and each names the turned offset.
-    #[test]
-    fn rings_actions_turn_with_the_field() {
-        use crate::agent::symmetric::ActionFrame;
-        use crate::world::symmetry::Symmetry;
-        let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
-        let frame = ActionFrame::of_space(&RINGS).unwrap();
-        let belief = rocky_belief(7);
-        let agent = Cell::new(20, 20);
-        let offset = |a: usize| {
-            let c = RINGS.cell(agent, a).unwrap();
-            (c.x as i32 - 20, c.y as i32 - 20)
-        };
-        let mut valid = Vec::new();
-        let view = View::capture(&belief, agent, layout);
-        RINGS.valid(&|_| false, &view, agent, 8, &mut valid);
-        for s in Symmetry::ALL {
-            let mut turned = Belief::new(41, 41);
-            for y in 0..41 {
-                for x in 0..41 {
-                    let (tx, ty) = s.apply(x - 20, y - 20);
-                    turned.mark(Cell::new((tx + 20) as u16, (ty + 20) as u16), belief.at(x, y));
-                }
-            }
-            let mut turned_valid = Vec::new();
-            let turned_view = View::capture(&turned, agent, layout);
-            RINGS.valid(&|_| false, &turned_view, agent, 8, &mut turned_valid);
-            for (a, &v) in valid.iter().enumerate() {
-                let t = frame.apply(s, a);
-                assert_eq!(turned_valid[t], v, "{s:?}, action {a}");
-                let (dx, dy) = offset(a);
-                assert_eq!(offset(t), s.apply(dx, dy), "{s:?}, action {a}");
-            }
-        }
-    }
 }
