@@ -69,10 +69,8 @@ impl RepeatMask {
     /// rover back and forth between them; a move taken again from a cell leads where it has been.
     pub fn choose(&mut self, obs: &Observation, q: &[f32]) -> Action {
         let at = obs.agent;
-        let open = |a: usize| {
-            let (dx, dy) = Move::ALL[a].delta();
-            obs.view.radius() == 0 || obs.view.at(dx, dy) != Knowledge::Blocked
-        };
+        let open_moves = open_moves(obs);
+        let open = |a: usize| open_moves[a];
         self.valid.clear();
         self.valid.extend((0..q.len()).map(|a| open(a) && !self.taken.contains(&(at, a))));
         if !self.valid.contains(&true) {
@@ -87,6 +85,15 @@ impl RepeatMask {
     pub fn clear(&mut self) {
         self.taken.clear();
     }
+}
+
+/// Which of the four moves (in [`Move`] order) lead into a cell the observation's window does not show
+/// blocked; all of them without a window.
+pub fn open_moves(obs: &Observation) -> [bool; 4] {
+    Move::ALL.map(|m| {
+        let (dx, dy) = m.delta();
+        obs.view.radius() == 0 || obs.view.at(dx, dy) != Knowledge::Blocked
+    })
 }
 
 /// The greedy policy of a Q-network: argmax over its outputs.

@@ -5,10 +5,9 @@ use super::spec::HierSpec;
 use super::subgoal::SubgoalSpace;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use crate::agent::symmetric::SymmetricValues;
-use crate::agent::{Acting, Policy, QPolicy};
+use crate::agent::{Acting, Policy, QPolicy, open_moves};
+use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
-use crate::world::sensing::Knowledge;
-use crate::world::{Cell, Move};
 
 /// The greedy policy of a hierarchy: every level argmax over its valid actions.
 #[derive(Clone, Debug)]
@@ -120,8 +119,7 @@ impl Policy for HierPolicy {
             // Heading for a subgoal beyond its window, the low level's values can point into a rock
             // it sees: it takes the best move into a cell its window does not show blocked, while one
             // is left (the flat policies' rule, `Acting::mask_repeats`).
-            let open: Vec<bool> =
-                Move::ALL.iter().map(|m| obs.view.at(m.delta().0, m.delta().1) != Knowledge::Blocked).collect();
+            let open = open_moves(obs);
             if open.contains(&true) {
                 return argmax_masked(q, &open);
             }
