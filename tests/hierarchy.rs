@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use marsnav::agent::hierarchy::{ActionSpace, Levels};
 use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainObserver, TrainRun, TrainState, train};
-use marsnav::usecase::{EvalSpec, RunSpec, eval_policy, train_to_dir};
+use marsnav::usecase::{Agent, EvalSpec, FieldSetSpec, RunSpec, eval_fields, eval_policy, train_to_dir};
 use marsnav::world::env::{Env, GridEnv};
 use marsnav::world::terrain::Terrain;
 
@@ -101,6 +101,21 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     assert!(matches!(run.spec.spaces[0], marsnav::agent::hierarchy::SubgoalSpace::Rings { radius: 4, scales: 2, .. }));
     let (_, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
+    // Every episode tallies the subgoals level 1 chose: at least one per move taken, some beyond the
+    // window, and no more reached, far or missed than there can be.
+    for e in &report.episodes {
+        let g = e.subgoals;
+        assert!(g.chosen >= 1 && g.reached <= g.chosen && g.far <= g.chosen && g.far_reached <= g.far, "{e:?}");
+        assert!(g.missed_moves <= e.steps && g.chosen <= e.steps, "{e:?}");
+    }
+    assert!(report.episodes.iter().any(|e| e.subgoals.far > 0), "far subgoals are chosen");
+    let set = FieldSetSpec { fields: vec![spec.terrain.clone()], goals: Some(20), ..FieldSetSpec::default() };
+    let (summary, _) = eval_fields(&Agent::Policy(dir.path().to_path_buf()), &set).unwrap();
+    let g = summary.subgoals.expect("a hierarchy reports its subgoals");
+    assert!(g.per_episode >= 1.0 && (0.0..=1.0).contains(&g.reached) && g.far > 0.0, "{g:?}");
+    assert_eq!(summary.fields[0].subgoals, summary.subgoals, "one field: its figures are the pooled ones");
+    let planner = Agent::Planner(marsnav::agent::planner::Planner::DstarLite, run.config.sensing);
+    assert_eq!(eval_fields(&planner, &set).unwrap().0.subgoals, None, "a planner names no subgoals");
 }
 
 /// The shipped recipe of far subgoals reads as documented.

@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::config::PoolConfig;
+use super::subgoals::{SubgoalCounts, SubgoalTally};
 use crate::agent::Policy;
 use crate::error::Error;
 use crate::world::Cell;
@@ -25,6 +26,9 @@ pub struct EpisodeResult {
     pub steps: u32,
     /// Moves along a shortest path from the start to the goal.
     pub shortest: u32,
+    /// What level 1's subgoals did (none for a flat policy or a planner).
+    #[serde(default, skip_serializing_if = "SubgoalCounts::is_empty")]
+    pub subgoals: SubgoalCounts,
 }
 
 impl EpisodeResult {
@@ -185,6 +189,7 @@ fn run_goals(
 ) -> Result<(), Error> {
     let goals = goals.map_or_else(|| env.task().goals.clone(), <[Cell]>::to_vec);
     episodes.reserve(goals.len());
+    let mut tally = SubgoalTally::new(env.sensing().map(|s| s.window));
     for goal in goals {
         let shortest = env.task().shortest_path(goal).unwrap_or(0);
         let mut obs = env.reset(ResetOptions::goal(goal))?;
@@ -193,22 +198,24 @@ fn run_goals(
             s.begin(&obs);
             report_sensed(s, &*env, obs.agent, &[]);
         }
-        let (outcome, steps) = loop {
+        let (outcome, steps, at) = loop {
             let action = policy.act(&*env, &obs);
+            let subgoals = policy.subgoals();
+            tally.moved(obs.agent, &subgoals);
             let step = env.step(action);
             if let Some(s) = sink.as_deref_mut() {
-                s.step(action, &step, &policy.subgoals());
+                s.step(action, &step, &subgoals);
                 report_sensed(s, &*env, step.obs.agent, &policy.plan());
             }
             obs = step.obs;
             if let Some(outcome) = step.outcome() {
-                break (outcome, step.info.steps);
+                break (outcome, step.info.steps, step.obs.agent);
             }
         };
         if let Some(s) = sink.as_deref_mut() {
             s.end(outcome);
         }
-        episodes.push(EpisodeResult { goal, outcome, steps, shortest });
+        episodes.push(EpisodeResult { goal, outcome, steps, shortest, subgoals: tally.finish(at) });
     }
     Ok(())
 }
@@ -227,7 +234,13 @@ mod tests {
 
     #[test]
     fn spl_weights_success_by_path_length() {
-        let e = |outcome, steps, shortest| EpisodeResult { goal: Cell::new(0, 0), outcome, steps, shortest };
+        let e = |outcome, steps, shortest| EpisodeResult {
+            goal: Cell::new(0, 0),
+            outcome,
+            steps,
+            shortest,
+            subgoals: SubgoalCounts::default(),
+        };
         let s = EvalStats::of(&[
             e(Outcome::Success, 4, 4),
             e(Outcome::Success, 8, 4),

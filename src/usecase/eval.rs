@@ -10,7 +10,7 @@ use crate::agent::planner::Planner;
 use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
-use crate::train::{EpisodeResult, EvalReport, EvalStats, evaluate};
+use crate::train::{EpisodeResult, EvalReport, EvalStats, SubgoalStats, evaluate};
 use crate::world::env::{Env, EvalSet, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
@@ -97,6 +97,11 @@ pub enum Agent {
     Planner(Planner, SensingConfig),
 }
 
+/// What level 1's subgoals did over `episodes`.
+fn subgoal_stats(episodes: &[EpisodeResult]) -> Option<SubgoalStats> {
+    SubgoalStats::of(episodes.iter().map(|e| (e.subgoals, e.steps)))
+}
+
 /// An [`Agent`] ready to run: a policy's checkpoint read from its folder, or a planner.
 enum Loaded<'a> {
     Policy(&'a Path, Box<Checkpoint>),
@@ -128,6 +133,9 @@ pub struct FieldEval {
     /// Its figures.
     #[serde(flatten)]
     pub stats: EvalStats,
+    /// What a hierarchy's level-1 subgoals did (none for a flat policy or a planner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subgoals: Option<SubgoalStats>,
     /// Its episodes in the order run (goal, outcome, moves, shortest path), when asked for
     /// ([`FieldSetSpec::per_episode`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -148,6 +156,9 @@ pub struct FieldSetSummary {
     pub eval_set: Option<EvalSet>,
     /// The figures over every episode of every field.
     pub pooled: EvalStats,
+    /// What a hierarchy's level-1 subgoals did over every episode (none for a flat policy or a planner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subgoals: Option<SubgoalStats>,
     /// Each field's figures, in order.
     pub fields: Vec<FieldEval>,
 }
@@ -202,11 +213,12 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         let goals = draw.goals_of(i, &env.task().goals)?;
         let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
-        rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats, episodes });
+        let subgoals = subgoal_stats(&report.episodes);
+        rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats, subgoals, episodes });
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }
-    let pooled = EvalStats::of(&all);
-    let summary = FieldSetSummary { policy: name, algo, env: kind, eval_set: own_set, pooled, fields: rows };
+    let (pooled, subgoals) = (EvalStats::of(&all), subgoal_stats(&all));
+    let summary = FieldSetSummary { policy: name, algo, env: kind, eval_set: own_set, pooled, subgoals, fields: rows };
     Ok((summary, reports))
 }

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::eval::{Agent, FieldSetSpec, eval_fields};
 use super::fields::field_set;
 use crate::error::Error;
-use crate::train::{EnvKind, EpisodeResult, EvalStats};
+use crate::train::{EnvKind, EpisodeResult, EvalStats, SubgoalStats};
 use crate::world::physics::PhysicsConfig;
 
 /// One set of a suite: fields named as `--terrain` names them, goals per field.
@@ -108,6 +108,9 @@ pub struct SuiteRow {
     pub moves: u64,
     /// Wall time of the evaluation per move (a policy's decision, a planner's step), microseconds.
     pub us_per_move: f64,
+    /// What a hierarchy's level-1 subgoals did (none for a flat policy or a planner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subgoals: Option<SubgoalStats>,
 }
 
 /// A suite's report: every agent on every set, then every agent pooled over the sets.
@@ -168,7 +171,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
             let episodes: Vec<EpisodeResult> = reports.into_iter().flat_map(|r| r.episodes).collect();
             let moves: u64 = episodes.iter().map(|e| e.steps as u64).sum();
             let algo = summary.algo.name().to_string();
-            sets.push(row(s.name, name, &algo, summary.pooled, moves, wall));
+            sets.push(SuiteRow { subgoals: summary.subgoals, ..row(s.name, name, &algo, summary.pooled, moves, wall) });
             if pooled.len() == i {
                 pooled.push(Pooled { episodes: Vec::new(), wall: 0.0, moves: 0, algo });
             }
@@ -180,7 +183,10 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
     let pooled = pooled
         .iter()
         .zip(&names)
-        .map(|(p, name)| row("pooled", name, &p.algo, EvalStats::of(&p.episodes), p.moves, p.wall))
+        .map(|(p, name)| SuiteRow {
+            subgoals: SubgoalStats::of(p.episodes.iter().map(|e| (e.subgoals, e.steps))),
+            ..row("pooled", name, &p.algo, EvalStats::of(&p.episodes), p.moves, p.wall)
+        })
         .collect();
     Ok(SuiteReport {
         suite: suite.name.to_string(),
@@ -194,7 +200,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
 
 fn row(set: &str, agent: &str, algo: &str, stats: EvalStats, moves: u64, wall: f64) -> SuiteRow {
     let us_per_move = if moves > 0 { 1e6 * wall / moves as f64 } else { 0.0 };
-    SuiteRow { set: set.into(), agent: agent.into(), algo: algo.into(), stats, moves, us_per_move }
+    SuiteRow { set: set.into(), agent: agent.into(), algo: algo.into(), stats, moves, us_per_move, subgoals: None }
 }
 
 impl SuiteReport {
@@ -222,10 +228,43 @@ impl SuiteReport {
                 r.us_per_move
             ));
         }
+        t.push_str(&self.subgoal_table());
         let algos = self.pooled.iter().map(|r| &r.algo).collect::<std::collections::BTreeSet<_>>().len();
         if algos < self.pooled.len() {
             t.push_str("\nPer learner, the mean over its policies (lowest–highest success):\n\n");
             t.push_str(&self.by_algo());
+        }
+        t
+    }
+
+    /// What the hierarchies' level-1 subgoals did, one row per set and hierarchical policy, then pooled:
+    /// subgoals per episode, the share reached, the share beyond the window and the share of those
+    /// reached, and the share of moves made towards subgoals then missed. Empty without a hierarchy.
+    pub fn subgoal_table(&self) -> String {
+        let rows: Vec<&SuiteRow> = self.sets.iter().chain(&self.pooled).filter(|r| r.subgoals.is_some()).collect();
+        if rows.is_empty() {
+            return String::new();
+        }
+        let mut t = String::from(
+            "\nLevel 1's subgoals (moves to missed: the share of all moves made towards a subgoal the rover then missed):\n\n",
+        );
+        t.push_str(
+            "| set | agent | per episode | reached | beyond the window | of those reached | moves to missed |\n",
+        );
+        t.push_str("|---|---|---:|---:|---:|---:|---:|\n");
+        for r in rows {
+            let g = r.subgoals.expect("filtered on subgoals");
+            let set = if r.set == "pooled" { "**pooled**".to_string() } else { r.set.clone() };
+            t.push_str(&format!(
+                "| {set} | {} ({}) | {:.1} | {:.1} % | {:.1} % | {:.1} % | {:.1} % |\n",
+                r.algo,
+                r.agent,
+                g.per_episode,
+                100.0 * g.reached,
+                100.0 * g.far,
+                100.0 * g.far_reached,
+                100.0 * g.missed_moves
+            ));
         }
         t
     }
@@ -301,5 +340,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_subgoal_table_lists_the_hierarchies_only() {
+        let stats = EvalStats { success_rate: 0.5, goals: 10, ..EvalStats::default() };
+        let planner = row("gusev 30×30", "dstar-lite", "dstar-lite", stats, 100, 0.001);
+        let mut report = SuiteReport {
+            suite: "t-v1".into(),
+            marsnav_version: "0".into(),
+            machine: "m".into(),
+            env: EnvKind::Grid,
+            sets: vec![planner.clone()],
+            pooled: vec![SuiteRow { set: "pooled".into(), ..planner.clone() }],
+        };
+        assert_eq!(report.subgoal_table(), "", "no hierarchy, no table");
+        let subgoals =
+            SubgoalStats { per_episode: 3.0, reached: 0.5, far: 0.25, far_reached: 1.0, missed_moves: 0.125 };
+        let hier = SuiteRow { agent: "runs/far".into(), algo: "gdh-dqn".into(), subgoals: Some(subgoals), ..planner };
+        report.sets.push(hier);
+        let t = report.markdown();
+        assert!(t.contains("| gusev 30×30 | gdh-dqn (runs/far) | 3.0 | 50.0 % | 25.0 % | 100.0 % | 12.5 % |"), "{t}");
+        assert_eq!(t.matches("dstar-lite (dstar-lite)").count(), 0, "{t}");
     }
 }

@@ -175,6 +175,7 @@ pub fn transfer_fields(spec: &TransferSpec, fields: &[Terrain]) -> Result<Transf
         outcome: if physics { e.physics } else { e.grid },
         steps: if physics { e.physics_steps } else { e.grid_steps },
         shortest: e.shortest,
+        subgoals: Default::default(),
     };
     let all: Vec<&TransferEpisode> = reports.iter().flat_map(|r| &r.episodes).collect();
     let of = |physics| EvalStats::of(&all.iter().map(|e| result(e, physics)).collect::<Vec<_>>());

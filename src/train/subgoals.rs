@@ -1,0 +1,181 @@
+//! What a hierarchy's subgoals did in greedy episodes: how many level 1 chose, how many the rover
+//! reached, how many lay beyond its window, and how many moves went to the ones it missed.
+//!
+//! Read from the policy's [`subgoals`](crate::agent::Policy::subgoals) after every move, so any policy
+//! is tallied the same way; a flat policy or a planner names none and tallies nothing. A subgoal starts
+//! when level 1's cell changes and ends at the next change or at the episode's end; it was reached when
+//! the rover stands on it then. One chosen again straight after it ended counts once.
+
+use serde::{Deserialize, Serialize};
+
+use crate::world::Cell;
+
+/// One episode's subgoals of level 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SubgoalCounts {
+    /// Subgoals chosen.
+    pub chosen: u32,
+    /// Of those, the ones the rover reached.
+    pub reached: u32,
+    /// Subgoals beyond the window when chosen (more than the window's radius away along an axis).
+    pub far: u32,
+    /// Of those, the ones the rover reached.
+    pub far_reached: u32,
+    /// Moves made towards subgoals the rover then missed.
+    pub missed_moves: u32,
+}
+
+impl SubgoalCounts {
+    /// Whether no subgoal was chosen (a flat policy's or a planner's episode).
+    pub fn is_empty(&self) -> bool {
+        self.chosen == 0
+    }
+
+    fn add(&mut self, o: &SubgoalCounts) {
+        self.chosen += o.chosen;
+        self.reached += o.reached;
+        self.far += o.far;
+        self.far_reached += o.far_reached;
+        self.missed_moves += o.missed_moves;
+    }
+}
+
+/// Level 1's subgoals over many episodes, as shares (0–1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SubgoalStats {
+    /// Subgoals chosen per episode.
+    pub per_episode: f64,
+    /// Share of the subgoals the rover reached.
+    pub reached: f64,
+    /// Share of the subgoals beyond the window.
+    pub far: f64,
+    /// Share of the far subgoals the rover reached.
+    pub far_reached: f64,
+    /// Share of all moves made towards subgoals the rover then missed.
+    pub missed_moves: f64,
+}
+
+impl SubgoalStats {
+    /// The shares over `episodes` (their subgoal counts and moves); `None` when none chose a subgoal.
+    pub fn of(episodes: impl IntoIterator<Item = (SubgoalCounts, u32)>) -> Option<Self> {
+        let (mut sum, mut moves, mut n) = (SubgoalCounts::default(), 0u64, 0u64);
+        for (c, m) in episodes {
+            sum.add(&c);
+            moves += m as u64;
+            n += 1;
+        }
+        let share = |a: u32, b: u32| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+        (!sum.is_empty()).then(|| Self {
+            per_episode: sum.chosen as f64 / n as f64,
+            reached: share(sum.reached, sum.chosen),
+            far: share(sum.far, sum.chosen),
+            far_reached: share(sum.far_reached, sum.far),
+            missed_moves: if moves == 0 { 0.0 } else { sum.missed_moves as f64 / moves as f64 },
+        })
+    }
+}
+
+/// Counts one episode's subgoals of level 1, move by move.
+#[derive(Clone, Debug)]
+pub(crate) struct SubgoalTally {
+    window: Option<u16>,
+    current: Option<Under>,
+    counts: SubgoalCounts,
+}
+
+/// The subgoal under way: its cell, whether it lay beyond the window, and the moves made towards it.
+#[derive(Clone, Copy, Debug)]
+struct Under {
+    cell: Cell,
+    far: bool,
+    moves: u32,
+}
+
+impl SubgoalTally {
+    /// A tally for a rover whose window has radius `window` (`None`: no window, nothing is far).
+    pub(crate) fn new(window: Option<u16>) -> Self {
+        Self { window, current: None, counts: SubgoalCounts::default() }
+    }
+
+    /// A move chosen at `agent` under `subgoals` (the policy's, top level first).
+    pub(crate) fn moved(&mut self, agent: Cell, subgoals: &[(usize, Cell)]) {
+        let Some(&(_, cell)) = subgoals.iter().find(|(level, _)| *level == 1) else {
+            self.close(agent);
+            return;
+        };
+        if self.current.is_none_or(|u| u.cell != cell) {
+            self.close(agent);
+            let d = (agent.x.abs_diff(cell.x)).max(agent.y.abs_diff(cell.y));
+            let far = self.window.is_some_and(|w| d > w);
+            self.current = Some(Under { cell, far, moves: 0 });
+            self.counts.chosen += 1;
+            self.counts.far += far as u32;
+        }
+        if let Some(u) = self.current.as_mut() {
+            u.moves += 1;
+        }
+    }
+
+    /// The episode ended with the rover at `agent`: its counts, the tally cleared for the next.
+    pub(crate) fn finish(&mut self, agent: Cell) -> SubgoalCounts {
+        self.close(agent);
+        std::mem::take(&mut self.counts)
+    }
+
+    fn close(&mut self, agent: Cell) {
+        if let Some(u) = self.current.take() {
+            let reached = u.cell == agent;
+            self.counts.reached += reached as u32;
+            self.counts.far_reached += (reached && u.far) as u32;
+            if !reached {
+                self.counts.missed_moves += u.moves;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tally_counts_reached_missed_and_far_subgoals() {
+        let c = Cell::new;
+        let mut t = SubgoalTally::new(Some(4));
+        // Towards (2, 0), reached after two moves.
+        t.moved(c(0, 0), &[(1, c(2, 0))]);
+        t.moved(c(1, 0), &[(1, c(2, 0))]);
+        // Towards (9, 0), beyond the window, missed after three moves (the subgoal changes at (4, 1)).
+        t.moved(c(2, 0), &[(1, c(9, 0))]);
+        t.moved(c(3, 0), &[(1, c(9, 0))]);
+        t.moved(c(3, 1), &[(1, c(9, 0))]);
+        // Towards (4, 3): the episode ends at (4, 2), short of it.
+        t.moved(c(4, 1), &[(1, c(4, 3))]);
+        let counts = t.finish(c(4, 2));
+        assert_eq!(counts, SubgoalCounts { chosen: 3, reached: 1, far: 1, far_reached: 0, missed_moves: 4 });
+        assert_eq!(t.finish(c(0, 0)), SubgoalCounts::default(), "finish clears the tally");
+        // A far subgoal reached; the top level of three is not level 1.
+        t.moved(c(0, 0), &[(2, c(20, 20)), (1, c(5, 0))]);
+        let far = t.finish(c(5, 0));
+        assert_eq!((far.chosen, far.reached, far.far, far.far_reached), (1, 1, 1, 1));
+    }
+
+    #[test]
+    fn no_window_means_nothing_is_far_and_no_subgoals_tally_nothing() {
+        let c = Cell::new;
+        let mut t = SubgoalTally::new(None);
+        t.moved(c(0, 0), &[(1, c(20, 0))]);
+        assert_eq!(t.finish(c(20, 0)).far, 0);
+        t.moved(c(0, 0), &[]);
+        assert!(t.finish(c(1, 0)).is_empty());
+        assert_eq!(SubgoalStats::of([(SubgoalCounts::default(), 10)]), None);
+    }
+
+    #[test]
+    fn stats_pool_the_episodes_counts() {
+        let a = SubgoalCounts { chosen: 3, reached: 2, far: 2, far_reached: 1, missed_moves: 5 };
+        let b = SubgoalCounts { chosen: 1, reached: 1, far: 0, far_reached: 0, missed_moves: 0 };
+        let s = SubgoalStats::of([(a, 10), (b, 10)]).expect("subgoals were chosen");
+        assert_eq!(s, SubgoalStats { per_episode: 2.0, reached: 0.75, far: 0.5, far_reached: 0.5, missed_moves: 0.25 });
+    }
+}
