@@ -63,6 +63,15 @@ fn main() -> Result<(), marsnav::Error> {
     for agent in [Agent::Policy(out.clone()), Agent::Planner(Planner::DstarLite, cfg.sensing)] {
         let (s, _) = usecase::eval_fields(&agent, &set)?;
         println!("{big} {:<10} {}", s.algo, eval_figures(&s.pooled));
+        if let Some(g) = s.subgoals {
+            println!(
+                "  level 1: {:.1} subgoals an episode, {:.0} % reached; {:.0} % far, {:.0} % of those reached",
+                g.per_episode,
+                100.0 * g.reached,
+                100.0 * g.far,
+                100.0 * g.far_reached
+            );
+        }
     }
     Ok(())
 }

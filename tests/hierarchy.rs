@@ -116,6 +116,34 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     assert_eq!(summary.fields[0].subgoals, summary.subgoals, "one field: its figures are the pooled ones");
     let planner = Agent::Planner(marsnav::agent::planner::Planner::DstarLite, run.config.sensing);
     assert_eq!(eval_fields(&planner, &set).unwrap().0.subgoals, None, "a planner names no subgoals");
+    // Its low level takes a move from a cell again in an episode only once every other open move has
+    // been taken from there (the repeat mask), and never a move into a rock its window shows.
+    let saved = marsnav::agent::Checkpoint::load(dir.path()).unwrap();
+    assert!(saved.meta.acting().mask_repeats);
+    let mut env = marsnav::usecase::grid_env(spec.terrain.clone(), saved.meta.obs, &saved.meta.sensing(), 0).unwrap();
+    let goals = env.task().goals.clone();
+    let mut policy = saved.policy(env.task().terrain.grid.len());
+    let mut repeats = 0;
+    for &goal in goals.iter().step_by(7) {
+        let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
+        policy.reset();
+        let mut taken = std::collections::HashSet::new();
+        loop {
+            let a = policy.act(&env, &obs);
+            let open = marsnav::agent::open_moves(&obs);
+            assert!(open[a] || !open.contains(&true), "a move into a seen rock at {}", obs.agent);
+            if !taken.insert((obs.agent, a)) {
+                repeats += 1;
+                assert!((0..4).all(|m| !open[m] || taken.contains(&(obs.agent, m))), "a repeat at {}", obs.agent);
+            }
+            let step = env.step(a);
+            obs = step.obs;
+            if step.outcome().is_some() {
+                break;
+            }
+        }
+    }
+    assert!(repeats > 0, "the undertrained policy comes back to cells: the rule is exercised");
 }
 
 /// The shipped recipe of far subgoals reads as documented.
@@ -130,6 +158,12 @@ fn the_far_subgoal_recipe_reads_as_documented() {
     assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
     let run = cfg.resolve().unwrap();
     assert_eq!(run.sensing.goal_distance, marsnav::world::sensing::GoalDistance::Capped);
+    // Its pool: gusev and jezero ground at 30×30 and 60×60.
+    let pool = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/far-subgoals-pool.toml");
+    assert_eq!(
+        marsnav::usecase::read_pool_file(std::path::Path::new(pool)).unwrap(),
+        ["gen:gusev:30x30:0-199", "gen:jezero:30x30:0-99", "gen:gusev:60x60:0-49", "gen:jezero:60x60:0-49"]
+    );
     // Without the rings in the observation the far subgoals have nothing to name: refused in one line.
     let err =
         TrainConfig::from_toml("obs = \"local\"\nalgo = \"gdh-dqn\"\n[hier]\naction_space = \"rings\"\n", "c.toml");

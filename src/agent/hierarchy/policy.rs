@@ -5,7 +5,7 @@ use super::spec::HierSpec;
 use super::subgoal::SubgoalSpace;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use crate::agent::symmetric::SymmetricValues;
-use crate::agent::{Acting, Policy, QPolicy, open_moves};
+use crate::agent::{Acting, Policy, QPolicy, RepeatMask, open_moves};
 use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
 
@@ -19,6 +19,7 @@ pub struct HierPolicy {
     stack: OptionStack,
     ended: Vec<EndedOption>,
     started: bool,
+    repeats: Option<RepeatMask>,
 }
 
 impl HierPolicy {
@@ -28,13 +29,20 @@ impl HierPolicy {
         let bufs = nets.iter().map(Mlp::single_buffer).collect();
         let input = vec![0.0; nets[0].n_inputs()];
         let symmetric = vec![None; spec.levels];
-        Self { nets, bufs, input, symmetric, stack: OptionStack::new(spec, cells), ended: Vec::new(), started: false }
+        let stack = OptionStack::new(spec, cells);
+        Self { nets, bufs, input, symmetric, stack, ended: Vec::new(), started: false, repeats: None }
     }
 
     /// The same policy acting as `acting` says at every level it can ([`Acting::levels`]).
     pub fn acting(mut self, acting: Acting) -> Self {
         self.symmetric = acting.levels(self.stack.spec());
+        self.repeats = (acting.mask_repeats && self.far()).then(RepeatMask::default);
         self
+    }
+
+    /// Whether a level names far subgoals (the rings' blocks).
+    fn far(&self) -> bool {
+        self.stack.spec().spaces.iter().any(|s| matches!(s, SubgoalSpace::Rings { .. }))
     }
 
     /// The networks, level 0 first.
@@ -87,6 +95,9 @@ impl Policy for HierPolicy {
     fn reset(&mut self) {
         self.stack.begin();
         self.started = false;
+        if let Some(r) = self.repeats.as_mut() {
+            r.clear();
+        }
     }
 
     fn act(&mut self, env: &dyn Env, obs: &Observation) -> Action {
@@ -105,6 +116,7 @@ impl Policy for HierPolicy {
             self.stack = OptionStack::new(spec, grid.len());
             self.stack.begin();
         }
+        let far = self.far();
         let mut greedy = Greedy {
             nets: &self.nets,
             bufs: &mut self.bufs,
@@ -113,12 +125,16 @@ impl Policy for HierPolicy {
             env,
         };
         let target = self.stack.target(grid, env.belief(), obs, &mut greedy, &mut self.ended);
-        let far = self.stack.spec().spaces.iter().any(|s| matches!(s, SubgoalSpace::Rings { .. }));
         let q = greedy.values(0, &obs.with_goal(target));
         if far && obs.view.radius() > 0 {
             // Heading for a subgoal beyond its window, the low level's values can point into a rock
-            // it sees: it takes the best move into a cell its window does not show blocked, while one
-            // is left (the flat policies' rule, `Acting::mask_repeats`).
+            // it sees, or back and forth between two cells whose views barely differ (as a belief
+            // built by rays can leave them): it takes the flat policies' move (`Acting::mask_repeats`),
+            // the best neither taken from this cell in the episode nor into a seen rock, else the best
+            // into a cell its window does not show blocked.
+            if let Some(r) = self.repeats.as_mut() {
+                return r.choose(obs, q);
+            }
             let open = open_moves(obs);
             if open.contains(&true) {
                 return argmax_masked(q, &open);
