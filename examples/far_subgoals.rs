@@ -46,8 +46,7 @@ fn main() -> Result<(), marsnav::Error> {
         if let Some(&(_, subgoal)) = policy.subgoals().last()
             && last != Some(subgoal)
         {
-            let reach = subgoal.x.abs_diff(obs.agent.x).max(subgoal.y.abs_diff(obs.agent.y));
-            let far = if reach > window { "far subgoal" } else { "subgoal" };
+            let far = if subgoal.chebyshev(obs.agent) > window { "far subgoal" } else { "subgoal" };
             println!("  at {} {far} {subgoal}, {} cells away", obs.agent, obs.agent.manhattan(subgoal));
             last = Some(subgoal);
         }

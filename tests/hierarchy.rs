@@ -130,6 +130,8 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
         let mut taken = std::collections::HashSet::new();
         loop {
             let a = policy.act(&env, &obs);
+            let listed = policy.subgoals().iter().find(|&&(l, _)| l == 1).map(|&(_, c)| c);
+            assert!(listed.is_some() && policy.subgoal(1) == listed, "level 1's subgoal, read without the list");
             let open = marsnav::agent::open_moves(&obs);
             assert!(open[a] || !open.contains(&true), "a move into a seen rock at {}", obs.agent);
             if !taken.insert((obs.agent, a)) {

@@ -47,6 +47,11 @@ pub trait Policy {
     fn subgoals(&self) -> Vec<(usize, crate::world::Cell)> {
         Vec::new()
     }
+    /// The subgoal level `level` chose and the agent is under after the last action; `None` for a
+    /// flat policy. (Read at every move of an evaluation, so without building [`Policy::subgoals`].)
+    fn subgoal(&self, level: usize) -> Option<crate::world::Cell> {
+        self.subgoals().into_iter().find(|&(l, _)| l == level).map(|(_, c)| c)
+    }
     /// A planner's current plan from the agent's cell to the goal, after the last action; empty for a
     /// learned policy.
     fn plan(&self) -> Vec<crate::world::Cell> {
@@ -69,12 +74,11 @@ impl RepeatMask {
     /// rover back and forth between them; a move taken again from a cell leads where it has been.
     pub fn choose(&mut self, obs: &Observation, q: &[f32]) -> Action {
         let at = obs.agent;
-        let open_moves = open_moves(obs);
-        let open = |a: usize| open_moves[a];
+        let open = open_moves(obs);
         self.valid.clear();
-        self.valid.extend((0..q.len()).map(|a| open(a) && !self.taken.contains(&(at, a))));
+        self.valid.extend((0..q.len()).map(|a| open[a] && !self.taken.contains(&(at, a))));
         if !self.valid.contains(&true) {
-            self.valid.iter_mut().enumerate().for_each(|(a, v)| *v = open(a));
+            self.valid.iter_mut().enumerate().for_each(|(a, v)| *v = open[a]);
         }
         let a = if self.valid.contains(&true) { argmax_masked(q, &self.valid) } else { argmax(q) };
         self.taken.insert((at, a));

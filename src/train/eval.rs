@@ -200,11 +200,10 @@ fn run_goals(
         }
         let (outcome, steps, at) = loop {
             let action = policy.act(&*env, &obs);
-            let subgoals = policy.subgoals();
-            tally.moved(obs.agent, &subgoals);
+            tally.moved(obs.agent, policy.subgoal(1));
             let step = env.step(action);
             if let Some(s) = sink.as_deref_mut() {
-                s.step(action, &step, &subgoals);
+                s.step(action, &step, &policy.subgoals());
                 report_sensed(s, &*env, step.obs.agent, &policy.plan());
             }
             obs = step.obs;

@@ -1,8 +1,8 @@
 //! What a hierarchy's subgoals did in greedy episodes: how many level 1 chose, how many the rover
 //! reached, how many lay beyond its window, and how many moves went to the ones it missed.
 //!
-//! Read from the policy's [`subgoals`](crate::agent::Policy::subgoals) after every move, so any policy
-//! is tallied the same way; a flat policy or a planner names none and tallies nothing. A subgoal starts
+//! Read from the policy's [`subgoal`](crate::agent::Policy::subgoal) of level 1 after every move, so any
+//! policy is tallied the same way; a flat policy or a planner names none and tallies nothing. A subgoal starts
 //! when level 1's cell changes and ends at the next change or at the episode's end; it was reached when
 //! the rover stands on it then. One chosen again straight after it ended counts once.
 
@@ -97,16 +97,15 @@ impl SubgoalTally {
         Self { window, current: None, counts: SubgoalCounts::default() }
     }
 
-    /// A move chosen at `agent` under `subgoals` (the policy's, top level first).
-    pub(crate) fn moved(&mut self, agent: Cell, subgoals: &[(usize, Cell)]) {
-        let Some(&(_, cell)) = subgoals.iter().find(|(level, _)| *level == 1) else {
+    /// A move chosen at `agent` under level 1's subgoal `subgoal` (`None`: no hierarchy).
+    pub(crate) fn moved(&mut self, agent: Cell, subgoal: Option<Cell>) {
+        let Some(cell) = subgoal else {
             self.close(agent);
             return;
         };
         if self.current.is_none_or(|u| u.cell != cell) {
             self.close(agent);
-            let d = (agent.x.abs_diff(cell.x)).max(agent.y.abs_diff(cell.y));
-            let far = self.window.is_some_and(|w| d > w);
+            let far = self.window.is_some_and(|w| cell.chebyshev(agent) > w);
             self.current = Some(Under { cell, far, moves: 0 });
             self.counts.chosen += 1;
             self.counts.far += far as u32;
@@ -143,19 +142,19 @@ mod tests {
         let c = Cell::new;
         let mut t = SubgoalTally::new(Some(4));
         // Towards (2, 0), reached after two moves.
-        t.moved(c(0, 0), &[(1, c(2, 0))]);
-        t.moved(c(1, 0), &[(1, c(2, 0))]);
+        t.moved(c(0, 0), Some(c(2, 0)));
+        t.moved(c(1, 0), Some(c(2, 0)));
         // Towards (9, 0), beyond the window, missed after three moves (the subgoal changes at (4, 1)).
-        t.moved(c(2, 0), &[(1, c(9, 0))]);
-        t.moved(c(3, 0), &[(1, c(9, 0))]);
-        t.moved(c(3, 1), &[(1, c(9, 0))]);
+        t.moved(c(2, 0), Some(c(9, 0)));
+        t.moved(c(3, 0), Some(c(9, 0)));
+        t.moved(c(3, 1), Some(c(9, 0)));
         // Towards (4, 3): the episode ends at (4, 2), short of it.
-        t.moved(c(4, 1), &[(1, c(4, 3))]);
+        t.moved(c(4, 1), Some(c(4, 3)));
         let counts = t.finish(c(4, 2));
         assert_eq!(counts, SubgoalCounts { chosen: 3, reached: 1, far: 1, far_reached: 0, missed_moves: 4 });
         assert_eq!(t.finish(c(0, 0)), SubgoalCounts::default(), "finish clears the tally");
-        // A far subgoal reached; the top level of three is not level 1.
-        t.moved(c(0, 0), &[(2, c(20, 20)), (1, c(5, 0))]);
+        // A far subgoal reached.
+        t.moved(c(0, 0), Some(c(5, 0)));
         let far = t.finish(c(5, 0));
         assert_eq!((far.chosen, far.reached, far.far, far.far_reached), (1, 1, 1, 1));
     }
@@ -164,9 +163,9 @@ mod tests {
     fn no_window_means_nothing_is_far_and_no_subgoals_tally_nothing() {
         let c = Cell::new;
         let mut t = SubgoalTally::new(None);
-        t.moved(c(0, 0), &[(1, c(20, 0))]);
+        t.moved(c(0, 0), Some(c(20, 0)));
         assert_eq!(t.finish(c(20, 0)).far, 0);
-        t.moved(c(0, 0), &[]);
+        t.moved(c(0, 0), None);
         assert!(t.finish(c(1, 0)).is_empty());
         assert_eq!(SubgoalStats::of([(SubgoalCounts::default(), 10)]), None);
     }

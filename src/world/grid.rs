@@ -28,6 +28,12 @@ impl Cell {
         self.x.abs_diff(other.x) as u32 + self.y.abs_diff(other.y) as u32
     }
 
+    /// Chebyshev distance in cells: the larger of the two axes' (a cell lies in a window of radius r
+    /// around another when it is at most r).
+    pub fn chebyshev(self, other: Cell) -> u16 {
+        self.x.abs_diff(other.x).max(self.y.abs_diff(other.y))
+    }
+
     /// Euclidean distance in cells.
     pub fn euclidean(self, other: Cell) -> f32 {
         let dx = self.x as f32 - other.x as f32;
@@ -253,6 +259,13 @@ mod tests {
     /// 3 × 2, blocked (1, 0): south row `.#.`, north row `...`.
     fn small() -> Grid {
         Grid::new(3, 2, vec![false, true, false, false, false, false])
+    }
+
+    #[test]
+    fn distances_between_cells() {
+        let (a, b) = (Cell::new(2, 7), Cell::new(5, 3));
+        assert_eq!((a.manhattan(b), a.chebyshev(b), b.chebyshev(a)), (7, 4, 4));
+        assert!((a.euclidean(b) - 5.0).abs() < 1e-6);
     }
 
     #[test]

@@ -92,6 +92,10 @@ impl Policy for HierPolicy {
         self.frames().iter().map(|f| (f.level, f.subgoal)).collect()
     }
 
+    fn subgoal(&self, level: usize) -> Option<Cell> {
+        self.frames().iter().find(|f| f.level == level).map(|f| f.subgoal)
+    }
+
     fn reset(&mut self) {
         self.stack.begin();
         self.started = false;

@@ -306,10 +306,7 @@ impl EpisodeSink for EpisodeLogger {
                 })
                 .collect();
             let agent = step.obs.agent;
-            let far = |c: Cell| {
-                let d = (c.x.abs_diff(agent.x)).max(c.y.abs_diff(agent.y));
-                self.window.is_some_and(|r| d > r)
-            };
+            let far = |c: Cell| self.window.is_some_and(|r| c.chebyshev(agent) > r);
             let labels: Vec<String> = subgoals
                 .iter()
                 .map(|&(l, c)| match far(c) {
