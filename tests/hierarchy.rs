@@ -4,7 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::agent::hierarchy::{ActionSpace, Levels};
+use marsnav::agent::hierarchy::{ActionSpace, FarCell, Levels, SubgoalSpace};
 use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainObserver, TrainRun, TrainState, train};
 use marsnav::usecase::{Agent, EvalSpec, FieldSetSpec, RunSpec, eval_fields, eval_policy, train_to_dir};
@@ -98,7 +98,8 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     };
     let (_, run) = train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
     assert_eq!(run.high[0].n_outputs(), 81 + 2 * 25, "the window's cells, then two rings of 25 blocks");
-    assert!(matches!(run.spec.spaces[0], marsnav::agent::hierarchy::SubgoalSpace::Rings { radius: 4, scales: 2, .. }));
+    let space = run.spec.spaces[0];
+    assert!(matches!(space, SubgoalSpace::Rings { radius: 4, scales: 2, far_cell: FarCell::Goal, .. }));
     let (_, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
     // Every episode tallies the subgoals level 1 chose: at least one per move taken, some beyond the
@@ -124,14 +125,29 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     let goals = env.task().goals.clone();
     let mut policy = saved.policy(env.task().terrain.grid.len());
     let mut repeats = 0;
+    let centre = space_with(space, FarCell::Centre);
+    let (mut far, mut off_centre) = (0, 0);
     for &goal in goals.iter().step_by(7) {
         let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
         policy.reset();
         let mut taken = std::collections::HashSet::new();
+        let mut last = None;
         loop {
             let a = policy.act(&env, &obs);
             let listed = policy.subgoals().iter().find(|&&(l, _)| l == 1).map(|&(_, c)| c);
             assert!(listed.is_some() && policy.subgoal(1) == listed, "level 1's subgoal, read without the list");
+            // A far subgoal just chosen is the open cell of one of the rings' blocks nearest the goal, on
+            // the belief of the moment; the centre rule would often have named another.
+            let (s, belief) = (listed.unwrap(), env.belief().unwrap());
+            if listed != last && s.chebyshev(obs.agent) > 4 {
+                let blocks = (81..space.n_actions()).filter(|&b| space.target(obs.agent, b, goal, belief) == Some(s));
+                let b = blocks
+                    .min()
+                    .unwrap_or_else(|| panic!("{s} from {} is no block's cell nearest the goal", obs.agent));
+                far += 1;
+                off_centre += (centre.target(obs.agent, b, goal, belief) != Some(s)) as usize;
+            }
+            last = listed;
             let open = marsnav::agent::open_moves(&obs);
             assert!(open[a] || !open.contains(&true), "a move into a seen rock at {}", obs.agent);
             if !taken.insert((obs.agent, a)) {
@@ -146,6 +162,20 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
         }
     }
     assert!(repeats > 0, "the undertrained policy comes back to cells: the rule is exercised");
+    assert!(
+        far > 0 && off_centre > 0,
+        "far subgoals were chosen ({far}), some off their blocks' centres ({off_centre})"
+    );
+}
+
+/// `space` executing its far subgoals at `far_cell`.
+fn space_with(space: SubgoalSpace, far_cell: FarCell) -> SubgoalSpace {
+    match space {
+        SubgoalSpace::Rings { radius, scales, width, height, .. } => {
+            SubgoalSpace::Rings { radius, scales, width, height, far_cell }
+        }
+        other => other,
+    }
 }
 
 /// The shipped recipe of far subgoals reads as documented.

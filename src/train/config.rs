@@ -287,6 +287,10 @@ mod tests {
         assert!(cfg.set("hier.levels=0").unwrap_err().to_string().contains("hier.levels"));
         assert!(cfg.set("high.gamma=3").unwrap_err().to_string().contains("high.gamma"));
         assert!(cfg.set("hier.explore_novelty=-1").unwrap_err().to_string().contains("hier.explore_novelty"));
+        let err = cfg.set("hier.far_cell=middle").unwrap_err().to_string();
+        assert!(err.contains("far_cell") && err.contains("goal") && err.contains("centre"), "{err}");
+        cfg.set("hier.far_cell=centre").unwrap();
+        assert_eq!(cfg.hier.far_cell, crate::agent::hierarchy::FarCell::Centre);
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::subgoal::FarCell;
 use crate::agent::replay::HerConfig;
 use crate::error::Error;
 
@@ -126,6 +127,9 @@ pub struct HierConfig {
     /// reached or not (false: only the ones the level below missed). A greedy level would otherwise send
     /// the agent back and forth between two cells until the time runs out.
     pub mask_repeats: bool,
+    /// Which cell of its block a far subgoal (`action_space = "rings"`) is executed as: the open cell
+    /// nearest the level's goal (`"goal"`) or nearest the block's centre (`"centre"`).
+    pub far_cell: FarCell,
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
     /// while there are any: exploration then breaks new ground instead of retracing the path.
     pub explore_new: bool,
@@ -149,6 +153,7 @@ impl Default for HierConfig {
             discount: Discount::PerDecision,
             virtual_fraction: 0.75,
             mask_repeats: true,
+            far_cell: FarCell::Goal,
             explore_new: true,
             explore_novelty: 0.5,
         }

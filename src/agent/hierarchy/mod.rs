@@ -45,4 +45,4 @@ pub use hindsight::{
 pub use options::{Chooser, EndedOption, Frame, OptionStack, blocked_for};
 pub use policy::{HierPolicy, greedy_policy};
 pub use spec::HierSpec;
-pub use subgoal::{FAR_BUDGET_PER_CELL, SubgoalSpace};
+pub use subgoal::{FAR_BUDGET_PER_CELL, FarCell, SubgoalSpace};

@@ -223,7 +223,7 @@ impl OptionStack {
                 }
                 let a = chooser.choose(level, &obs.with_goal(level_goal), &self.valid, &self.fresh);
                 let target = match (space.block_of_action(a), belief) {
-                    (Some(_), Some(b)) => space.target(agent, a, b),
+                    (Some(_), Some(b)) => space.target(agent, a, level_goal, b),
                     _ => space.cell(agent, a),
                 };
                 // The view's blocks and the belief agree, so a valid block holds a cell not seen
@@ -532,20 +532,21 @@ mod tests {
         let obs = |agent: Cell, b: &Belief| Observation { agent, goal, view: View::capture(b, agent, layout) };
         let mut ended = Vec::new();
         stack.begin();
-        // The block 9 cells east (second ring, block 13): its centre (29, 20) is seen blocked, so the
-        // subgoal is the nearest cell of the block not seen blocked: (29, 19), south first.
+        // The block 9 cells east (second ring, block 13, x 25–33): the goal lies east of it on row 20,
+        // which is seen blocked, so the subgoal is the block's cell nearest the goal not seen blocked:
+        // (33, 19), south first.
         let t = stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(81 + 25 + 13), &mut ended);
-        assert_eq!(t, Cell::new(29, 19));
+        assert_eq!(t, Cell::new(33, 19));
         let f = stack.frames()[0];
         assert!(f.far);
-        assert_eq!(f.budget, 2 * 10, "two moves per cell of its 10-cell distance");
+        assert_eq!(f.budget, 2 * 14, "two moves per cell of its 14-cell distance");
         // One move east, and the subgoal is then seen blocked: the option ends, missed.
         stack.moved(0.0);
         let next = Cell::new(21, 20);
-        belief.mark(Cell::new(29, 19), Knowledge::Blocked);
+        belief.mark(Cell::new(33, 19), Knowledge::Blocked);
         let t = stack.target(grid, Some(&belief), &obs(next, &belief), &mut Pick(81 + 25 + 13), &mut ended);
         assert_eq!(ended.len(), 1);
-        assert_eq!((ended[0].frame.subgoal, ended[0].reached), (Cell::new(29, 19), next));
+        assert_eq!((ended[0].frame.subgoal, ended[0].reached), (Cell::new(33, 19), next));
         assert_ne!(belief.at(t.x as i32, t.y as i32), Knowledge::Blocked, "the new subgoal is not seen blocked");
         // A window cell keeps the hierarchy's budget.
         stack.begin();

@@ -90,7 +90,13 @@ impl HierSpec {
                     let radius = (cfg.window_radius as u64).saturating_mul(scale).min(largest as u64) as u16;
                     SubgoalSpace::Window { radius, width: w, height: h }
                 }
-                ActionSpace::Rings => SubgoalSpace::Rings { radius: cfg.window_radius, scales, width: w, height: h },
+                ActionSpace::Rings => SubgoalSpace::Rings {
+                    radius: cfg.window_radius,
+                    scales,
+                    width: w,
+                    height: h,
+                    far_cell: cfg.far_cell,
+                },
             })
             .collect();
         if let Some(s) = spaces.iter().find(|s| s.n_actions() > MAX_SUBGOAL_ACTIONS) {
@@ -127,4 +133,25 @@ impl HierSpec {
 
 fn reach(subgoal_steps: u32, level: usize) -> u64 {
     (subgoal_steps as u64).saturating_pow(level as u32 + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agent::hierarchy::FarCell;
+
+    /// A policy saved before far subgoals could head for the goal keeps executing them at the block's
+    /// centre: its saved space names no far cell, and reads as the centre rule it was trained with.
+    #[test]
+    fn a_rings_space_saved_without_its_far_cell_reads_as_the_centre_rule() {
+        let old = r#"{"rings":{"radius":4,"scales":2,"width":30,"height":30}}"#;
+        let space: SubgoalSpace = serde_json::from_str(old).unwrap();
+        assert!(matches!(space, SubgoalSpace::Rings { far_cell: FarCell::Centre, .. }), "{space:?}");
+        // New runs head for the goal, and say so in what they save.
+        assert_eq!(HierConfig::default().far_cell, FarCell::Goal);
+        let new = SubgoalSpace::Rings { radius: 4, scales: 2, width: 30, height: 30, far_cell: FarCell::Goal };
+        let text = serde_json::to_string(&new).unwrap();
+        assert!(text.contains(r#""far_cell":"goal""#), "{text}");
+        assert_eq!(serde_json::from_str::<SubgoalSpace>(&text).unwrap(), new);
+    }
 }

@@ -9,7 +9,8 @@
 //! - [`SubgoalSpace::Rings`]: the window's cells, then per coarse scale of the local observation the
 //!   blocks of its ring ([`LocalLayout`](crate::world::sensing::LocalLayout)): far subgoals, reaching
 //!   tens of cells past the window, named in the same egocentric frame. A block action is executed as
-//!   the cell of its block nearest the block's centre that the belief map does not show blocked
+//!   the cell of its block nearest the choosing level's goal (or, as [`FarCell`] says, the block's
+//!   centre) that the belief map does not show blocked
 //!   ([`SubgoalSpace::target`]); the block holding the rover and the blocks wholly inside the window
 //!   are never valid (the window's cells name those), nor is a block the view shows wholly blocked.
 //!   The level below gets a budget of moves that grows with the subgoal's distance
@@ -27,6 +28,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::world::sensing::{Belief, COARSE_SCALES, Knowledge, RING_BLOCKS, View, block_holding, block_offset};
 use crate::world::{Cell, CellFrame};
+
+/// Which cell of its block a far subgoal (a block action of [`SubgoalSpace::Rings`]) is executed as,
+/// among those the belief map does not show blocked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FarCell {
+    /// The cell nearest the block's centre (policies saved before the choice existed).
+    #[default]
+    Centre,
+    /// The cell nearest the choosing level's goal: the block says how far and which way, and the
+    /// rover does not drive to the far side of a block that the goal lies short of, or beside.
+    Goal,
+}
 
 /// Subgoal actions, resolved for one map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -58,6 +72,9 @@ pub enum SubgoalSpace {
         width: u16,
         /// Rows of the map.
         height: u16,
+        /// The cell of its block a block action is executed as.
+        #[serde(default)]
+        far_cell: FarCell,
     },
 }
 
@@ -112,7 +129,9 @@ impl SubgoalSpace {
         match self {
             SubgoalSpace::Map { .. } => SubgoalSpace::Map { width, height },
             SubgoalSpace::Window { radius, .. } => SubgoalSpace::Window { radius, width, height },
-            SubgoalSpace::Rings { radius, scales, .. } => SubgoalSpace::Rings { radius, scales, width, height },
+            SubgoalSpace::Rings { radius, scales, far_cell, .. } => {
+                SubgoalSpace::Rings { radius, scales, width, height, far_cell }
+            }
         }
     }
 
@@ -142,20 +161,24 @@ impl SubgoalSpace {
         ((0..w as i64).contains(&x) && (0..h as i64).contains(&y)).then(|| Cell::new(x as u16, y as u16))
     }
 
-    /// The cell action `a` is executed as for an agent at `agent`, on what `belief` shows: a cell
-    /// action's cell; for a block action the cell of its block nearest the block's centre (Euclidean,
-    /// a known free cell before an unknown one at the same distance, then row-major from the south-west)
-    /// that the belief does not show
-    /// blocked, so that a far subgoal is never a cell seen blocked. `None` when there is none (a block
-    /// seen wholly blocked, or off the map).
-    pub fn target(&self, agent: Cell, a: usize, belief: &Belief) -> Option<Cell> {
-        let Some((ring, b)) = self.block_of_action(a) else {
+    /// The cell action `a` is executed as for an agent at `agent` whose level heads for `goal`, on
+    /// what `belief` shows: a cell action's cell; for a block action the cell of its block that the
+    /// belief does not show blocked nearest the goal or the block's centre (as the space's [`FarCell`]
+    /// says; Euclidean, a known free cell before an unknown one at the same distance, then row-major
+    /// from the south-west), so that a far subgoal is never a cell seen blocked. `None` when there is
+    /// none (a block seen wholly blocked, or off the map).
+    pub fn target(&self, agent: Cell, a: usize, goal: Cell, belief: &Belief) -> Option<Cell> {
+        let (Some((ring, b)), SubgoalSpace::Rings { far_cell, .. }) = (self.block_of_action(a), self) else {
             return self.cell(agent, a);
         };
         let side = COARSE_SCALES[ring];
         let (ox, oy) = block_offset(side, b);
         let (cx, cy) = (agent.x as i32 + ox, agent.y as i32 + oy);
         let half = side as i32 / 2;
+        let (tx, ty) = match far_cell {
+            FarCell::Centre => (cx, cy),
+            FarCell::Goal => (goal.x as i32, goal.y as i32),
+        };
         let mut best: Option<((i32, bool), Cell)> = None;
         for y in cy - half..=cy + half {
             for x in cx - half..=cx + half {
@@ -163,7 +186,7 @@ impl SubgoalSpace {
                 if k == Knowledge::Blocked {
                     continue; // off the map too
                 }
-                let key = ((x - cx).pow(2) + (y - cy).pow(2), k == Knowledge::Unknown);
+                let key = ((x - tx).pow(2) + (y - ty).pow(2), k == Knowledge::Unknown);
                 if best.is_none_or(|(b, _)| key < b) {
                     best = Some((key, Cell::new(x as u16, y as u16)));
                 }
@@ -375,7 +398,11 @@ mod tests {
         b
     }
 
-    const RINGS: SubgoalSpace = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41 };
+    const RINGS: SubgoalSpace =
+        SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: FarCell::Centre };
+
+    /// A goal for the targets of [`RINGS`], whose far cells do not depend on it.
+    const GOAL: Cell = Cell::new(0, 0);
 
     #[test]
     fn a_rings_space_names_the_window_then_the_blocks_of_each_ring() {
@@ -409,7 +436,7 @@ mod tests {
                     let (ox, oy) = block_offset(COARSE_SCALES[ring], b);
                     let half = COARSE_SCALES[ring] as i32 / 2;
                     assert!((x as i32 - 20 - ox).abs() <= half && (y as i32 - 20 - oy).abs() <= half);
-                    assert!(RINGS.target(agent, a as usize, &belief).is_some());
+                    assert!(RINGS.target(agent, a as usize, GOAL, &belief).is_some());
                 }
             }
         }
@@ -422,25 +449,34 @@ mod tests {
     #[test]
     fn far_subgoals_are_never_cells_seen_blocked() {
         let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
+        let toward_goal = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: FarCell::Goal };
         let mut valid = Vec::new();
         let mut far = 0;
-        for seed in 0..20 {
+        for (seed, space) in (0..20).flat_map(|seed| [(seed, RINGS), (seed, toward_goal)]) {
             let belief = rocky_belief(seed);
+            let goal = Cell::new((seed * 7 % 41) as u16, (seed * 13 % 41) as u16);
             for agent in [Cell::new(20, 20), Cell::new(3, 5), Cell::new(38, 12)] {
                 let view = View::capture(&belief, agent, layout);
                 let blocked =
                     |c: Cell| view.at(c.x as i32 - agent.x as i32, c.y as i32 - agent.y as i32) == Knowledge::Blocked;
-                RINGS.valid(&blocked, &view, agent, 8, &mut valid);
-                for a in (0..RINGS.n_actions()).filter(|&a| valid[a]) {
-                    let t = RINGS.target(agent, a, &belief).expect("a valid action has a target");
+                space.valid(&blocked, &view, agent, 8, &mut valid);
+                for a in (0..space.n_actions()).filter(|&a| valid[a]) {
+                    let t = space.target(agent, a, goal, &belief).expect("a valid action has a target");
                     assert_ne!(belief.at(t.x as i32, t.y as i32), Knowledge::Blocked, "seed {seed}, action {a}: {t}");
                     assert_ne!(t, agent);
-                    far += RINGS.block_of_action(a).is_some() as usize;
+                    if let Some((ring, b)) = space.block_of_action(a) {
+                        // The target lies in the action's block, whichever cell of it is chosen.
+                        let (ox, oy) = block_offset(COARSE_SCALES[ring], b);
+                        let half = COARSE_SCALES[ring] as i32 / 2;
+                        let (dx, dy) = (t.x as i32 - agent.x as i32 - ox, t.y as i32 - agent.y as i32 - oy);
+                        assert!(dx.abs() <= half && dy.abs() <= half, "seed {seed}, action {a}: {t} outside its block");
+                        far += 1;
+                    }
                 }
-                for a in (0..RINGS.n_actions()).filter(|&a| !valid[a]) {
-                    if let Some((ring, b)) = RINGS.block_of_action(a) {
+                for a in (0..space.n_actions()).filter(|&a| !valid[a]) {
+                    if let Some((ring, b)) = space.block_of_action(a) {
                         // An invalid block is the middle one, one inside the window, or seen wholly blocked.
-                        let open = RINGS.target(agent, a, &belief).is_some();
+                        let open = space.target(agent, a, goal, &belief).is_some();
                         let named = SubgoalSpace::block_beyond_window(4, ring, b);
                         assert!(!named || !open, "seed {seed}: block {b} of ring {ring} is open and beyond");
                     }
@@ -448,11 +484,11 @@ mod tests {
             }
             // The wholly blocked block 9 cells east of the middle is never offered.
             let view = View::capture(&belief, Cell::new(20, 20), layout);
-            RINGS.valid(&|_| false, &view, Cell::new(20, 20), 8, &mut valid);
+            space.valid(&|_| false, &view, Cell::new(20, 20), 8, &mut valid);
             assert!(!valid[81 + 25 + 13]);
-            assert_eq!(RINGS.target(Cell::new(20, 20), 81 + 25 + 13, &belief), None);
+            assert_eq!(space.target(Cell::new(20, 20), 81 + 25 + 13, goal, &belief), None);
         }
-        assert!(far > 1000, "far subgoals were offered: {far}");
+        assert!(far > 2000, "far subgoals were offered: {far}");
     }
 
     #[test]
@@ -462,8 +498,32 @@ mod tests {
         // Block 14 of the first ring is centred at (26, 20) and covers x 25–27, y 19–21.
         b.mark(Cell::new(26, 20), Knowledge::Blocked);
         b.mark(Cell::new(26, 21), Knowledge::Free);
-        assert_eq!(RINGS.target(agent, 81 + 14, &b), Some(Cell::new(26, 21)), "known free before unknown");
+        assert_eq!(RINGS.target(agent, 81 + 14, GOAL, &b), Some(Cell::new(26, 21)), "known free before unknown");
         b.mark(Cell::new(26, 21), Knowledge::Blocked);
-        assert_eq!(RINGS.target(agent, 81 + 14, &b), Some(Cell::new(26, 19)), "then the nearest unknown, south first");
+        assert_eq!(
+            RINGS.target(agent, 81 + 14, GOAL, &b),
+            Some(Cell::new(26, 19)),
+            "then the nearest unknown, south first"
+        );
+    }
+
+    #[test]
+    fn a_far_subgoal_toward_the_goal_is_the_open_cell_of_its_block_nearest_the_goal() {
+        let space = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: FarCell::Goal };
+        let mut b = Belief::new(41, 41);
+        let agent = Cell::new(20, 20);
+        // Block 14 of the first ring covers x 25–27, y 19–21; the goal lies north-east, beyond it.
+        let goal = Cell::new(35, 30);
+        assert_eq!(space.target(agent, 81 + 14, goal, &b), Some(Cell::new(27, 21)), "its corner nearest the goal");
+        b.mark(Cell::new(27, 21), Knowledge::Blocked);
+        b.mark(Cell::new(26, 21), Knowledge::Free);
+        b.mark(Cell::new(27, 20), Knowledge::Free);
+        // (26, 21) lies 9 and 9 cells short of the goal, (27, 20) 8 and 10: the former is nearer.
+        assert_eq!(space.target(agent, 81 + 14, goal, &b), Some(Cell::new(26, 21)), "then the next nearest");
+        // A goal inside the block is its own target; one west of the rover pulls to the block's west side.
+        assert_eq!(space.target(agent, 81 + 14, Cell::new(25, 19), &b), Some(Cell::new(25, 19)));
+        assert_eq!(space.target(agent, 81 + 14, Cell::new(2, 20), &b), Some(Cell::new(25, 20)));
+        // A cell action is its cell, whatever the goal.
+        assert_eq!(space.target(agent, 40, goal, &b), space.cell(agent, 40));
     }
 }
