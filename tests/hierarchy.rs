@@ -108,8 +108,10 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
         let g = e.subgoals;
         assert!(g.chosen >= 1 && g.reached <= g.chosen && g.far <= g.chosen && g.far_reached <= g.far, "{e:?}");
         assert!(g.missed_moves <= e.steps && g.chosen <= e.steps, "{e:?}");
+        assert!(g.missed_on_return <= g.chosen - g.reached, "{e:?}");
     }
     assert!(report.episodes.iter().any(|e| e.subgoals.far > 0), "far subgoals are chosen");
+    assert!(report.episodes.iter().any(|e| e.subgoals.missed_on_return > 0), "the undertrained low level turns back");
     let set = FieldSetSpec { fields: vec![spec.terrain.clone()], goals: Some(20), ..FieldSetSpec::default() };
     let (summary, _) = eval_fields(&Agent::Policy(dir.path().to_path_buf()), &set).unwrap();
     let g = summary.subgoals.expect("a hierarchy reports its subgoals");

@@ -4,7 +4,9 @@
 //! Read from the policy's [`subgoal`](crate::agent::Policy::subgoal) of level 1 after every move, so any
 //! policy is tallied the same way; a flat policy or a planner names none and tallies nothing. A subgoal starts
 //! when level 1's cell changes and ends at the next change or at the episode's end; it was reached when
-//! the rover stands on it then. One chosen again straight after it ended counts once.
+//! the rover stands on it then. One chosen again straight after it ended counts once. A subgoal given
+//! up with the rover back on a cell it had stood on under it (its start included) was missed on a
+//! return: the low level turned back, which a hierarchy ends as a loop.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +25,10 @@ pub struct SubgoalCounts {
     pub far_reached: u32,
     /// Moves made towards subgoals the rover then missed.
     pub missed_moves: u32,
+    /// Subgoals given up (a new one chosen) with the rover back on a cell it had stood on under them
+    /// (absent in reports written before it was counted: 0).
+    #[serde(default)]
+    pub missed_on_return: u32,
 }
 
 impl SubgoalCounts {
@@ -37,6 +43,7 @@ impl SubgoalCounts {
         self.far += o.far;
         self.far_reached += o.far_reached;
         self.missed_moves += o.missed_moves;
+        self.missed_on_return += o.missed_on_return;
     }
 }
 
@@ -53,6 +60,10 @@ pub struct SubgoalStats {
     pub far_reached: f64,
     /// Share of all moves made towards subgoals the rover then missed.
     pub missed_moves: f64,
+    /// Share of the missed subgoals given up with the rover back on a cell it had stood on under them
+    /// (absent in reports written before it was counted: 0).
+    #[serde(default)]
+    pub missed_on_return: f64,
 }
 
 impl SubgoalStats {
@@ -71,6 +82,7 @@ impl SubgoalStats {
             far: share(sum.far, sum.chosen),
             far_reached: share(sum.far_reached, sum.far),
             missed_moves: if moves == 0 { 0.0 } else { sum.missed_moves as f64 / moves as f64 },
+            missed_on_return: share(sum.missed_on_return, sum.chosen - sum.reached),
         })
     }
 }
@@ -80,6 +92,8 @@ impl SubgoalStats {
 pub(crate) struct SubgoalTally {
     window: Option<u16>,
     current: Option<Under>,
+    /// The cells the rover stood on under the current subgoal, its start first.
+    stood: Vec<Cell>,
     counts: SubgoalCounts,
 }
 
@@ -94,17 +108,17 @@ struct Under {
 impl SubgoalTally {
     /// A tally for a rover whose window has radius `window` (`None`: no window, nothing is far).
     pub(crate) fn new(window: Option<u16>) -> Self {
-        Self { window, current: None, counts: SubgoalCounts::default() }
+        Self { window, current: None, stood: Vec::new(), counts: SubgoalCounts::default() }
     }
 
     /// A move chosen at `agent` under level 1's subgoal `subgoal` (`None`: no hierarchy).
     pub(crate) fn moved(&mut self, agent: Cell, subgoal: Option<Cell>) {
         let Some(cell) = subgoal else {
-            self.close(agent);
+            self.close(agent, false);
             return;
         };
         if self.current.is_none_or(|u| u.cell != cell) {
-            self.close(agent);
+            self.close(agent, true);
             let far = self.window.is_some_and(|w| cell.chebyshev(agent) > w);
             self.current = Some(Under { cell, far, moves: 0 });
             self.counts.chosen += 1;
@@ -112,24 +126,29 @@ impl SubgoalTally {
         }
         if let Some(u) = self.current.as_mut() {
             u.moves += 1;
+            self.stood.push(agent);
         }
     }
 
     /// The episode ended with the rover at `agent`: its counts, the tally cleared for the next.
     pub(crate) fn finish(&mut self, agent: Cell) -> SubgoalCounts {
-        self.close(agent);
+        self.close(agent, false);
         std::mem::take(&mut self.counts)
     }
 
-    fn close(&mut self, agent: Cell) {
+    /// Ends the current subgoal with the rover at `agent`; `given_up`: a new subgoal follows (not the
+    /// episode's end, which no return explains).
+    fn close(&mut self, agent: Cell, given_up: bool) {
         if let Some(u) = self.current.take() {
             let reached = u.cell == agent;
             self.counts.reached += reached as u32;
             self.counts.far_reached += (reached && u.far) as u32;
             if !reached {
                 self.counts.missed_moves += u.moves;
+                self.counts.missed_on_return += (given_up && self.stood.contains(&agent)) as u32;
             }
         }
+        self.stood.clear();
     }
 }
 
@@ -151,12 +170,25 @@ mod tests {
         // Towards (4, 3): the episode ends at (4, 2), short of it.
         t.moved(c(4, 1), Some(c(4, 3)));
         let counts = t.finish(c(4, 2));
-        assert_eq!(counts, SubgoalCounts { chosen: 3, reached: 1, far: 1, far_reached: 0, missed_moves: 4 });
+        let expected =
+            SubgoalCounts { chosen: 3, reached: 1, far: 1, far_reached: 0, missed_moves: 4, missed_on_return: 0 };
+        assert_eq!(counts, expected);
         assert_eq!(t.finish(c(0, 0)), SubgoalCounts::default(), "finish clears the tally");
         // A far subgoal reached.
         t.moved(c(0, 0), Some(c(5, 0)));
         let far = t.finish(c(5, 0));
         assert_eq!((far.chosen, far.reached, far.far, far.far_reached), (1, 1, 1, 1));
+        // Towards (9, 9): out and back to (1, 0), where another is chosen: missed on a return. Then
+        // towards (0, 9), given up at a cell not stood on under it, and last towards (5, 5), whose
+        // episode ends back on a cell stood on under it: the end, not a return.
+        for at in [c(0, 0), c(1, 0), c(2, 0)] {
+            t.moved(at, Some(c(9, 9)));
+        }
+        t.moved(c(1, 0), Some(c(0, 9)));
+        t.moved(c(1, 1), Some(c(5, 5)));
+        t.moved(c(2, 1), Some(c(5, 5)));
+        let back = t.finish(c(1, 1));
+        assert_eq!((back.chosen, back.reached, back.missed_on_return, back.missed_moves), (3, 0, 1, 6));
     }
 
     #[test]
@@ -172,9 +204,21 @@ mod tests {
 
     #[test]
     fn stats_pool_the_episodes_counts() {
-        let a = SubgoalCounts { chosen: 3, reached: 2, far: 2, far_reached: 1, missed_moves: 5 };
-        let b = SubgoalCounts { chosen: 1, reached: 1, far: 0, far_reached: 0, missed_moves: 0 };
+        let a = SubgoalCounts { chosen: 3, reached: 1, far: 2, far_reached: 1, missed_moves: 5, missed_on_return: 1 };
+        let b = SubgoalCounts { chosen: 1, reached: 1, far: 0, far_reached: 0, missed_moves: 0, missed_on_return: 0 };
         let s = SubgoalStats::of([(a, 10), (b, 10)]).expect("subgoals were chosen");
-        assert_eq!(s, SubgoalStats { per_episode: 2.0, reached: 0.75, far: 0.5, far_reached: 0.5, missed_moves: 0.25 });
+        let expected = SubgoalStats {
+            per_episode: 2.0,
+            reached: 0.5,
+            far: 0.5,
+            far_reached: 0.5,
+            missed_moves: 0.25,
+            missed_on_return: 0.5,
+        };
+        assert_eq!(s, expected);
+        // A report written before the returns were counted still reads.
+        let old: SubgoalStats =
+            serde_json::from_str(r#"{"per_episode":1,"reached":1,"far":0,"far_reached":0,"missed_moves":0}"#).unwrap();
+        assert_eq!(old.missed_on_return, 0.0);
     }
 }

@@ -239,31 +239,34 @@ impl SuiteReport {
 
     /// What the hierarchies' level-1 subgoals did, one row per set and hierarchical policy, then pooled:
     /// subgoals per episode, the share reached, the share beyond the window and the share of those
-    /// reached, and the share of moves made towards subgoals then missed. Empty without a hierarchy.
+    /// reached, the share of moves made towards subgoals then missed, and the share of the missed ones
+    /// given up back on a cell stood on under them. Empty without a hierarchy.
     pub fn subgoal_table(&self) -> String {
         let rows: Vec<&SuiteRow> = self.sets.iter().chain(&self.pooled).filter(|r| r.subgoals.is_some()).collect();
         if rows.is_empty() {
             return String::new();
         }
         let mut t = String::from(
-            "\nLevel 1's subgoals (moves to missed: the share of all moves made towards a subgoal the rover then missed):\n\n",
+            "\nLevel 1's subgoals (moves to missed: the share of all moves made towards a subgoal the rover then missed; \
+             missed on a return: the share of the missed ones given up back on a cell the rover stood on under it):\n\n",
         );
         t.push_str(
-            "| set | agent | per episode | reached | beyond the window | of those reached | moves to missed |\n",
+            "| set | agent | per episode | reached | beyond the window | of those reached | moves to missed | missed on a return |\n",
         );
-        t.push_str("|---|---|---:|---:|---:|---:|---:|\n");
+        t.push_str("|---|---|---:|---:|---:|---:|---:|---:|\n");
         for r in rows {
             let g = r.subgoals.expect("filtered on subgoals");
             let set = if r.set == "pooled" { "**pooled**".to_string() } else { r.set.clone() };
             t.push_str(&format!(
-                "| {set} | {} ({}) | {:.1} | {:.1} % | {:.1} % | {:.1} % | {:.1} % |\n",
+                "| {set} | {} ({}) | {:.1} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % |\n",
                 r.algo,
                 r.agent,
                 g.per_episode,
                 100.0 * g.reached,
                 100.0 * g.far,
                 100.0 * g.far_reached,
-                100.0 * g.missed_moves
+                100.0 * g.missed_moves,
+                100.0 * g.missed_on_return
             ));
         }
         t
@@ -355,12 +358,21 @@ mod tests {
             pooled: vec![SuiteRow { set: "pooled".into(), ..planner.clone() }],
         };
         assert_eq!(report.subgoal_table(), "", "no hierarchy, no table");
-        let subgoals =
-            SubgoalStats { per_episode: 3.0, reached: 0.5, far: 0.25, far_reached: 1.0, missed_moves: 0.125 };
+        let subgoals = SubgoalStats {
+            per_episode: 3.0,
+            reached: 0.5,
+            far: 0.25,
+            far_reached: 1.0,
+            missed_moves: 0.125,
+            missed_on_return: 0.75,
+        };
         let hier = SuiteRow { agent: "runs/far".into(), algo: "gdh-dqn".into(), subgoals: Some(subgoals), ..planner };
         report.sets.push(hier);
         let t = report.markdown();
-        assert!(t.contains("| gusev 30×30 | gdh-dqn (runs/far) | 3.0 | 50.0 % | 25.0 % | 100.0 % | 12.5 % |"), "{t}");
+        assert!(
+            t.contains("| gusev 30×30 | gdh-dqn (runs/far) | 3.0 | 50.0 % | 25.0 % | 100.0 % | 12.5 % | 75.0 % |"),
+            "{t}"
+        );
         assert_eq!(t.matches("dstar-lite (dstar-lite)").count(), 0, "{t}");
     }
 }
