@@ -128,6 +128,7 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     let mut policy = saved.policy(env.task().terrain.grid.len());
     let mut repeats = 0;
     let centre = space_with(space, FarCell::Centre);
+    let window = saved.meta.sensing().window;
     let (mut far, mut off_centre) = (0, 0);
     for &goal in goals.iter().step_by(7) {
         let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
@@ -141,8 +142,10 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
             // A far subgoal just chosen is the open cell of one of the rings' blocks nearest the goal, on
             // the belief of the moment; the centre rule would often have named another.
             let (s, belief) = (listed.unwrap(), env.belief().unwrap());
-            if listed != last && s.chebyshev(obs.agent) > 4 {
-                let blocks = (81..space.n_actions()).filter(|&b| space.target(obs.agent, b, goal, belief) == Some(s));
+            if listed != last && s.chebyshev(obs.agent) > window {
+                let blocks = (0..space.n_actions())
+                    .filter(|&b| space.block_of_action(b).is_some())
+                    .filter(|&b| space.target(obs.agent, b, goal, belief) == Some(s));
                 let b = blocks
                     .min()
                     .unwrap_or_else(|| panic!("{s} from {} is no block's cell nearest the goal", obs.agent));
