@@ -64,10 +64,11 @@ fn main() -> Result<(), marsnav::Error> {
         println!("{big} {:<10} {}", s.algo, eval_figures(&s.pooled));
         if let Some(g) = s.subgoals {
             println!(
-                "  level 1: {:.1} subgoals an episode, {:.0} % reached; {:.0} % far, {:.0} % of those reached; \
-                 {:.0} % of the missed given up back on a cell already stood on",
+                "  level 1: {:.1} subgoals an episode, {:.0} % reached, {:.0} % interrupted; {:.0} % far, {:.0} % \
+                 of those reached; {:.0} % of the missed given up back on a cell already stood on",
                 g.per_episode,
                 100.0 * g.reached,
+                100.0 * g.interrupted,
                 100.0 * g.far,
                 100.0 * g.far_reached,
                 100.0 * g.missed_on_return

@@ -1,14 +1,18 @@
 //! The hierarchy end to end: GDH-DQN learns the 10×10 map on a bounded budget, every level count and
 //! both action spaces train and evaluate, a saved hierarchical policy evaluates as it did in training,
-//! and hierarchies that do not fit the terrain are refused.
+//! and hierarchies that do not fit the terrain are refused; options one at a time, on open ground.
 
 use std::sync::atomic::AtomicBool;
 
-use marsnav::agent::hierarchy::{ActionSpace, FarCell, Levels, SubgoalSpace};
+use marsnav::agent::hierarchy::{
+    ActionSpace, Chooser, FarCell, FarReached, HierConfig, HierSpec, Levels, OptionStack, SubgoalSpace,
+};
 use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainObserver, TrainRun, TrainState, train};
 use marsnav::usecase::{Agent, EvalSpec, FieldSetSpec, RunSpec, eval_fields, eval_policy, train_to_dir};
-use marsnav::world::env::{Env, GridEnv};
+use marsnav::world::Cell;
+use marsnav::world::env::{Env, GridEnv, Observation, Task};
+use marsnav::world::sensing::{Belief, Knowledge, LocalLayout, View};
 use marsnav::world::terrain::Terrain;
 
 fn run(cfg: &TrainConfig, terrain: &str) -> TrainRun {
@@ -87,7 +91,14 @@ fn a_saved_hierarchy_evaluates_as_in_training_and_refuses_other_maps() {
 fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     let dir = tempfile::tempdir().unwrap();
     let mut config = TrainConfig::defaults_for(marsnav::world::env::ObsEncoding::Local);
-    for s in ["sensing.scales=2", "hier.action_space=\"rings\"", "episodes=150", "eval_every=0", "seed=4"] {
+    for s in [
+        "sensing.scales=2",
+        "hier.action_space=\"rings\"",
+        "hier.interrupt=true",
+        "episodes=150",
+        "eval_every=0",
+        "seed=4",
+    ] {
         config.set(s).unwrap();
     }
     let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:30x30:5").unwrap().unwrap();
@@ -100,6 +111,7 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     assert_eq!(run.high[0].n_outputs(), 81 + 2 * 25, "the window's cells, then two rings of 25 blocks");
     let space = run.spec.spaces[0];
     assert!(matches!(space, SubgoalSpace::Rings { radius: 4, scales: 2, far_cell: FarCell::Goal, .. }));
+    assert_eq!(run.spec.interrupt, Some(0.05), "interrupting is saved with the hierarchy");
     let (_, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
     // Every episode tallies the subgoals level 1 chose: at least one per move taken, some beyond the
@@ -176,8 +188,8 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
 /// `space` executing its far subgoals at `far_cell`.
 fn space_with(space: SubgoalSpace, far_cell: FarCell) -> SubgoalSpace {
     match space {
-        SubgoalSpace::Rings { radius, scales, width, height, .. } => {
-            SubgoalSpace::Rings { radius, scales, width, height, far_cell }
+        SubgoalSpace::Rings { radius, scales, width, height, far_reached, .. } => {
+            SubgoalSpace::Rings { radius, scales, width, height, far_cell, far_reached }
         }
         other => other,
     }
@@ -193,6 +205,7 @@ fn the_far_subgoal_recipe_reads_as_documented() {
         (Algo::GdhDqn, ActionSpace::Rings, Levels::Fixed(2))
     );
     assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
+    assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, 0.05), "it interrupts when acting");
     let run = cfg.resolve().unwrap();
     assert_eq!(run.sensing.goal_distance, marsnav::world::sensing::GoalDistance::Capped);
     // Its pool: gusev and jezero ground at 30×30 and 60×60.
@@ -249,4 +262,166 @@ fn training_counts_the_visits_that_novelty_weighted_exploration_draws_on() {
         v.0
     };
     assert_ne!(visits(0.0), visits(1.0), "the weights change which subgoals exploration draws");
+}
+
+// Options one at a time, on open ground: how far subgoals end and how a greedy level interrupts one.
+
+/// Always picks action `.0` when valid (else the first valid one).
+struct Pick(usize);
+impl Chooser for Pick {
+    fn choose(&mut self, _level: usize, _obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
+        if valid[self.0] { self.0 } else { valid.iter().position(|&v| v).expect("some valid action") }
+    }
+
+    fn low_value(&mut self, _obs: &Observation) -> f32 {
+        0.0
+    }
+}
+
+#[test]
+fn a_far_subgoal_gets_a_budget_by_its_distance_and_ends_once_seen_blocked() {
+    let row = ".".repeat(41) + "\n";
+    let text = row.repeat(20) + "....................S....................\n" + &row.repeat(20);
+    let task = Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+    let grid = &task.terrain.grid;
+    let cfg = HierConfig {
+        levels: Levels::Fixed(2),
+        action_space: ActionSpace::Rings,
+        window_radius: 4,
+        ..HierConfig::default()
+    };
+    assert!(HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap_err().to_string().contains("sensing.scales"));
+    let mut spec = HierSpec::resolve(&cfg, 0.95, 3, &task).unwrap();
+    spec.on_view = true;
+    assert_eq!(spec.space(1).n_actions(), 81 + 75);
+    let mut stack = OptionStack::new(spec, grid.len());
+    let (start, goal) = (task.terrain.start, Cell::new(40, 20));
+    assert_eq!(start, Cell::new(20, 20));
+    // Nothing sensed yet but the rover's own cell and the one block 9 cells east's centre row.
+    let mut belief = Belief::new(41, 41);
+    belief.mark(start, Knowledge::Free);
+    for x in 25..=33 {
+        belief.mark(Cell::new(x, 20), Knowledge::Blocked);
+    }
+    let layout = LocalLayout { window: 4, scales: 3, trace: false };
+    let obs = |agent: Cell, b: &Belief| Observation { agent, goal, view: View::capture(b, agent, layout) };
+    let mut ended = Vec::new();
+    stack.begin();
+    // The block 9 cells east (second ring, block 13, x 25–33): the goal lies east of it on row 20,
+    // which is seen blocked, so the subgoal is the block's cell nearest the goal not seen blocked:
+    // (33, 19), south first.
+    let t = stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(81 + 25 + 13), &mut ended);
+    assert_eq!(t, Cell::new(33, 19));
+    let f = stack.frames()[0];
+    assert!(f.far);
+    assert_eq!(f.budget, 2 * 14, "two moves per cell of its 14-cell distance");
+    // One move east, and the subgoal is then seen blocked: the option ends, missed.
+    stack.moved(0.0);
+    let next = Cell::new(21, 20);
+    belief.mark(Cell::new(33, 19), Knowledge::Blocked);
+    let t = stack.target(grid, Some(&belief), &obs(next, &belief), &mut Pick(81 + 25 + 13), &mut ended);
+    assert_eq!(ended.len(), 1);
+    assert_eq!((ended[0].frame.subgoal, ended[0].reached), (Cell::new(33, 19), next));
+    assert_ne!(belief.at(t.x as i32, t.y as i32), Knowledge::Blocked, "the new subgoal is not seen blocked");
+    // A window cell keeps the hierarchy's budget.
+    stack.begin();
+    stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(41), &mut ended);
+    assert_eq!((stack.frames()[0].budget, stack.frames()[0].far), (8, false));
+}
+
+#[test]
+fn under_the_block_rule_a_far_subgoal_ends_once_the_rover_stands_in_its_block() {
+    let row = ".".repeat(41) + "\n";
+    let text = row.repeat(20) + "....................S....................\n" + &row.repeat(20);
+    let task = Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+    let grid = &task.terrain.grid;
+    let run = |far_reached| {
+        let cfg = HierConfig {
+            levels: Levels::Fixed(2),
+            action_space: ActionSpace::Rings,
+            window_radius: 4,
+            far_reached,
+            ..HierConfig::default()
+        };
+        let mut spec = HierSpec::resolve(&cfg, 0.95, 3, &task).unwrap();
+        spec.on_view = true;
+        let mut stack = OptionStack::new(spec, grid.len());
+        let (start, goal) = (task.terrain.start, Cell::new(40, 20));
+        let mut belief = Belief::new(41, 41);
+        belief.mark(start, Knowledge::Free);
+        let layout = LocalLayout { window: 4, scales: 3, trace: false };
+        let obs = |agent: Cell| Observation { agent, goal, view: View::capture(&belief, agent, layout) };
+        let (mut ended, mut ends) = (Vec::new(), Vec::new());
+        stack.begin();
+        // The second ring's block east (x 25–33), executed as its cell nearest the goal.
+        let block = 81 + 25 + 13;
+        assert_eq!(stack.target(grid, Some(&belief), &obs(start), &mut Pick(block), &mut ended), Cell::new(33, 20));
+        // East along row 20: the first ring names x 25–27, the block itself from x 28 on.
+        for x in 21..=28 {
+            stack.moved(0.0);
+            stack.target(grid, Some(&belief), &obs(Cell::new(x, 20)), &mut Pick(block), &mut ended);
+            if let Some(e) = ended.drain(..).next() {
+                let named = stack.spec().space(1).index(e.frame.start, e.reached) == Some(e.frame.action);
+                ends.push((x, named, e.achieved(stack.spec())));
+            }
+        }
+        ends
+    };
+    assert_eq!(run(FarReached::Block), vec![(28, true, true)], "achieved at x 28, in the block its action names");
+    assert_eq!(run(FarReached::Cell), vec![], "the cell rule drives on to (33, 20)");
+}
+
+/// Fixed values per action, chosen greedily.
+struct Valued(Vec<f32>);
+impl Chooser for Valued {
+    fn choose(&mut self, _level: usize, _obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
+        marsnav::agent::nn::argmax_masked(&self.0, valid)
+    }
+
+    fn low_value(&mut self, _obs: &Observation) -> f32 {
+        0.0
+    }
+
+    fn values(&mut self, _level: usize, _obs: &Observation) -> Option<&[f32]> {
+        Some(&self.0)
+    }
+}
+
+#[test]
+fn a_greedy_level_interrupts_its_subgoal_for_one_it_values_more_by_the_margin() {
+    let row = ".".repeat(21) + "\n";
+    let text = row.repeat(10) + "..........S..........\n" + &row.repeat(10);
+    let task = Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+    let grid = &task.terrain.grid;
+    let cfg = HierConfig {
+        levels: Levels::Fixed(2),
+        action_space: ActionSpace::Window,
+        window_radius: 4,
+        ..HierConfig::default()
+    };
+    let (start, goal) = (task.terrain.start, Cell::new(20, 10));
+    let space = SubgoalSpace::Window { radius: 4, width: 21, height: 21 };
+    // The level values the cell 4 east of the rover, whichever cell it stands on, and nothing else.
+    let mut q = vec![0.0; space.n_actions()];
+    q[space.index(start, Cell::new(14, 10)).unwrap() as usize] = 1.0;
+    // One move east under the first subgoal, (14, 10): what the level does then.
+    let after_a_move = |interrupt: Option<f32>, chooser: &mut dyn Chooser| {
+        let mut spec = HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap();
+        spec.interrupt = interrupt;
+        let mut stack = OptionStack::new(spec, grid.len());
+        let mut ended = Vec::new();
+        stack.begin();
+        assert_eq!(stack.target(grid, None, &Observation::at(start, goal), chooser, &mut ended), Cell::new(14, 10));
+        stack.moved(0.0);
+        let t = stack.target(grid, None, &Observation::at(Cell::new(11, 10), goal), chooser, &mut ended);
+        (t, ended.iter().map(|e| (e.frame.subgoal, e.reached)).collect::<Vec<_>>())
+    };
+    // From (11, 10) the level values (15, 10) at 1 and the subgoal under way at 0: interrupted.
+    let (t, ended) = after_a_move(Some(0.05), &mut Valued(q.clone()));
+    assert_eq!((t, ended), (Cell::new(15, 10), vec![(Cell::new(14, 10), Cell::new(11, 10))]));
+    // Not by a margin above the difference, nor without the rule, nor for a chooser without values.
+    assert_eq!(after_a_move(Some(1.5), &mut Valued(q.clone())), (Cell::new(14, 10), vec![]));
+    assert_eq!(after_a_move(None, &mut Valued(q.clone())), (Cell::new(14, 10), vec![]));
+    let pick = q.iter().position(|&v| v == 1.0).unwrap();
+    assert_eq!(after_a_move(Some(0.0), &mut Pick(pick)), (Cell::new(14, 10), vec![]));
 }

@@ -30,5 +30,5 @@ pub use checkpoint::{BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR,
 pub use config::DqnConfig;
 pub use dqn::{Batch, Dqn, DqnState};
 pub use local::LocalConfig;
-pub use policy::{Acting, Policy, QPolicy, RepeatMask, open_moves};
+pub use policy::{Acting, Policy, QPolicy, RepeatMask, SubgoalEnd, open_moves};
 pub use shaping::ShapeConfig;

@@ -36,6 +36,17 @@ impl Acting {
     }
 }
 
+/// How a subgoal ended, as the policy that chose it judges.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SubgoalEnd {
+    /// Achieved ([`SubgoalSpace::achieved`](crate::agent::hierarchy::SubgoalSpace::achieved)).
+    Achieved,
+    /// Given up: out of moves, a loop, seen blocked.
+    Missed,
+    /// Left for another subgoal its level valued more ([`HierSpec::interrupt`]).
+    Interrupted,
+}
+
 /// Something that picks an action for an observation in an environment.
 pub trait Policy {
     /// The action for `obs` in `env` (whose encoding turns `obs` into the policy's input).
@@ -51,6 +62,11 @@ pub trait Policy {
     /// flat policy. (Read at every move of an evaluation, so without building [`Policy::subgoals`].)
     fn subgoal(&self, level: usize) -> Option<crate::world::Cell> {
         self.subgoals().into_iter().find(|&(l, _)| l == level).map(|(_, c)| c)
+    }
+    /// How the subgoal of level `level` that ended at the last action ended; `None` when none of its
+    /// ended then (or for a flat policy).
+    fn subgoal_ended(&self, _level: usize) -> Option<SubgoalEnd> {
+        None
     }
     /// A planner's current plan from the agent's cell to the goal, after the last action; empty for a
     /// learned policy.

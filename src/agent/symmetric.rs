@@ -243,7 +243,14 @@ mod tests {
     #[test]
     fn rings_actions_turn_with_the_field() {
         let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
-        let rings = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: Default::default() };
+        let rings = SubgoalSpace::Rings {
+            radius: 4,
+            scales: 3,
+            width: 41,
+            height: 41,
+            far_cell: Default::default(),
+            far_reached: Default::default(),
+        };
         let frame = ActionFrame::of_space(&rings).unwrap();
         let mut belief = Belief::new(41, 41);
         let mut rng = ChaCha8Rng::seed_from_u64(7);

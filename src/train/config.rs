@@ -291,6 +291,13 @@ mod tests {
         assert!(err.contains("far_cell") && err.contains("goal") && err.contains("centre"), "{err}");
         cfg.set("hier.far_cell=centre").unwrap();
         assert_eq!(cfg.hier.far_cell, crate::agent::hierarchy::FarCell::Centre);
+        let err = cfg.set("hier.move_hindsight=all").unwrap_err().to_string();
+        assert!(err.contains("move_hindsight") && err.contains("option") && err.contains("episode"), "{err}");
+        assert!(cfg.set("hier.interrupt_margin=2").unwrap_err().to_string().contains("hier.interrupt_margin"));
+        let err = cfg.set("hier.far_reached=near").unwrap_err().to_string();
+        assert!(err.contains("far_reached") && err.contains("cell") && err.contains("block"), "{err}");
+        cfg.set("hier.move_hindsight=episode").unwrap();
+        assert_eq!(cfg.hier.move_hindsight, crate::agent::hierarchy::MoveHindsight::Episode);
     }
 
     #[test]

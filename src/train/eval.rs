@@ -200,7 +200,7 @@ fn run_goals(
         }
         let (outcome, steps, at) = loop {
             let action = policy.act(&*env, &obs);
-            tally.moved(obs.agent, policy.subgoal(1));
+            tally.moved(obs.agent, policy.subgoal(1), policy.subgoal_ended(1));
             let step = env.step(action);
             if let Some(s) = sink.as_deref_mut() {
                 s.step(action, &step, &policy.subgoals());

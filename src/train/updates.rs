@@ -8,7 +8,8 @@
 use super::trainer::Trainer;
 use crate::agent::DqnConfig;
 use crate::agent::hierarchy::{
-    Discount, HighLearning, OptionTransition, VirtualLevel, blocked_for, sample_options, sample_virtual_options,
+    Discount, HighLearning, MoveHindsight, OptionTransition, VirtualLevel, blocked_for, sample_options,
+    sample_virtual_options,
 };
 use crate::agent::replay::sample_her;
 use crate::agent::symmetric::{ActionFrame, turn_batch};
@@ -133,12 +134,15 @@ impl Trainer<'_> {
             let level = e.frame.level;
             if level == 1 {
                 self.episode.subgoals.chosen += 1;
-                self.episode.subgoals.reached += (e.reached == e.frame.subgoal) as u64;
+                self.episode.subgoals.reached += e.achieved(self.stack.spec()) as u64;
             }
-            self.flush(level - 1);
+            // The moves stay one episode across subgoals when the low level relabels within the whole one.
+            if level > 1 || self.cfg.hier.move_hindsight == MoveHindsight::Option {
+                self.flush(level - 1);
+            }
             let space = self.stack.spec().space(level);
             let t = OptionTransition { field: env.field() as u16, ..OptionTransition::of(&e, space) };
-            for t in std::iter::once(t).chain(t.missed()) {
+            for t in std::iter::once(t).chain(t.missed(space)) {
                 if self.learning[level - 1].keeps(&t) {
                     self.episode.options[level - 1].push(t);
                 }
@@ -182,8 +186,9 @@ mod tests {
     use crate::agent::Algo;
     use crate::agent::Dqn;
     use crate::agent::hierarchy::HierSpec;
-    use crate::agent::hierarchy::{HierConfig, Levels};
+    use crate::agent::hierarchy::{ActionSpace, HierConfig, Levels};
     use crate::world::env::GridEnv;
+    use crate::world::env::ResetOptions;
     use crate::world::terrain::Terrain;
 
     fn ranges(cfg: &TrainConfig) -> Vec<(f32, f32)> {
@@ -220,5 +225,43 @@ mod tests {
         let d = 0.1 * 200f32.sqrt();
         assert_eq!(shaped.len(), 1);
         assert!((shaped[0].0 + 1.0 + d).abs() < 1e-5 && (shaped[0].1 - 1.0 - d).abs() < 1e-5, "{shaped:?}");
+    }
+
+    /// The low level's stored episodes after `episodes` random training episodes on the 10×10 map
+    /// with window subgoals, as `[start, end)` ranges.
+    fn stored_move_episodes(move_hindsight: MoveHindsight, episodes: usize) -> Vec<(u64, u64)> {
+        let mut env = GridEnv::new(Terrain::bundled("paper-10x10").unwrap(), 0).unwrap();
+        let hier = HierConfig {
+            levels: Levels::Fixed(2),
+            action_space: ActionSpace::Window,
+            window_radius: 2,
+            move_hindsight,
+            ..HierConfig::default()
+        };
+        let cfg = TrainConfig { hier, ..TrainConfig::default() };
+        let spec = HierSpec::resolve(&cfg.hier, cfg.dqn.gamma, 0, env.task()).unwrap();
+        let run = cfg.resolve().unwrap();
+        let mut t = Trainer::new(&run, spec, &env).unwrap();
+        for _ in 0..episodes {
+            t.run_episode(&mut env, ResetOptions::default(), (1.0, 1.0), None).unwrap();
+        }
+        let b = &t.st.buffer;
+        let mut ranges: Vec<(u64, u64)> =
+            (b.oldest()..b.total()).map(|i| b.get(i).map(|s| (s.episode_start, s.episode_end)).unwrap()).collect();
+        ranges.dedup();
+        ranges
+    }
+
+    #[test]
+    fn the_moves_relabel_within_one_subgoal_or_within_the_whole_episode() {
+        let per_option = stored_move_episodes(MoveHindsight::Option, 10);
+        let per_episode = stored_move_episodes(MoveHindsight::Episode, 10);
+        // The same random stream drives both: the same moves, cut differently.
+        assert_eq!(per_option.last().unwrap().1, per_episode.last().unwrap().1);
+        assert_eq!(per_episode.len(), 10, "one stored episode per episode: {per_episode:?}");
+        assert!(per_option.len() > 10, "several subgoals in some episode: {per_option:?}");
+        // A window subgoal gets at most subgoal_steps (8) moves.
+        assert!(per_option.iter().all(|(a, b)| b - a <= 8), "{per_option:?}");
+        assert!(per_episode.iter().any(|(a, b)| b - a > 8), "{per_episode:?}");
     }
 }

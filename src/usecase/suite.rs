@@ -238,9 +238,9 @@ impl SuiteReport {
     }
 
     /// What the hierarchies' level-1 subgoals did, one row per set and hierarchical policy, then pooled:
-    /// subgoals per episode, the share reached, the share beyond the window and the share of those
-    /// reached, the share of moves made towards subgoals then missed, and the share of the missed ones
-    /// given up back on a cell stood on under them. Empty without a hierarchy.
+    /// subgoals per episode, the share reached, the share interrupted, the share beyond the window and
+    /// the share of those reached, the share of moves made towards subgoals then missed, and the share
+    /// of the missed ones given up back on a cell stood on under them. Empty without a hierarchy.
     pub fn subgoal_table(&self) -> String {
         let rows: Vec<&SuiteRow> = self.sets.iter().chain(&self.pooled).filter(|r| r.subgoals.is_some()).collect();
         if rows.is_empty() {
@@ -251,18 +251,20 @@ impl SuiteReport {
              missed on a return: the share of the missed ones given up back on a cell the rover stood on under it):\n\n",
         );
         t.push_str(
-            "| set | agent | per episode | reached | beyond the window | of those reached | moves to missed | missed on a return |\n",
+            "| set | agent | per episode | reached | interrupted | beyond the window | of those reached | moves to missed \
+             | missed on a return |\n",
         );
-        t.push_str("|---|---|---:|---:|---:|---:|---:|---:|\n");
+        t.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
         for r in rows {
             let g = r.subgoals.expect("filtered on subgoals");
             let set = if r.set == "pooled" { "**pooled**".to_string() } else { r.set.clone() };
             t.push_str(&format!(
-                "| {set} | {} ({}) | {:.1} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % |\n",
+                "| {set} | {} ({}) | {:.1} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % |\n",
                 r.algo,
                 r.agent,
                 g.per_episode,
                 100.0 * g.reached,
+                100.0 * g.interrupted,
                 100.0 * g.far,
                 100.0 * g.far_reached,
                 100.0 * g.missed_moves,
@@ -363,6 +365,7 @@ mod tests {
             reached: 0.5,
             far: 0.25,
             far_reached: 1.0,
+            interrupted: 0.1,
             missed_moves: 0.125,
             missed_on_return: 0.75,
         };
@@ -370,7 +373,9 @@ mod tests {
         report.sets.push(hier);
         let t = report.markdown();
         assert!(
-            t.contains("| gusev 30×30 | gdh-dqn (runs/far) | 3.0 | 50.0 % | 25.0 % | 100.0 % | 12.5 % | 75.0 % |"),
+            t.contains(
+                "| gusev 30×30 | gdh-dqn (runs/far) | 3.0 | 50.0 % | 10.0 % | 25.0 % | 100.0 % | 12.5 % | 75.0 % |"
+            ),
             "{t}"
         );
         assert_eq!(t.matches("dstar-lite (dstar-lite)").count(), 0, "{t}");

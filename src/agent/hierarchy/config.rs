@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::subgoal::FarCell;
+use super::subgoal::{FarCell, FarReached};
 use crate::agent::replay::HerConfig;
 use crate::error::Error;
 
@@ -80,6 +80,18 @@ pub enum ActionSpace {
     Rings,
 }
 
+/// Which moves form the low level's episode for goal relabelling (HER) under a hierarchy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MoveHindsight {
+    /// The moves under one subgoal: hindsight goals are cells reached before that subgoal ended.
+    #[default]
+    Option,
+    /// Every move of the episode: hindsight goals are cells reached later in the whole episode, across
+    /// subgoals, so the low level also learns the long ways round the episodes drove.
+    Episode,
+}
+
 /// How a high level discounts the value after an option.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -130,6 +142,20 @@ pub struct HierConfig {
     /// Which cell of its block a far subgoal (`action_space = "rings"`) is executed as: the open cell
     /// nearest the level's goal (`"goal"`) or nearest the block's centre (`"centre"`).
     pub far_cell: FarCell,
+    /// When a far subgoal counts as achieved: on its cell (`"cell"`) or anywhere in its block
+    /// (`"block"`), where the level above then chooses again.
+    pub far_reached: FarReached,
+    /// Whether a greedy level (acting: evaluation and a saved policy, not training's exploration) asks
+    /// afresh at every move whether its option under way is still its best subgoal, and ends it for
+    /// the one it values more by over `interrupt_margin` (options interrupted, as options may be
+    /// without loss when the values are right: the level need not wait out a subgoal that the
+    /// ground seen since has made the worse way).
+    pub interrupt: bool,
+    /// How much more a level must value another valid subgoal than the one under way, named from the
+    /// rover's cell, to interrupt it (`interrupt`).
+    pub interrupt_margin: f32,
+    /// Which moves the low level relabels its goals within (`dqn-her`'s HER settings apply).
+    pub move_hindsight: MoveHindsight,
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
     /// while there are any: exploration then breaks new ground instead of retracing the path.
     pub explore_new: bool,
@@ -154,6 +180,10 @@ impl Default for HierConfig {
             virtual_fraction: 0.75,
             mask_repeats: true,
             far_cell: FarCell::Goal,
+            far_reached: FarReached::Cell,
+            interrupt: false,
+            interrupt_margin: 0.05,
+            move_hindsight: MoveHindsight::Option,
             explore_new: true,
             explore_novelty: 0.5,
         }
@@ -192,6 +222,7 @@ impl HierConfig {
             ("subgoal_bonus", self.subgoal_bonus),
             ("revisit_penalty", self.revisit_penalty),
             ("miss_penalty", self.miss_penalty),
+            ("interrupt_margin", self.interrupt_margin),
         ] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
                 return Err(Error::Config(format!("hier.{name} must lie in [0, 1], got {v}")));

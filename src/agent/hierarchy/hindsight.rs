@@ -90,9 +90,10 @@ impl OptionTransition {
         }
     }
 
-    /// The copy that teaches the chosen subgoal as missed, when it was.
-    pub fn missed(&self) -> Option<Self> {
-        (self.reached != self.subgoal && !self.collision).then_some(Self { missed: true, ..*self })
+    /// The copy that teaches the chosen subgoal as missed, when it was (judged as `space` does).
+    pub fn missed(&self, space: &SubgoalSpace) -> Option<Self> {
+        let achieved = space.achieved(self.obs.agent, self.action, self.subgoal, self.reached);
+        (!achieved && !self.collision).then_some(Self { missed: true, ..*self })
     }
 }
 
@@ -360,10 +361,10 @@ mod tests {
         let back = OptionTransition { revisit: true, ..t };
         assert_eq!(GDH.relabel(&back, t.obs.goal).unwrap().1, -0.05);
         // The missed copy keeps the chosen action, with the miss penalty.
-        let miss = t.missed().unwrap();
+        let miss = t.missed(&SPACE).unwrap();
         assert_eq!(GDH.relabel(&miss, t.obs.goal).unwrap(), (t.action, -0.1, false));
         let hit = OptionTransition { subgoal: t.reached, ..t };
-        assert_eq!(hit.missed(), None, "an achieved subgoal has no missed copy");
+        assert_eq!(hit.missed(&SPACE), None, "an achieved subgoal has no missed copy");
     }
 
     #[test]

@@ -38,11 +38,11 @@ mod policy;
 mod spec;
 mod subgoal;
 
-pub use config::{ActionSpace, Discount, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS};
+pub use config::{ActionSpace, Discount, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS, MoveHindsight};
 pub use hindsight::{
     HighLearning, HighReward, OptionTransition, PathStep, VirtualLevel, sample_options, sample_virtual_options,
 };
 pub use options::{Chooser, EndedOption, Frame, OptionStack, blocked_for};
 pub use policy::{HierPolicy, greedy_policy};
 pub use spec::HierSpec;
-pub use subgoal::{FAR_BUDGET_PER_CELL, FarCell, SubgoalSpace};
+pub use subgoal::{FAR_BUDGET_PER_CELL, FarCell, FarReached, SubgoalSpace};

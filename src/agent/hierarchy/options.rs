@@ -1,6 +1,7 @@
 //! The options under way, one frame per level above the low one, and the options that end.
 
 use super::spec::HierSpec;
+use crate::agent::nn::argmax_masked;
 use crate::world::env::{Observation, Outcome};
 use crate::world::sensing::{Belief, Knowledge, View};
 use crate::world::{Cell, Grid};
@@ -52,6 +53,16 @@ pub struct EndedOption {
     pub collision: bool,
     /// Whether the episode reached a terminal state (goal or collision) during it.
     pub terminated: bool,
+    /// Whether a level interrupted it for another subgoal ([`HierSpec::interrupt`]).
+    pub interrupted: bool,
+}
+
+impl EndedOption {
+    /// Whether its subgoal was achieved, as the level's space judges ([`SubgoalSpace::achieved`](super::SubgoalSpace::achieved)).
+    pub fn achieved(&self, spec: &HierSpec) -> bool {
+        let f = &self.frame;
+        spec.space(f.level).achieved(f.start, f.action, f.subgoal, self.reached)
+    }
 }
 
 /// Why options end.
@@ -59,6 +70,8 @@ pub struct EndedOption {
 enum Ending {
     /// The option is over (its subgoal reached, out of decisions, a loop); the episode goes on.
     OptionOver,
+    /// A level chose to switch to another subgoal; the episode goes on.
+    Interrupted,
     /// The episode ended, so every option with it.
     EpisodeOver(Outcome),
 }
@@ -71,6 +84,12 @@ pub trait Chooser {
     fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], fresh: &[bool]) -> usize;
     /// The low level's greedy Q-value for `obs` (agent, goal).
     fn low_value(&mut self, obs: &Observation) -> f32;
+    /// Level `level`'s greedy values of its actions for `obs` (agent, that level's goal), for
+    /// interrupting an option ([`HierSpec::interrupt`]); `None` for a chooser that does not act
+    /// greedily (training's, which never interrupts).
+    fn values(&mut self, _level: usize, _obs: &Observation) -> Option<&[f32]> {
+        None
+    }
 }
 
 /// The options under way in one episode.
@@ -149,6 +168,7 @@ impl OptionStack {
         ended: &mut Vec<EndedOption>,
     ) -> Cell {
         self.end_finished(grid, belief, obs, ended);
+        self.interrupt(grid, obs, chooser, ended);
         while self.frames.len() + 1 < self.spec.levels {
             let level = self.spec.levels - 1 - self.frames.len();
             let frame = self.choose(level, grid, belief, obs, chooser);
@@ -172,15 +192,52 @@ impl OptionStack {
         let seen_blocked = |f: &Frame| {
             f.far && belief.is_some_and(|b| b.at(f.subgoal.x as i32, f.subgoal.y as i32) == Knowledge::Blocked)
         };
-        while let Some(k) = self
-            .frames
-            .iter()
-            .enumerate()
-            .position(|(i, f)| f.subgoal == agent || f.used >= f.budget || looped(i, f) || seen_blocked(f))
-        {
+        while let Some(k) = self.frames.iter().enumerate().position(|(i, f)| {
+            self.spec.space(f.level).achieved(f.start, f.action, f.subgoal, agent)
+                || f.used >= f.budget
+                || looped(i, f)
+                || seen_blocked(f)
+        }) {
             self.end_from(k, grid, obs, Ending::OptionOver, ended);
             if let Some(parent) = k.checked_sub(1) {
                 self.frames[parent].used += 1;
+            }
+        }
+    }
+
+    /// Interrupts the outermost option under way whose level, asked afresh at the agent's cell, values
+    /// another valid subgoal more than this one (named from here) by more than [`HierSpec::interrupt`]'s
+    /// margin: it and every option below it end, to be chosen anew. An option just begun, or whose
+    /// subgoal its space cannot name from here or would not offer, goes on.
+    fn interrupt(&mut self, grid: &Grid, obs: &Observation, chooser: &mut dyn Chooser, ended: &mut Vec<EndedOption>) {
+        let Some(margin) = self.spec.interrupt else { return };
+        let agent = obs.agent;
+        for k in 0..self.frames.len() {
+            let f = self.frames[k];
+            let space = *self.spec.space(f.level);
+            let Some(current) = space.index(agent, f.subgoal).map(|a| a as usize).filter(|_| f.moves > 0) else {
+                continue;
+            };
+            space.valid(
+                &blocked_for(&self.spec, grid, obs),
+                &obs.view,
+                agent,
+                self.spec.reach(f.level - 1),
+                &mut self.valid,
+            );
+            for &(_, _, a) in self.tried[f.level - 1].iter().filter(|(from, _, _)| *from == agent) {
+                self.valid[a as usize] = false;
+            }
+            if !self.valid[current] {
+                continue;
+            }
+            let Some(q) = chooser.values(f.level, &obs.with_goal(f.goal)) else { return };
+            if q[argmax_masked(q, &self.valid)] > q[current] + margin {
+                self.end_from(k, grid, obs, Ending::Interrupted, ended);
+                if let Some(parent) = k.checked_sub(1) {
+                    self.frames[parent].used += 1;
+                }
+                return;
             }
         }
     }
@@ -275,7 +332,7 @@ impl OptionStack {
     /// Ends the options from the `k`-th (outermost first) inwards, as `ending` says.
     fn end_from(&mut self, k: usize, grid: &Grid, obs: &Observation, ending: Ending, ended: &mut Vec<EndedOption>) {
         let (collision, terminated) = match ending {
-            Ending::OptionOver | Ending::EpisodeOver(Outcome::Timeout) => (false, false),
+            Ending::OptionOver | Ending::Interrupted | Ending::EpisodeOver(Outcome::Timeout) => (false, false),
             Ending::EpisodeOver(Outcome::Collision) => (true, true),
             Ending::EpisodeOver(Outcome::Success) => (false, true),
         };
@@ -287,7 +344,17 @@ impl OptionStack {
                 self.tried[frame.level - 1].push((frame.start, frame.subgoal, frame.action));
             }
             let revisit = first <= frame.started_at;
-            ended.push(EndedOption { frame, reached: agent, reached_view: obs.view, revisit, collision, terminated });
+            let interrupted = ending == Ending::Interrupted;
+            let reached_view = obs.view;
+            ended.push(EndedOption {
+                frame,
+                reached: agent,
+                reached_view,
+                revisit,
+                collision,
+                terminated,
+                interrupted,
+            });
         }
     }
 }
@@ -488,69 +555,5 @@ mod tests {
         assert_eq!(HierSpec::resolve(&window, 0.95, 0, &big).unwrap().space(1).n_actions(), 289);
         assert!("two".parse::<Levels>().is_err());
         assert_eq!("3".parse::<Levels>().unwrap(), Levels::Fixed(3));
-    }
-
-    /// Always picks action `.0` when valid (else the first valid one).
-    struct Pick(usize);
-    impl Chooser for Pick {
-        fn choose(&mut self, _level: usize, _obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
-            if valid[self.0] { self.0 } else { valid.iter().position(|&v| v).expect("some valid action") }
-        }
-
-        fn low_value(&mut self, _obs: &Observation) -> f32 {
-            0.0
-        }
-    }
-
-    #[test]
-    fn a_far_subgoal_gets_a_budget_by_its_distance_and_ends_once_seen_blocked() {
-        use crate::world::sensing::LocalLayout;
-        let row = ".".repeat(41) + "\n";
-        let text = row.repeat(20) + "....................S....................\n" + &row.repeat(20);
-        let task = Task::new(crate::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
-        let grid = &task.terrain.grid;
-        let cfg = HierConfig {
-            levels: Levels::Fixed(2),
-            action_space: ActionSpace::Rings,
-            window_radius: 4,
-            ..HierConfig::default()
-        };
-        assert!(HierSpec::resolve(&cfg, 0.95, 0, &task).unwrap_err().to_string().contains("sensing.scales"));
-        let mut spec = HierSpec::resolve(&cfg, 0.95, 3, &task).unwrap();
-        spec.on_view = true;
-        assert_eq!(spec.space(1).n_actions(), 81 + 75);
-        let mut stack = OptionStack::new(spec, grid.len());
-        let (start, goal) = (task.terrain.start, Cell::new(40, 20));
-        assert_eq!(start, Cell::new(20, 20));
-        // Nothing sensed yet but the rover's own cell and the one block 9 cells east's centre row.
-        let mut belief = Belief::new(41, 41);
-        belief.mark(start, Knowledge::Free);
-        for x in 25..=33 {
-            belief.mark(Cell::new(x, 20), Knowledge::Blocked);
-        }
-        let layout = LocalLayout { window: 4, scales: 3, trace: false };
-        let obs = |agent: Cell, b: &Belief| Observation { agent, goal, view: View::capture(b, agent, layout) };
-        let mut ended = Vec::new();
-        stack.begin();
-        // The block 9 cells east (second ring, block 13, x 25–33): the goal lies east of it on row 20,
-        // which is seen blocked, so the subgoal is the block's cell nearest the goal not seen blocked:
-        // (33, 19), south first.
-        let t = stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(81 + 25 + 13), &mut ended);
-        assert_eq!(t, Cell::new(33, 19));
-        let f = stack.frames()[0];
-        assert!(f.far);
-        assert_eq!(f.budget, 2 * 14, "two moves per cell of its 14-cell distance");
-        // One move east, and the subgoal is then seen blocked: the option ends, missed.
-        stack.moved(0.0);
-        let next = Cell::new(21, 20);
-        belief.mark(Cell::new(33, 19), Knowledge::Blocked);
-        let t = stack.target(grid, Some(&belief), &obs(next, &belief), &mut Pick(81 + 25 + 13), &mut ended);
-        assert_eq!(ended.len(), 1);
-        assert_eq!((ended[0].frame.subgoal, ended[0].reached), (Cell::new(33, 19), next));
-        assert_ne!(belief.at(t.x as i32, t.y as i32), Knowledge::Blocked, "the new subgoal is not seen blocked");
-        // A window cell keeps the hierarchy's budget.
-        stack.begin();
-        stack.target(grid, Some(&belief), &obs(start, &belief), &mut Pick(41), &mut ended);
-        assert_eq!((stack.frames()[0].budget, stack.frames()[0].far), (8, false));
     }
 }

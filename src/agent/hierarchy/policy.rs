@@ -5,7 +5,7 @@ use super::spec::HierSpec;
 use super::subgoal::SubgoalSpace;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use crate::agent::symmetric::SymmetricValues;
-use crate::agent::{Acting, Policy, QPolicy, RepeatMask, open_moves};
+use crate::agent::{Acting, Policy, QPolicy, RepeatMask, SubgoalEnd, open_moves};
 use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
 
@@ -67,7 +67,7 @@ struct Greedy<'a> {
 
 impl Greedy<'_> {
     /// The values level `level` acts on for `obs`.
-    fn values(&mut self, level: usize, obs: &Observation) -> &[f32] {
+    fn q_values(&mut self, level: usize, obs: &Observation) -> &[f32] {
         self.env.encode(obs, self.input);
         match &mut self.symmetric[level] {
             Some(s) => s.q_values(&self.nets[level], &mut self.bufs[level], self.input),
@@ -78,12 +78,16 @@ impl Greedy<'_> {
 
 impl Chooser for Greedy<'_> {
     fn choose(&mut self, level: usize, obs: &Observation, valid: &[bool], _fresh: &[bool]) -> usize {
-        argmax_masked(self.values(level, obs), valid)
+        argmax_masked(self.q_values(level, obs), valid)
     }
 
     fn low_value(&mut self, obs: &Observation) -> f32 {
-        let q = self.values(0, obs);
+        let q = self.q_values(0, obs);
         q[argmax(q)]
+    }
+
+    fn values(&mut self, level: usize, obs: &Observation) -> Option<&[f32]> {
+        Some(self.q_values(level, obs))
     }
 }
 
@@ -94,6 +98,17 @@ impl Policy for HierPolicy {
 
     fn subgoal(&self, level: usize) -> Option<Cell> {
         self.frames().iter().find(|f| f.level == level).map(|f| f.subgoal)
+    }
+
+    fn subgoal_ended(&self, level: usize) -> Option<SubgoalEnd> {
+        let e = self.ended.iter().find(|e| e.frame.level == level)?;
+        Some(if e.interrupted {
+            SubgoalEnd::Interrupted
+        } else if e.achieved(self.stack.spec()) {
+            SubgoalEnd::Achieved
+        } else {
+            SubgoalEnd::Missed
+        })
     }
 
     fn reset(&mut self) {
@@ -129,7 +144,7 @@ impl Policy for HierPolicy {
             env,
         };
         let target = self.stack.target(grid, env.belief(), obs, &mut greedy, &mut self.ended);
-        let q = greedy.values(0, &obs.with_goal(target));
+        let q = greedy.q_values(0, &obs.with_goal(target));
         if far && obs.view.radius() > 0 {
             // Heading for a subgoal beyond its window, the low level's values can point into a rock
             // it sees, or back and forth between two cells whose views barely differ (as a belief

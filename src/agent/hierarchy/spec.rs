@@ -33,6 +33,11 @@ pub struct HierSpec {
     /// observation: the policy knows only what it sensed, and subgoals lie inside its window).
     #[serde(default)]
     pub on_view: bool,
+    /// The margin by which a greedy level interrupts its option under way for a subgoal it values more
+    /// ([`HierConfig::interrupt`]; acting only); `None`: options run until they end (policies saved
+    /// before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interrupt: Option<f32>,
 }
 
 impl HierSpec {
@@ -47,6 +52,7 @@ impl HierSpec {
             mask_repeats: false,
             explore_new: false,
             on_view: false,
+            interrupt: None,
         }
     }
 
@@ -96,6 +102,7 @@ impl HierSpec {
                     width: w,
                     height: h,
                     far_cell: cfg.far_cell,
+                    far_reached: cfg.far_reached,
                 },
             })
             .collect();
@@ -117,6 +124,7 @@ impl HierSpec {
             mask_repeats: cfg.mask_repeats,
             explore_new: cfg.explore_new,
             on_view: false,
+            interrupt: cfg.interrupt.then_some(cfg.interrupt_margin),
         })
     }
 
@@ -149,9 +157,30 @@ mod tests {
         assert!(matches!(space, SubgoalSpace::Rings { far_cell: FarCell::Centre, .. }), "{space:?}");
         // New runs head for the goal, and say so in what they save.
         assert_eq!(HierConfig::default().far_cell, FarCell::Goal);
-        let new = SubgoalSpace::Rings { radius: 4, scales: 2, width: 30, height: 30, far_cell: FarCell::Goal };
+        let new = SubgoalSpace::Rings {
+            radius: 4,
+            scales: 2,
+            width: 30,
+            height: 30,
+            far_cell: FarCell::Goal,
+            far_reached: Default::default(),
+        };
         let text = serde_json::to_string(&new).unwrap();
         assert!(text.contains(r#""far_cell":"goal""#), "{text}");
         assert_eq!(serde_json::from_str::<SubgoalSpace>(&text).unwrap(), new);
+    }
+
+    /// A hierarchy saved before options could be interrupted runs its options to their end, and one
+    /// that interrupts says so in what it saves.
+    #[test]
+    fn a_hierarchy_saved_without_interruption_runs_its_options_out() {
+        let old = r#"{"levels":2,"subgoal_steps":8,"adaptive":false,"spaces":[],"hand_down_value":0.5}"#;
+        let spec: HierSpec = serde_json::from_str(old).unwrap();
+        assert_eq!(spec.interrupt, None);
+        assert!(!serde_json::to_string(&spec).unwrap().contains("interrupt"));
+        let new = HierSpec { interrupt: Some(0.05), ..spec };
+        let text = serde_json::to_string(&new).unwrap();
+        assert!(text.contains(r#""interrupt":0.05"#), "{text}");
+        assert_eq!(serde_json::from_str::<HierSpec>(&text).unwrap(), new);
     }
 }

@@ -42,6 +42,19 @@ pub enum FarCell {
     Goal,
 }
 
+/// When a far subgoal (a block action of [`SubgoalSpace::Rings`]) counts as achieved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FarReached {
+    /// On its cell (policies saved before the choice existed).
+    #[default]
+    Cell,
+    /// Anywhere in its block, as named from where it was chosen: the level above chooses again as soon
+    /// as the rover is that far, instead of the low level closing in on one cell of a block up to 9
+    /// cells wide.
+    Block,
+}
+
 /// Subgoal actions, resolved for one map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -75,6 +88,9 @@ pub enum SubgoalSpace {
         /// The cell of its block a block action is executed as.
         #[serde(default)]
         far_cell: FarCell,
+        /// When a block action counts as achieved.
+        #[serde(default)]
+        far_reached: FarReached,
     },
 }
 
@@ -129,8 +145,8 @@ impl SubgoalSpace {
         match self {
             SubgoalSpace::Map { .. } => SubgoalSpace::Map { width, height },
             SubgoalSpace::Window { radius, .. } => SubgoalSpace::Window { radius, width, height },
-            SubgoalSpace::Rings { radius, scales, far_cell, .. } => {
-                SubgoalSpace::Rings { radius, scales, width, height, far_cell }
+            SubgoalSpace::Rings { radius, scales, far_cell, far_reached, .. } => {
+                SubgoalSpace::Rings { radius, scales, width, height, far_cell, far_reached }
             }
         }
     }
@@ -193,6 +209,16 @@ impl SubgoalSpace {
             }
         }
         best.map(|(_, c)| c)
+    }
+
+    /// Whether the option of action `a`, chosen at `start` and executed as `subgoal`, is achieved with
+    /// the agent at `at`: on its cell, or for a block action under [`FarReached::Block`] anywhere in
+    /// the block that `a` names from `start`.
+    pub fn achieved(&self, start: Cell, a: u32, subgoal: Cell, at: Cell) -> bool {
+        at == subgoal
+            || matches!(self, SubgoalSpace::Rings { far_reached: FarReached::Block, .. })
+                && self.block_of_action(a as usize).is_some()
+                && self.index(start, at) == Some(a)
     }
 
     /// Moves the level below gets for a subgoal of this space `d` cells (Manhattan) away when a
@@ -398,8 +424,14 @@ mod tests {
         b
     }
 
-    const RINGS: SubgoalSpace =
-        SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: FarCell::Centre };
+    const RINGS: SubgoalSpace = SubgoalSpace::Rings {
+        radius: 4,
+        scales: 3,
+        width: 41,
+        height: 41,
+        far_cell: FarCell::Centre,
+        far_reached: FarReached::Cell,
+    };
 
     /// A goal for the targets of [`RINGS`], whose far cells do not depend on it.
     const GOAL: Cell = Cell::new(0, 0);
@@ -449,7 +481,14 @@ mod tests {
     #[test]
     fn far_subgoals_are_never_cells_seen_blocked() {
         let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
-        let toward_goal = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: FarCell::Goal };
+        let toward_goal = SubgoalSpace::Rings {
+            radius: 4,
+            scales: 3,
+            width: 41,
+            height: 41,
+            far_cell: FarCell::Goal,
+            far_reached: FarReached::Cell,
+        };
         let mut valid = Vec::new();
         let mut far = 0;
         for (seed, space) in (0..20).flat_map(|seed| [(seed, RINGS), (seed, toward_goal)]) {
@@ -509,7 +548,14 @@ mod tests {
 
     #[test]
     fn a_far_subgoal_toward_the_goal_is_the_open_cell_of_its_block_nearest_the_goal() {
-        let space = SubgoalSpace::Rings { radius: 4, scales: 3, width: 41, height: 41, far_cell: FarCell::Goal };
+        let space = SubgoalSpace::Rings {
+            radius: 4,
+            scales: 3,
+            width: 41,
+            height: 41,
+            far_cell: FarCell::Goal,
+            far_reached: FarReached::Cell,
+        };
         let mut b = Belief::new(41, 41);
         let agent = Cell::new(20, 20);
         // Block 14 of the first ring covers x 25–27, y 19–21; the goal lies north-east, beyond it.
