@@ -147,14 +147,13 @@ pub struct HierConfig {
     pub far_reached: FarReached,
     /// Whether a greedy level (acting: evaluation and a saved policy, not training's exploration) asks
     /// afresh at every move whether its option under way is still its best subgoal, and ends it for
-    /// the one it values more by over `interrupt_margin` (options interrupted, as options may be
-    /// without loss when the values are right: the level need not wait out a subgoal that the
-    /// ground seen since has made the worse way).
+    /// one it values more by over `interrupt_margin`: the level need not wait out a subgoal that the
+    /// ground seen since has made the worse way.
     pub interrupt: bool,
     /// How much more a level must value another valid subgoal than the one under way, named from the
     /// rover's cell, to interrupt it (`interrupt`).
     pub interrupt_margin: f32,
-    /// Which moves the low level relabels its goals within (`dqn-her`'s HER settings apply).
+    /// Which moves the low level relabels its goals within (with the `[her]` settings).
     pub move_hindsight: MoveHindsight,
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
     /// while there are any: exploration then breaks new ground instead of retracing the path.

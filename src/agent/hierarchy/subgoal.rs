@@ -49,9 +49,9 @@ pub enum FarReached {
     /// On its cell (policies saved before the choice existed).
     #[default]
     Cell,
-    /// Anywhere in its block, as named from where it was chosen: the level above chooses again as soon
-    /// as the rover is that far, instead of the low level closing in on one cell of a block up to 9
-    /// cells wide.
+    /// Anywhere in the part of its block that its action names from where it was chosen (an inner
+    /// ring names the rest): the level above chooses again as soon as the rover is that far, instead
+    /// of the low level closing in on one cell of a block up to 9 cells wide.
     Block,
 }
 
