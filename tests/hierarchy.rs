@@ -111,7 +111,8 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     assert_eq!(run.high[0].n_outputs(), 81 + 2 * 25, "the window's cells, then two rings of 25 blocks");
     let space = run.spec.spaces[0];
     assert!(matches!(space, SubgoalSpace::Rings { radius: 4, scales: 2, far_cell: FarCell::Goal, .. }));
-    assert_eq!(run.spec.interrupt, Some(0.05), "interrupting is saved with the hierarchy");
+    let margin = HierConfig::default().interrupt_margin;
+    assert_eq!(run.spec.interrupt, Some(margin), "interrupting is saved with the hierarchy");
     let (_, report) = eval_policy(dir.path(), &EvalSpec::default()).unwrap();
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
     // Every episode tallies the subgoals level 1 chose: at least one per move taken, some beyond the
@@ -205,7 +206,8 @@ fn the_far_subgoal_recipe_reads_as_documented() {
         (Algo::GdhDqn, ActionSpace::Rings, Levels::Fixed(2))
     );
     assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
-    assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, 0.05), "it interrupts when acting");
+    let margin = HierConfig::default().interrupt_margin;
+    assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, margin), "it interrupts at the default margin");
     let run = cfg.resolve().unwrap();
     assert_eq!(run.sensing.goal_distance, marsnav::world::sensing::GoalDistance::Capped);
     // Its pool: gusev and jezero ground at 30×30 and 60×60.
@@ -266,6 +268,13 @@ fn training_counts_the_visits_that_novelty_weighted_exploration_draws_on() {
 
 // Options one at a time, on open ground: how far subgoals end and how a greedy level interrupts one.
 
+/// An open square field of side `2 · half + 1` cells, its start in the middle.
+fn open_field(half: usize) -> Task {
+    let row = ".".repeat(2 * half + 1) + "\n";
+    let text = row.repeat(half) + &".".repeat(half) + "S" + &".".repeat(half) + "\n" + &row.repeat(half);
+    Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap()
+}
+
 /// Always picks action `.0` when valid (else the first valid one).
 struct Pick(usize);
 impl Chooser for Pick {
@@ -280,9 +289,7 @@ impl Chooser for Pick {
 
 #[test]
 fn a_far_subgoal_gets_a_budget_by_its_distance_and_ends_once_seen_blocked() {
-    let row = ".".repeat(41) + "\n";
-    let text = row.repeat(20) + "....................S....................\n" + &row.repeat(20);
-    let task = Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+    let task = open_field(20);
     let grid = &task.terrain.grid;
     let cfg = HierConfig {
         levels: Levels::Fixed(2),
@@ -331,9 +338,7 @@ fn a_far_subgoal_gets_a_budget_by_its_distance_and_ends_once_seen_blocked() {
 
 #[test]
 fn under_the_block_rule_a_far_subgoal_ends_once_the_rover_stands_in_its_block() {
-    let row = ".".repeat(41) + "\n";
-    let text = row.repeat(20) + "....................S....................\n" + &row.repeat(20);
-    let task = Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+    let task = open_field(20);
     let grid = &task.terrain.grid;
     let run = |far_reached| {
         let cfg = HierConfig {
@@ -389,9 +394,7 @@ impl Chooser for Valued {
 
 #[test]
 fn a_greedy_level_interrupts_its_subgoal_for_one_it_values_more_by_the_margin() {
-    let row = ".".repeat(21) + "\n";
-    let text = row.repeat(10) + "..........S..........\n" + &row.repeat(10);
-    let task = Task::new(marsnav::world::terrain::parse_ascii(&text, "open").unwrap()).unwrap();
+    let task = open_field(10);
     let grid = &task.terrain.grid;
     let cfg = HierConfig {
         levels: Levels::Fixed(2),

@@ -432,6 +432,15 @@ mod tests {
         far_cell: FarCell::Centre,
         far_reached: FarReached::Cell,
     };
+    /// The same rings, far subgoals executed as their blocks' open cells nearest the goal.
+    const TOWARD_GOAL: SubgoalSpace = SubgoalSpace::Rings {
+        radius: 4,
+        scales: 3,
+        width: 41,
+        height: 41,
+        far_cell: FarCell::Goal,
+        far_reached: FarReached::Cell,
+    };
 
     /// A goal for the targets of [`RINGS`], whose far cells do not depend on it.
     const GOAL: Cell = Cell::new(0, 0);
@@ -481,14 +490,7 @@ mod tests {
     #[test]
     fn far_subgoals_are_never_cells_seen_blocked() {
         let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
-        let toward_goal = SubgoalSpace::Rings {
-            radius: 4,
-            scales: 3,
-            width: 41,
-            height: 41,
-            far_cell: FarCell::Goal,
-            far_reached: FarReached::Cell,
-        };
+        let toward_goal = TOWARD_GOAL;
         let mut valid = Vec::new();
         let mut far = 0;
         for (seed, space) in (0..20).flat_map(|seed| [(seed, RINGS), (seed, toward_goal)]) {
@@ -548,14 +550,7 @@ mod tests {
 
     #[test]
     fn a_far_subgoal_toward_the_goal_is_the_open_cell_of_its_block_nearest_the_goal() {
-        let space = SubgoalSpace::Rings {
-            radius: 4,
-            scales: 3,
-            width: 41,
-            height: 41,
-            far_cell: FarCell::Goal,
-            far_reached: FarReached::Cell,
-        };
+        let space = TOWARD_GOAL;
         let mut b = Belief::new(41, 41);
         let agent = Cell::new(20, 20);
         // Block 14 of the first ring covers x 25–27, y 19–21; the goal lies north-east, beyond it.
