@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::Checkpoint;
 use marsnav::agent::planner::Planner;
-use marsnav::output::eval_figures;
+use marsnav::output::{detour_figures, eval_figures};
 use marsnav::train::{Quiet, TrainConfig};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::{Env, ResetOptions};
@@ -62,6 +62,8 @@ fn main() -> Result<(), marsnav::Error> {
     for agent in [Agent::Policy(out.clone()), Agent::Planner(Planner::DstarLite, cfg.sensing)] {
         let (s, _) = usecase::eval_fields(&agent, &set)?;
         println!("{big} {:<10} {}", s.algo, eval_figures(&s.pooled));
+        // Where the way round is longer than the window shows, a learned policy falls behind first.
+        println!("  {}", detour_figures(&s.by_detour));
         if let Some(g) = s.subgoals {
             println!(
                 "  level 1: {:.1} subgoals an episode, {:.0} % reached, {:.0} % interrupted; {:.0} % far, {:.0} % \

@@ -237,7 +237,11 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
         assert_eq!(ep["goal"], serde_json::to_value(goal).unwrap());
         assert!(["success", "collision", "timeout"].contains(&ep["outcome"].as_str().unwrap()), "{ep}");
         assert!(ep["steps"].as_u64().unwrap() >= 1 && ep["shortest"].as_u64().unwrap() >= 1);
+        assert_eq!(ep["straight"].as_u64().unwrap(), task.terrain.start.manhattan(*goal) as u64, "{ep}");
     }
+    // The pooled figures per band of the way round hold every episode once.
+    let bands = e["by_detour"].as_array().unwrap();
+    assert_eq!(bands.iter().map(|b| b["goals"].as_u64().unwrap()).sum::<u64>(), 5);
     let succeeded = episodes.iter().filter(|ep| ep["outcome"] == "success").count() as f64;
     assert_eq!(succeeded / 5.0, e["pooled"]["success_rate"].as_f64().unwrap());
     assert_one_line_error(&marsnav(&["eval", "--policy", "run", "--per-episode"], d.path()), &["required"]);
@@ -609,7 +613,9 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
     assert!(o.status.success(), "{}", stderr(&o));
     let table = std::fs::read_to_string(d.path().join("s.md")).unwrap();
     assert!(table.starts_with("Suite smoke-v1 (grid world), marsnav "), "{table}");
-    assert_eq!(table.lines().filter(|l| l.starts_with("| ")).count(), 1 + 2 * 2 + 2, "{table}");
+    let (figures, by_way_round) = table.split_once("Success by the way round").expect("the detour table");
+    assert_eq!(figures.lines().filter(|l| l.starts_with("| ")).count(), 1 + 2 * 2 + 2, "{table}");
+    assert!(by_way_round.contains("| set | way round | goals | astar | dstar-lite |"), "{table}");
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(d.path().join("s.json")).unwrap()).unwrap();
     let (sets, pooled) = (r["sets"].as_array().unwrap(), r["pooled"].as_array().unwrap());
     assert_eq!((sets.len(), pooled.len()), (4, 2));
@@ -619,6 +625,14 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
     let sum: u64 = sets.iter().filter(|s| s["agent"] == "astar").map(|s| s["goals"].as_u64().unwrap()).sum();
     assert_eq!(pooled[0]["goals"].as_u64().unwrap(), sum);
     assert!(sets.iter().all(|s| s["us_per_move"].as_f64().unwrap() > 0.0));
+    // The bands of the way round split each row's goals; A* on the true map reaches them in every band.
+    for row in sets.iter().chain(pooled) {
+        let bands = row["by_detour"].as_array().unwrap();
+        assert_eq!(bands.iter().map(|b| b["goals"].as_u64().unwrap()).sum::<u64>(), row["goals"].as_u64().unwrap());
+        if row["agent"] == "astar" {
+            assert!(bands.iter().all(|b| b["success_rate"] == 1.0), "{row}");
+        }
+    }
     // Run again into the same files: refused before anything runs, the files as they were.
     let o = marsnav(&["suite", "smoke-v1", "--planner", "astar", "--out", "s"], d.path());
     assert!(!o.status.success() && stderr(&o).contains("--force"), "{}", stderr(&o));

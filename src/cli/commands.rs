@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use marsnav::output::{FileKind, claim_file, eval_figures, eval_table, plot_field, runs_markdown, runs_table};
+use marsnav::output::{
+    FileKind, claim_file, detour_figures, eval_figures, eval_table, plot_field, runs_markdown, runs_table,
+};
 use marsnav::train::{TrainObserver, merge_toml, set_key};
 use marsnav::usecase::{self, FieldEval, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
 use marsnav::world::terrain::{
@@ -90,6 +92,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
     if summary.fields.len() == 1 {
         outln!("  on {}", summary.fields[0].terrain);
         out!("{}", eval_table(&summary.pooled));
+        outln!("  {}", detour_figures(&summary.by_detour));
         return Ok(());
     }
     let width = summary.fields.iter().map(|f| f.terrain.len()).max().unwrap_or(0);
@@ -97,6 +100,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         outln!("  {:<width$}  {:>5} goals  {}", f.terrain, f.stats.goals, eval_figures(&f.stats));
     }
     outln!("  {:<width$}  {:>5} goals  {}", "pooled", summary.pooled.goals, eval_figures(&summary.pooled));
+    outln!("  {:<width$}  {}", "", detour_figures(&summary.by_detour));
     Ok(())
 }
 

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::Algo;
-use crate::train::{EvalStats, TrainRun, WindowStats};
+use crate::train::{DetourStats, EvalStats, TrainRun, WindowStats};
 use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// What a run trained on, as its summary, its policy and its folder name say it.
@@ -280,6 +280,16 @@ pub fn eval_figures(e: &EvalStats) -> String {
     )
 }
 
+/// Success per band of the way round on one line, each band's goals beside it:
+/// `way round: none 99.1 % of 812, 2-8 95.0 % of 150, 10+ 60.0 % of 38`.
+pub fn detour_figures(bands: &[DetourStats]) -> String {
+    let each: Vec<String> = bands
+        .iter()
+        .map(|b| format!("{} {:.1} % of {}", b.band, 100.0 * b.stats.success_rate, b.stats.goals))
+        .collect();
+    format!("way round: {}", each.join(", "))
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::curve::test_window as w;
@@ -300,5 +310,15 @@ mod tests {
         let hier = |e, s, g| WindowStats { subgoal_rate: g, ..w(e, 100, s) };
         let f = TrainFigures::of(&[hier(100, 0.5, 0.4), hier(200, 0.9, 0.8), hier(300, 0.7, 0.9)], 100, 210, 300);
         assert_eq!(f.subgoal_rate_at_best, Some(0.8));
+    }
+
+    #[test]
+    fn detour_figures_name_each_band_with_its_goals() {
+        let band = |band: &str, success_rate, goals| DetourStats {
+            band: band.into(),
+            stats: EvalStats { success_rate, goals, ..EvalStats::default() },
+        };
+        let line = detour_figures(&[band("none", 0.991, 812), band("10+", 0.6, 38)]);
+        assert_eq!(line, "way round: none 99.1 % of 812, 10+ 60.0 % of 38");
     }
 }

@@ -26,12 +26,22 @@ pub struct EpisodeResult {
     pub steps: u32,
     /// Moves along a shortest path from the start to the goal.
     pub shortest: u32,
+    /// Moves of the straight way: the Manhattan distance from the start to the goal, the shortest path
+    /// were there no obstacle (0 in results written before it was recorded).
+    #[serde(default)]
+    pub straight: u32,
     /// What level 1's subgoals did (none for a flat policy or a planner).
     #[serde(default, skip_serializing_if = "SubgoalCounts::is_empty")]
     pub subgoals: SubgoalCounts,
 }
 
 impl EpisodeResult {
+    /// How many moves longer than the straight way its shortest path is: the way round
+    /// ([`crate::train::DETOUR_BANDS`]).
+    pub fn detour(&self) -> u32 {
+        self.shortest.saturating_sub(self.straight)
+    }
+
     /// This episode's term of SPL.
     pub fn spl(&self) -> f64 {
         if self.outcome == Outcome::Success {
@@ -192,6 +202,7 @@ fn run_goals(
     let mut tally = SubgoalTally::new(env.sensing().map(|s| s.window));
     for goal in goals {
         let shortest = env.task().shortest_path(goal).unwrap_or(0);
+        let straight = env.task().terrain.start.manhattan(goal);
         let mut obs = env.reset(ResetOptions::goal(goal))?;
         policy.reset();
         if let Some(s) = sink.as_deref_mut() {
@@ -214,7 +225,7 @@ fn run_goals(
         if let Some(s) = sink.as_deref_mut() {
             s.end(outcome);
         }
-        episodes.push(EpisodeResult { goal, outcome, steps, shortest, subgoals: tally.finish(at) });
+        episodes.push(EpisodeResult { goal, outcome, steps, shortest, straight, subgoals: tally.finish(at) });
     }
     Ok(())
 }
@@ -238,6 +249,7 @@ mod tests {
             outcome,
             steps,
             shortest,
+            straight: shortest,
             subgoals: SubgoalCounts::default(),
         };
         let s = EvalStats::of(&[

@@ -23,6 +23,7 @@
 
 mod config;
 mod curve;
+mod detour;
 mod eval;
 mod explore;
 mod observer;
@@ -39,6 +40,7 @@ pub use crate::settings::{Assignment, merge_toml, set_key, set_keys, set_values}
 pub use crate::world::env::EnvKind;
 pub use config::{PoolConfig, RecordConfig, TrainConfig};
 pub use curve::WindowStats;
+pub use detour::{DETOUR_BANDS, DetourBand, DetourStats, by_detour};
 pub use eval::{
     EpisodeResult, EpisodeSink, EvalPlan, EvalReport, EvalStats, Sensed, eval_plan, evaluate, evaluate_plan,
     evaluate_with,

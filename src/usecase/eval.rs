@@ -10,7 +10,7 @@ use crate::agent::planner::Planner;
 use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
-use crate::train::{EpisodeResult, EvalReport, EvalStats, SubgoalStats, evaluate};
+use crate::train::{DetourStats, EpisodeResult, EvalReport, EvalStats, SubgoalStats, by_detour, evaluate};
 use crate::world::env::{Env, EvalSet, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
@@ -159,6 +159,10 @@ pub struct FieldSetSummary {
     /// What a hierarchy's level-1 subgoals did over every episode (none for a flat policy or a planner).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subgoals: Option<SubgoalStats>,
+    /// The figures over every episode per band of the way round
+    /// ([`DETOUR_BANDS`](crate::train::DETOUR_BANDS)), the bands without goals left out.
+    #[serde(default)]
+    pub by_detour: Vec<DetourStats>,
     /// Each field's figures, in order.
     pub fields: Vec<FieldEval>,
 }
@@ -218,7 +222,8 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }
-    let (pooled, subgoals) = (EvalStats::of(&all), subgoal_stats(&all));
-    let summary = FieldSetSummary { policy: name, algo, env: kind, eval_set: own_set, pooled, subgoals, fields: rows };
+    let (pooled, subgoals, by_detour) = (EvalStats::of(&all), subgoal_stats(&all), by_detour(&all));
+    let summary =
+        FieldSetSummary { policy: name, algo, env: kind, eval_set: own_set, pooled, subgoals, by_detour, fields: rows };
     Ok((summary, reports))
 }

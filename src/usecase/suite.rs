@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::eval::{Agent, FieldSetSpec, eval_fields};
 use super::fields::field_set;
 use crate::error::Error;
-use crate::train::{EnvKind, EpisodeResult, EvalStats, SubgoalStats};
+use crate::train::{DETOUR_BANDS, DetourStats, EnvKind, EpisodeResult, EvalStats, SubgoalStats, by_detour};
 use crate::world::physics::PhysicsConfig;
 
 /// One set of a suite: fields named as `--terrain` names them, goals per field.
@@ -111,6 +111,10 @@ pub struct SuiteRow {
     /// What a hierarchy's level-1 subgoals did (none for a flat policy or a planner).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subgoals: Option<SubgoalStats>,
+    /// Its figures per band of the way round ([`DETOUR_BANDS`](crate::train::DETOUR_BANDS)), the bands
+    /// without goals left out.
+    #[serde(default)]
+    pub by_detour: Vec<DetourStats>,
 }
 
 /// A suite's report: every agent on every set, then every agent pooled over the sets.
@@ -171,7 +175,11 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
             let episodes: Vec<EpisodeResult> = reports.into_iter().flat_map(|r| r.episodes).collect();
             let moves: u64 = episodes.iter().map(|e| e.steps as u64).sum();
             let algo = summary.algo.name().to_string();
-            sets.push(SuiteRow { subgoals: summary.subgoals, ..row(s.name, name, &algo, summary.pooled, moves, wall) });
+            sets.push(SuiteRow {
+                subgoals: summary.subgoals,
+                by_detour: summary.by_detour,
+                ..row(s.name, name, &algo, summary.pooled, moves, wall)
+            });
             if pooled.len() == i {
                 pooled.push(Pooled { episodes: Vec::new(), wall: 0.0, moves: 0, algo });
             }
@@ -185,6 +193,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         .zip(&names)
         .map(|(p, name)| SuiteRow {
             subgoals: SubgoalStats::of(p.episodes.iter().map(|e| (e.subgoals, e.steps))),
+            by_detour: by_detour(&p.episodes),
             ..row("pooled", name, &p.algo, EvalStats::of(&p.episodes), p.moves, p.wall)
         })
         .collect();
@@ -200,7 +209,16 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
 
 fn row(set: &str, agent: &str, algo: &str, stats: EvalStats, moves: u64, wall: f64) -> SuiteRow {
     let us_per_move = if moves > 0 { 1e6 * wall / moves as f64 } else { 0.0 };
-    SuiteRow { set: set.into(), agent: agent.into(), algo: algo.into(), stats, moves, us_per_move, subgoals: None }
+    SuiteRow {
+        set: set.into(),
+        agent: agent.into(),
+        algo: algo.into(),
+        stats,
+        moves,
+        us_per_move,
+        subgoals: None,
+        by_detour: Vec::new(),
+    }
 }
 
 impl SuiteReport {
@@ -229,6 +247,7 @@ impl SuiteReport {
             ));
         }
         t.push_str(&self.subgoal_table());
+        t.push_str(&self.detour_table());
         let algos = self.pooled.iter().map(|r| &r.algo).collect::<std::collections::BTreeSet<_>>().len();
         if algos < self.pooled.len() {
             t.push_str("\nPer learner, the mean over its policies (lowest–highest success):\n\n");
@@ -274,23 +293,74 @@ impl SuiteReport {
         t
     }
 
-    /// Per set and pooled, each learner or planner over its policies: success, timeout and SPL as the
-    /// mean with the lowest and highest in brackets (a planner's one figure alone), for a suite run on
-    /// several seeds of a learner. Every policy's own figures are in [`SuiteReport::markdown`].
-    pub fn by_algo(&self) -> String {
+    /// Success per set and band of the way round ([`DETOUR_BANDS`](crate::train::DETOUR_BANDS)), then
+    /// pooled, one column per learner or planner: the mean over its policies, with the lowest and
+    /// highest in brackets for more than one. Empty when no row has bands (a report written before
+    /// them).
+    pub fn detour_table(&self) -> String {
+        let algos = self.algos();
+        let rows: Vec<&SuiteRow> = self.sets.iter().chain(&self.pooled).collect();
+        if rows.iter().all(|r| r.by_detour.is_empty()) {
+            return String::new();
+        }
+        let mut t = String::from(
+            "\nSuccess by the way round (moves the shortest path takes beyond the straight way; the window sees \
+             a way round of up to about 8):\n\n",
+        );
+        t.push_str(&format!(
+            "| set | way round | goals | {} |\n|---|---|---:|{}\n",
+            algos.join(" | "),
+            "---:|".repeat(algos.len())
+        ));
+        for set in self.set_names().into_iter().chain(["pooled"]) {
+            let of_set: Vec<&SuiteRow> = rows.iter().copied().filter(|r| r.set == set).collect();
+            for band in DETOUR_BANDS {
+                let of = |a: &str| -> Vec<&EvalStats> {
+                    of_set
+                        .iter()
+                        .filter(|r| r.algo == a)
+                        .filter_map(|r| r.by_detour.iter().find(|d| d.band == band.name))
+                        .map(|d| &d.stats)
+                        .collect()
+                };
+                let Some(goals) = algos.iter().find_map(|a| of(a).first().map(|s| s.goals)) else { continue };
+                let cells: Vec<String> = algos.iter().map(|a| success_spread(&of(a))).collect();
+                let name = if set == "pooled" { "**pooled**" } else { set };
+                t.push_str(&format!("| {name} | {} | {goals} | {} |\n", band.name, cells.join(" | ")));
+            }
+        }
+        t
+    }
+
+    /// The learners and planners of the report, in the table's order.
+    fn algos(&self) -> Vec<&str> {
         let mut algos: Vec<&str> = Vec::new();
         for r in &self.pooled {
             if !algos.contains(&r.algo.as_str()) {
                 algos.push(&r.algo);
             }
         }
-        let mut t = format!("| set | {} |\n|---|{}\n", algos.join(" | "), "---|".repeat(algos.len()));
-        let mut set_names: Vec<&str> = Vec::new();
+        algos
+    }
+
+    /// The sets of the report, in the suite's order.
+    fn set_names(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = Vec::new();
         for r in &self.sets {
-            if !set_names.contains(&r.set.as_str()) {
-                set_names.push(&r.set);
+            if !names.contains(&r.set.as_str()) {
+                names.push(&r.set);
             }
         }
+        names
+    }
+
+    /// Per set and pooled, each learner or planner over its policies: success, timeout and SPL as the
+    /// mean with the lowest and highest in brackets (a planner's one figure alone), for a suite run on
+    /// several seeds of a learner. Every policy's own figures are in [`SuiteReport::markdown`].
+    pub fn by_algo(&self) -> String {
+        let algos = self.algos();
+        let mut t = format!("| set | {} |\n|---|{}\n", algos.join(" | "), "---|".repeat(algos.len()));
+        let set_names = self.set_names();
         let rows =
             |set: &str| -> Vec<&SuiteRow> { self.sets.iter().chain(&self.pooled).filter(|r| r.set == set).collect() };
         for set in set_names.into_iter().chain(["pooled"]) {
@@ -306,6 +376,19 @@ impl SuiteReport {
             t.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
         }
         t
+    }
+}
+
+/// `success % (lo–hi)` over `of`, the brackets only for more than one; `–` for none.
+fn success_spread(of: &[&EvalStats]) -> String {
+    if of.is_empty() {
+        return "–".into();
+    }
+    let mean = 100.0 * of.iter().map(|s| s.success_rate).sum::<f64>() / of.len() as f64;
+    let (lo, hi) = of.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.success_rate), h.max(s.success_rate)));
+    match of.len() {
+        1 => format!("{mean:.1} %"),
+        _ => format!("{mean:.1} % ({:.1}–{:.1})", 100.0 * lo, 100.0 * hi),
     }
 }
 
@@ -379,5 +462,43 @@ mod tests {
             "{t}"
         );
         assert_eq!(t.matches("dstar-lite (dstar-lite)").count(), 0, "{t}");
+    }
+
+    #[test]
+    fn the_detour_table_splits_each_set_by_the_way_round_per_learner() {
+        let band = |band: &str, success_rate, goals| DetourStats {
+            band: band.into(),
+            stats: EvalStats { success_rate, goals, ..EvalStats::default() },
+        };
+        let stats = EvalStats { success_rate: 0.5, goals: 10, ..EvalStats::default() };
+        let planner = SuiteRow {
+            by_detour: vec![band("none", 1.0, 6), band("10+", 0.75, 4)],
+            ..row("paper 20×30", "dstar-lite", "dstar-lite", stats, 100, 0.001)
+        };
+        let seed = |agent: &str, far: f64| SuiteRow {
+            agent: agent.into(),
+            algo: "gdh-dqn".into(),
+            by_detour: vec![band("none", 1.0, 6), band("10+", far, 4)],
+            ..planner.clone()
+        };
+        let sets = vec![planner.clone(), seed("a", 0.25), seed("b", 0.5)];
+        let pooled = sets.iter().map(|r| SuiteRow { set: "pooled".into(), ..r.clone() }).collect();
+        let report = SuiteReport {
+            suite: "t-v1".into(),
+            marsnav_version: "0".into(),
+            machine: "m".into(),
+            env: EnvKind::Grid,
+            sets,
+            pooled,
+        };
+        let t = report.detour_table();
+        assert!(t.contains("| set | way round | goals | dstar-lite | gdh-dqn |"), "{t}");
+        assert!(t.contains("| paper 20×30 | none | 6 | 100.0 % | 100.0 % (100.0–100.0) |"), "{t}");
+        assert!(t.contains("| paper 20×30 | 10+ | 4 | 75.0 % | 37.5 % (25.0–50.0) |"), "{t}");
+        assert!(t.contains("| **pooled** | 10+ | 4 |"), "{t}");
+        assert!(!t.contains("| 2-8 |"), "a band without goals has no row: {t}");
+        assert!(report.markdown().contains(&t));
+        let old = SuiteReport { sets: vec![], pooled: vec![SuiteRow { by_detour: vec![], ..planner }], ..report };
+        assert_eq!(old.detour_table(), "", "a report without bands has no table");
     }
 }

@@ -56,6 +56,10 @@ pub struct TransferEpisode {
     pub goal: Cell,
     /// Moves along a shortest path.
     pub shortest: u32,
+    /// Moves of the straight way, the Manhattan distance from the start (0 in reports written before
+    /// it was recorded).
+    #[serde(default)]
+    pub straight: u32,
     /// How it ended on the grid, and its moves.
     pub grid: Outcome,
     /// Moves taken on the grid.
@@ -115,6 +119,7 @@ pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
         .map(|(a, b): (&EpisodeResult, &EpisodeResult)| TransferEpisode {
             goal: a.goal,
             shortest: a.shortest,
+            straight: a.straight,
             grid: a.outcome,
             grid_steps: a.steps,
             physics: b.outcome,
@@ -175,6 +180,7 @@ pub fn transfer_fields(spec: &TransferSpec, fields: &[Terrain]) -> Result<Transf
         outcome: if physics { e.physics } else { e.grid },
         steps: if physics { e.physics_steps } else { e.grid_steps },
         shortest: e.shortest,
+        straight: e.straight,
         subgoals: Default::default(),
     };
     let all: Vec<&TransferEpisode> = reports.iter().flat_map(|r| &r.episodes).collect();
