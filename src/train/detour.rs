@@ -23,13 +23,15 @@ pub struct DetourBand {
 }
 
 impl DetourBand {
-    /// Whether `episode`'s way round falls in this band.
+    /// Whether `episode`'s way round falls in this band. An episode without its straight way (0: a goal
+    /// is never the start, so 0 is a result written before the way was recorded) falls in none, rather
+    /// than counting its whole path as a way round.
     pub fn holds(&self, episode: &EpisodeResult) -> bool {
-        (self.min..=self.max).contains(&episode.detour())
+        episode.straight > 0 && (self.min..=self.max).contains(&episode.detour())
     }
 }
 
-/// The bands, every detour in exactly one.
+/// The bands, every recorded detour in exactly one.
 pub const DETOUR_BANDS: [DetourBand; 3] = [
     DetourBand { name: "none", min: 0, max: 0 },
     DetourBand { name: "2-8", min: 1, max: 8 },
@@ -83,6 +85,14 @@ mod tests {
         assert!(DETOUR_BANDS[0].holds(&episode(7, 7, Outcome::Success)));
         assert!(DETOUR_BANDS[1].holds(&episode(7, 15, Outcome::Success)));
         assert!(DETOUR_BANDS[2].holds(&episode(7, 17, Outcome::Success)));
+    }
+
+    #[test]
+    fn a_result_without_its_straight_way_falls_in_no_band() {
+        let old = episode(0, 14, Outcome::Success);
+        assert!(DETOUR_BANDS.iter().all(|b| !b.holds(&old)));
+        let bands = by_detour(&[old, episode(14, 14, Outcome::Success)]);
+        assert_eq!(bands.iter().map(|b| (b.band.as_str(), b.stats.goals)).collect::<Vec<_>>(), [("none", 1)]);
     }
 
     #[test]
