@@ -287,7 +287,7 @@ pub(super) struct EvalArgs {
     /// Print the results as JSON on stdout: {policy, algo, env, pooled, fields}
     #[arg(long)]
     pub(super) json: bool,
-    /// With --json, list each field's episodes: goal, outcome, moves and shortest path
+    /// With --json, list each field's episodes: goal, outcome, moves, shortest path and straight way
     #[arg(long, requires = "json")]
     pub(super) per_episode: bool,
 }

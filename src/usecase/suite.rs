@@ -394,16 +394,11 @@ fn success_spread(of: &[&EvalStats]) -> String {
 
 /// `success % (lo–hi), SPL s` over `of`, the brackets only for more than one.
 fn spread(of: &[&EvalStats]) -> String {
-    let n = of.len().max(1) as f64;
-    let mean = |f: &dyn Fn(&EvalStats) -> f64| of.iter().map(|s| f(s)).sum::<f64>() / n;
-    let (lo, hi) = of.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.success_rate), h.max(s.success_rate)));
-    let success = 100.0 * mean(&|s| s.success_rate);
-    let spl = mean(&|s| s.spl);
-    match of.len() {
-        0 => String::new(),
-        1 => format!("{success:.1} %, SPL {spl:.3}"),
-        _ => format!("{success:.1} % ({:.1}–{:.1}), SPL {spl:.3}", 100.0 * lo, 100.0 * hi),
+    if of.is_empty() {
+        return String::new();
     }
+    let spl = of.iter().map(|s| s.spl).sum::<f64>() / of.len() as f64;
+    format!("{}, SPL {spl:.3}", success_spread(of))
 }
 
 #[cfg(test)]
