@@ -73,6 +73,21 @@ fn sense_encode_act(c: &mut Criterion) {
             argmax(sym.q_values(&net, &mut buf, &x))
         })
     });
+    // The far recipe's high level (configs/far-subgoals.toml): the window with the trace and two coarse
+    // rings in, the window's cells and the rings' blocks out, acting symmetrically.
+    let far = SensingConfig { scales: 2, trace: true, ..cfg }.layout();
+    let actions = ActionFrame::Rings { radius: far.window, scales: far.scales };
+    let high = Mlp::new(&[far.dim(), 256, 128, actions.n_actions()], &mut ChaCha8Rng::seed_from_u64(0));
+    let (mut high_buf, mut z) = (high.single_buffer(), vec![0.0; far.dim()]);
+    let mut high_sym = SymmetricValues::new(far, actions);
+    let name = format!("far high level {:?}: capture + encode + forward ×8 (symmetric) + argmax", high.sizes());
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), far);
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut z);
+            argmax(high_sym.q_values(&high, &mut high_buf, &z))
+        })
+    });
     // The same as one batch of eight rows, one matrix product per layer: measured slower (the dense
     // product cannot skip ReLU's zeros), kept here as the comparison.
     let (mut rows, mut mean, mut ws) = (vec![0.0; 8 * x.len()], [0.0f32; 4], net.workspace(8));

@@ -13,7 +13,7 @@ use super::hierarchy::SubgoalSpace;
 use super::nn::{Mlp, SingleBuffer};
 use crate::world::Move;
 use crate::world::sensing::{LocalLayout, RING_BLOCKS, RING_SIDE};
-use crate::world::symmetry::Symmetry;
+use crate::world::symmetry::{LocalTurns, Symmetry};
 
 /// How a network's outputs name directions, so that they turn with its input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,11 +76,13 @@ impl ActionFrame {
     }
 }
 
-/// Scratch space for the symmetrised values of one network.
+/// Scratch space for the symmetrised values of one network, with the symmetries' action on its inputs
+/// and outputs tabulated once.
 #[derive(Clone, Debug)]
 pub struct SymmetricValues {
-    layout: LocalLayout,
-    actions: ActionFrame,
+    turns: LocalTurns,
+    /// `actions[k][a]`: the action `a` becomes under `Symmetry::ALL[k]`.
+    actions: Vec<Vec<u32>>,
     turned: Vec<f32>,
     mean: Vec<f32>,
 }
@@ -88,20 +90,21 @@ pub struct SymmetricValues {
 impl SymmetricValues {
     /// For a network of local inputs of `layout` whose outputs are `actions`.
     pub fn new(layout: LocalLayout, actions: ActionFrame) -> Self {
-        Self { layout, actions, turned: Vec::new(), mean: vec![0.0; actions.n_actions()] }
+        let n = actions.n_actions();
+        let table = Symmetry::ALL.iter().map(|&s| (0..n).map(|a| actions.apply(s, a) as u32).collect()).collect();
+        Self { turns: LocalTurns::new(layout), actions: table, turned: vec![0.0; layout.dim()], mean: vec![0.0; n] }
     }
 
     /// The mean over the eight symmetries `T` of `net`'s value of `T·a` at `T·input`, for every action
     /// `a` (in `input`'s frame).
     pub fn q_values(&mut self, net: &Mlp, buf: &mut SingleBuffer, input: &[f32]) -> &[f32] {
-        debug_assert_eq!(net.n_outputs(), self.actions.n_actions());
-        self.turned.resize(input.len(), 0.0);
+        debug_assert_eq!(net.n_outputs(), self.mean.len());
         self.mean.fill(0.0);
-        for s in Symmetry::ALL {
-            s.apply_local(self.layout, input, &mut self.turned);
+        for (k, to) in self.actions.iter().enumerate() {
+            self.turns.apply(k, input, &mut self.turned);
             let q = net.forward_one(&self.turned, buf);
-            for (a, m) in self.mean.iter_mut().enumerate() {
-                *m += q[self.actions.apply(s, a)];
+            for (m, &a) in self.mean.iter_mut().zip(to) {
+                *m += q[a as usize];
             }
         }
         self.mean.iter_mut().for_each(|m| *m /= Symmetry::ALL.len() as f32);
@@ -109,13 +112,13 @@ impl SymmetricValues {
     }
 }
 
-/// Turns every transition of `batch` (local inputs of `layout`, actions named as
+/// Turns every transition of `batch` (local inputs of the layout `turns` tabulates, actions named as
 /// `actions` says) by a symmetry drawn from `rng`: its inputs before and after the move, its action
 /// and the actions valid after it. A turned transition is one the turned field would have given, so
 /// the learner sees each of its experiences in all eight orientations over training.
 pub fn turn_batch(
     batch: &mut Batch,
-    layout: LocalLayout,
+    turns: &LocalTurns,
     actions: ActionFrame,
     rng: &mut impl Rng,
     scratch: &mut Vec<f32>,
@@ -128,13 +131,14 @@ pub fn turn_batch(
     let n_actions = actions.n_actions();
     scratch.resize(dim.max(n_actions), 0.0);
     for i in 0..n {
-        let s = Symmetry::from_index(rng.random_range(0..Symmetry::ALL.len()));
+        let k = rng.random_range(0..Symmetry::ALL.len());
+        let s = Symmetry::ALL[k];
         if s == Symmetry::IDENTITY {
             continue;
         }
         for rows in [&mut batch.obs, &mut batch.next_obs] {
             let row = &mut rows[i * dim..(i + 1) * dim];
-            s.apply_local(layout, row, &mut scratch[..dim]);
+            turns.apply(k, row, &mut scratch[..dim]);
             row.copy_from_slice(&scratch[..dim]);
         }
         batch.actions[i] = actions.apply(s, batch.actions[i]);
@@ -213,7 +217,7 @@ mod tests {
             batch.next_valid.extend((0..frame.n_actions()).map(|a| (a + i) % 3 == 0));
         }
         let before = batch.clone();
-        turn_batch(&mut batch, r, frame, &mut rng, &mut Vec::new());
+        turn_batch(&mut batch, &LocalTurns::new(r), frame, &mut rng, &mut Vec::new());
         let mut seen = std::collections::HashSet::new();
         let mut turned = vec![0.0; dim];
         for i in 0..n {

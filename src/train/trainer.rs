@@ -21,6 +21,7 @@ use crate::agent::replay::{ReplayBuffer, Sample, Transition};
 use crate::agent::{Batch, Dqn, HighLearningKind, Recipe};
 use crate::error::Error;
 use crate::world::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
+use crate::world::symmetry::LocalTurns;
 use crate::world::{Cell, CellFrame, Grid};
 
 /// The learners of every level and what the loop keeps between moves.
@@ -54,8 +55,9 @@ pub(super) struct Parts {
     pub(super) recipe: Recipe,
     /// Whether the high levels also learn from virtual options (GDH-DQN with `hier.virtual_fraction`).
     pub(super) virtual_options: bool,
-    /// Whether replayed batches are turned by random symmetries (a local learner's `local.turned_replay`).
-    pub(super) turned_replay: bool,
+    /// How replayed batches are turned by random symmetries, when they are (a local learner's
+    /// `local.turned_replay`): the symmetries' action on the run's local inputs, tabulated.
+    pub(super) turns: Option<LocalTurns>,
     /// Each high level's action space, level 1 first.
     pub(super) spaces: Vec<SubgoalSpace>,
     /// The numbering of the per-cell figures (visits, goal estimates): by position over every field.
@@ -139,7 +141,7 @@ impl<'c> Trainer<'c> {
         let parts = Parts {
             recipe,
             virtual_options,
-            turned_replay: cfg.local.turns_replay(cfg.obs),
+            turns: cfg.local.turns_replay(cfg.obs).then(|| LocalTurns::new(cfg.sensing.layout())),
             spaces: spec.spaces.clone(),
             frame,
         };

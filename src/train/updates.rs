@@ -69,8 +69,8 @@ impl Trainer<'_> {
                 if self.parts.recipe.shaped { cfg.shape.bonus(&sample.obs, &sample.next, d.gamma) } else { 0.0 };
             s.batch.push(env, sample, sample.reward + bonus);
         }
-        if self.parts.turned_replay {
-            turn_batch(&mut s.batch, cfg.sensing.layout(), ActionFrame::Moves, &mut st.rng, &mut s.turn);
+        if let Some(turns) = &self.parts.turns {
+            turn_batch(&mut s.batch, turns, ActionFrame::Moves, &mut st.rng, &mut s.turn);
         }
     }
 
@@ -119,9 +119,9 @@ impl Trainer<'_> {
             }
         }
         if let Some(frame) = ActionFrame::of_space(&space)
-            && self.parts.turned_replay
+            && let Some(turns) = &self.parts.turns
         {
-            turn_batch(&mut s.batch, cfg.sensing.layout(), frame, &mut st.rng, &mut s.turn);
+            turn_batch(&mut s.batch, turns, frame, &mut st.rng, &mut s.turn);
         }
     }
 

@@ -105,11 +105,60 @@ impl Symmetry {
                 out[at + self.window_index(ring, b)] = input[at + b];
             }
         }
+        self.apply_goal(layout, input, out);
+    }
+
+    /// The goal's features of [`apply_local`](Self::apply_local): its offset and direction turned as
+    /// vectors, its distance kept.
+    fn apply_goal(self, layout: LocalLayout, input: &[f32], out: &mut [f32]) {
         let g0 = layout.goal_offset();
         let (g, o) = (&input[g0..], &mut out[g0..g0 + GOAL_FEATURES]);
         (o[0], o[1]) = self.apply_f32(g[0], g[1]);
         (o[2], o[3]) = self.apply_f32(g[2], g[3]);
         o[4] = g[4];
+    }
+}
+
+/// [`Symmetry::apply_local`] of every symmetry on one layout, tabulated: for each symmetry, the input
+/// each of the observation's cell and block inputs takes. Turning an observation is then one gather
+/// and the goal's few features, instead of a window index worked out per input; symmetric acting turns
+/// every observation eight times a decision, which made the index arithmetic an eighth of its time.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LocalTurns {
+    layout: LocalLayout,
+    /// `from[k][j]`: the input that output `j` (before the goal's features) takes under `Symmetry::ALL[k]`.
+    from: Vec<Vec<u32>>,
+}
+
+impl LocalTurns {
+    /// The table of `layout`, read off [`Symmetry::apply_local`] itself: each input set to its own
+    /// index, so that every output says where it came from.
+    pub fn new(layout: LocalLayout) -> Self {
+        let index: Vec<f32> = (0..layout.dim()).map(|i| i as f32).collect();
+        let mut out = vec![0.0; layout.dim()];
+        let from = Symmetry::ALL
+            .iter()
+            .map(|s| {
+                s.apply_local(layout, &index, &mut out);
+                out[..layout.goal_offset()].iter().map(|&i| i as u32).collect()
+            })
+            .collect();
+        Self { layout, from }
+    }
+
+    /// The layout the table is for.
+    pub fn layout(&self) -> LocalLayout {
+        self.layout
+    }
+
+    /// Writes into `out` the observation `input` seen under the symmetry `Symmetry::ALL[k]`: the same as
+    /// `Symmetry::ALL[k].apply_local(layout, input, out)`.
+    pub fn apply(&self, k: usize, input: &[f32], out: &mut [f32]) {
+        assert_eq!(input.len(), self.layout.dim(), "a local observation of {:?}", self.layout);
+        for (o, &i) in out.iter_mut().zip(&self.from[k]) {
+            *o = input[i as usize];
+        }
+        Symmetry::ALL[k].apply_goal(self.layout, input, out);
     }
 }
 
@@ -138,6 +187,29 @@ mod tests {
         assert_eq!(Symmetry::IDENTITY, Symmetry::ALL[0]);
         assert_eq!(Symmetry::ALL[1].apply(1, 0), (0, 1), "a quarter turn anticlockwise takes east to north");
         assert_eq!(Symmetry::ALL[4].apply(1, 2), (-1, 2), "the mirror flips x");
+    }
+
+    /// The table turns every observation as the symmetry does, on every layout, its goal included.
+    #[test]
+    fn tabulated_turns_are_the_symmetries() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for layout in [
+            LocalLayout::window(4),
+            LocalLayout { window: 3, scales: 1, trace: false },
+            LocalLayout { window: 4, scales: 2, trace: true },
+            LocalLayout { window: 2, scales: 3, trace: true },
+        ] {
+            let turns = LocalTurns::new(layout);
+            assert_eq!(turns.layout(), layout);
+            let input: Vec<f32> = (0..layout.dim()).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let (mut want, mut got) = (vec![0.0; layout.dim()], vec![f32::NAN; layout.dim()]);
+            for (k, s) in Symmetry::ALL.into_iter().enumerate() {
+                s.apply_local(layout, &input, &mut want);
+                turns.apply(k, &input, &mut got);
+                assert_eq!(got, want, "{layout:?} under {s:?}");
+            }
+        }
     }
 
     /// Turning a field, the rover, its trace and the goal together gives exactly the turned observation,
