@@ -34,11 +34,6 @@ impl Symmetry {
     /// The identity.
     pub const IDENTITY: Symmetry = Symmetry { turns: 0, mirror: false };
 
-    /// The symmetry of index `i` (0–7) in [`Symmetry::ALL`].
-    pub fn from_index(i: usize) -> Self {
-        Self::ALL[i % 8]
-    }
-
     /// Where the offset `(dx, dy)` goes.
     pub fn apply(self, dx: i32, dy: i32) -> (i32, i32) {
         let (mut x, mut y) = (dx, dy);
@@ -189,7 +184,8 @@ mod tests {
         assert_eq!(Symmetry::ALL[4].apply(1, 2), (-1, 2), "the mirror flips x");
     }
 
-    /// The table turns every observation as the symmetry does, on every layout, its goal included.
+    /// The table turns an observation as the symmetry does, its goal included, on layouts with and
+    /// without the trace and with zero to three rings; every output is written (none left NaN).
     #[test]
     fn tabulated_turns_are_the_symmetries() {
         use rand::{RngExt, SeedableRng};
