@@ -1,7 +1,8 @@
 //! Evaluates a saved policy and draws the map with each goal's outcome: `S` start, `#` obstacle,
-//! `o` success, `x` collision, `t` timeout.
+//! `o` success, `x` collision, `t` timeout. Given a second path, it records the failed episodes there
+//! for the viewer (named goals, as `marsnav record --goal X,Y` takes them), refusing a file that exists.
 //!
-//! `cargo run --release --example failures -- runs/gdh-dqn-one-hot-paper-10x10-s0`
+//! `cargo run --release --example failures -- runs/gdh-dqn-one-hot-paper-10x10-s0 [failures.rrd]`
 
 use marsnav::usecase::{EvalSpec, eval_policy, policy_terrain};
 use marsnav::world::Cell;
@@ -34,5 +35,41 @@ fn main() -> Result<(), marsnav::Error> {
         println!("{row}");
     }
     println!("success {:.1} %, SPL {:.3}", 100.0 * summary.eval.success_rate, summary.eval.spl);
+    let failed: Vec<Cell> = report.episodes.iter().filter(|e| e.outcome != Outcome::Success).map(|e| e.goal).collect();
+    if let (Some(file), false) = (std::env::args().nth(2), failed.is_empty()) {
+        record_failures(dir, terrain, failed, std::path::Path::new(&file))?;
+    }
     Ok(())
+}
+
+#[cfg(feature = "rerun")]
+fn record_failures(
+    dir: &std::path::Path,
+    terrain: marsnav::world::terrain::Terrain,
+    goals: Vec<Cell>,
+    file: &std::path::Path,
+) -> Result<(), marsnav::Error> {
+    use marsnav::output::recording::{Layout, Viewer, open};
+    use marsnav::usecase::{RecordSpec, record_policy};
+    if file.exists() {
+        return Err(marsnav::Error::Exists { path: file.into() });
+    }
+    let n = goals.len();
+    let spec =
+        RecordSpec { eval: EvalSpec { terrain: Some(terrain), ..EvalSpec::default() }, episodes: None, seed: 0, goals };
+    let rec = open(file, &Viewer::None, Layout::Episodes)?;
+    record_policy(dir, &spec, &rec)?;
+    let _ = rec.flush_blocking();
+    println!("{n} failed episodes recorded in {} (rerun {})", file.display(), file.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn record_failures(
+    _: &std::path::Path,
+    _: marsnav::world::terrain::Terrain,
+    _: Vec<Cell>,
+    _: &std::path::Path,
+) -> Result<(), marsnav::Error> {
+    Err(marsnav::Error::Config("recording needs the rerun feature (the default build)".into()))
 }

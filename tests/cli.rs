@@ -602,6 +602,23 @@ fn recordings_and_their_bad_input() {
     assert!(!o.status.success(), "an output folder that cannot be made is refused");
     let o = marsnav(&["transfer", "--policy", "r", "--out", "t"], d.path());
     assert!(o.status.success() && d.path().join("t/transfer.rrd").is_file(), "{}", stderr(&o));
+    // Goals named one by one, in order; a rock, a cell off the field, a cell not written X,Y and goals
+    // beside --episodes are refused in one line, before any file is made.
+    let named = ["record", "--planner", "astar", "--terrain", "paper-10x10", "--out", "g.rrd"];
+    let o = marsnav(&[&named[..], &["--goal", "9,9", "--goal", "0,5"]].concat(), d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 greedy episodes"), "{}", String::from_utf8_lossy(&o.stdout));
+    std::fs::remove_file(d.path().join("g.rrd")).unwrap();
+    for (goal, why) in [
+        ("8,0", "goal (8, 0) is a blocked cell"),
+        ("10,3", "goal (10, 3) lies off the 10×10 field"),
+        ("9", "'9' is not a cell: write it X,Y"),
+    ] {
+        assert_one_line_error(&marsnav(&[&named[..], &["--goal", goal]].concat(), d.path()), &[why]);
+        assert!(!d.path().join("g.rrd").exists(), "{goal}: nothing written");
+    }
+    let o = marsnav(&[&named[..], &["--goal", "9,9", "--episodes", "2"]].concat(), d.path());
+    assert_one_line_error(&o, &["--goal", "--episodes"]);
 }
 
 /// A suite runs every agent named on every set with the same goals, writes its table and report only

@@ -112,6 +112,7 @@ fn a_physics_recording_has_sim_time_and_recording_is_bounded() {
         eval: EvalSpec { terrain: None, env: marsnav::train::EnvKind::Physics, physics: PhysicsConfig::default() },
         episodes: Some(5),
         seed: 0,
+        goals: Vec::new(),
     };
     let report = record_policy(&d.path().join("run"), &spec, &rec).unwrap();
     drop(rec);
@@ -194,6 +195,7 @@ fn a_planner_recording_shows_what_was_sensed_and_the_plan() {
         },
         episodes: Some(3),
         seed: 0,
+        goals: Vec::new(),
     };
     let planner = marsnav::agent::planner::Planner::DstarLite;
     let report = marsnav::usecase::record_planner(planner, &Default::default(), &spec, &rec).unwrap();
@@ -207,6 +209,33 @@ fn a_planner_recording_shows_what_was_sensed_and_the_plan() {
     assert!(rows["/world/grid/plan"] >= moves, "{rows:#?}");
     let belief = rows["/world/grid/belief/free"];
     assert!((3..=moves + 3).contains(&belief) && rows["/world/grid/belief/blocked"] == belief);
+}
+
+/// Goals named one by one are recorded in their order, each checked against the field's goal set
+/// before anything is logged; naming goals and a number of episodes at once is refused.
+#[test]
+fn named_goals_are_recorded_in_their_order() {
+    use marsnav::world::Cell;
+    let d = tempfile::tempdir().unwrap();
+    let rec = open(&d.path().join("goals.rrd"), &Viewer::None, Layout::Episodes).unwrap();
+    let eval = EvalSpec {
+        terrain: Some(Terrain::bundled("paper-10x10").unwrap()),
+        env: marsnav::train::EnvKind::Grid,
+        physics: PhysicsConfig::default(),
+    };
+    let goals = vec![Cell::new(9, 9), Cell::new(0, 5), Cell::new(9, 9)];
+    let spec = RecordSpec { eval, episodes: None, seed: 0, goals: goals.clone() };
+    let planner = marsnav::agent::planner::Planner::Astar;
+    let report = marsnav::usecase::record_planner(planner, &Default::default(), &spec, &rec).unwrap();
+    assert_eq!(report.episodes.iter().map(|e| e.goal).collect::<Vec<_>>(), goals);
+    assert_eq!(report.stats.success_rate, 1.0, "A* on the true map reaches each");
+    // (8, 0) is a rock on the bottom row, east of the start.
+    let bad = RecordSpec { goals: vec![Cell::new(9, 9), Cell::new(8, 0)], ..spec.clone() };
+    let e = marsnav::usecase::record_planner(planner, &Default::default(), &bad, &rec).unwrap_err().to_string();
+    assert!(e.contains("goal (8, 0) is a blocked cell"), "{e}");
+    let both = RecordSpec { episodes: Some(2), ..spec };
+    let e = marsnav::usecase::record_planner(planner, &Default::default(), &both, &rec).unwrap_err().to_string();
+    assert!(e.contains("not both"), "{e}");
 }
 
 /// A hierarchy with far subgoals, observing coarse rings and its trace: the recording shows the rings'

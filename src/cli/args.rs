@@ -246,6 +246,10 @@ pub(super) struct RecordArgs {
     /// Seed of the goal draw of --episodes
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,
+    /// Record the episode to this goal, X,Y (column, row from the south-west corner; repeatable, run in
+    /// order) instead of a draw: a goal an evaluation's --per-episode report names
+    #[arg(long = "goal", value_name = "X,Y", conflicts_with = "episodes")]
+    pub(super) goals: Vec<marsnav::world::Cell>,
     /// The recording to write, FILE.rrd [default: record-ENV.rrd in the run folder, record-ENV-TERRAIN.rrd
     /// for another terrain]
     #[arg(long)]

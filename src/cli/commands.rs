@@ -314,7 +314,12 @@ pub(super) fn record(a: RecordArgs) -> Result<()> {
     use marsnav::output::recording::{Layout, open};
     use marsnav::usecase::{RecordSpec, record_planner, record_policy};
     let cfg = a.settings.config_for("record", a.target.planner.is_some())?;
-    let spec = RecordSpec { eval: a.target.eval_spec(&cfg)?, episodes: a.episodes.map(|n| n as usize), seed: a.seed };
+    let spec = RecordSpec {
+        eval: a.target.eval_spec(&cfg)?,
+        episodes: a.episodes.map(|n| n as usize),
+        seed: a.seed,
+        goals: a.goals.clone(),
+    };
     let env = spec.eval.env;
     let out = match (&a.out, &a.target.policy, &a.target.planner) {
         (Some(out), _, _) => out.clone(),

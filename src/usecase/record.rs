@@ -10,6 +10,7 @@ use crate::agent::planner::Planner;
 use crate::error::Error;
 use crate::output::recording::{EpisodeLogger, log_terrain};
 use crate::train::{EvalReport, evaluate_with};
+use crate::world::Cell;
 use crate::world::env::ObsEncoding;
 use crate::world::env::Task;
 use crate::world::env::draw_goals;
@@ -24,6 +25,24 @@ pub struct RecordSpec {
     pub episodes: Option<usize>,
     /// Seed of that draw.
     pub seed: u64,
+    /// Goals named one by one, recorded in this order instead of a draw (empty: `episodes` draws
+    /// them): the goal of an episode an evaluation reported, to watch what happened on it. Each must
+    /// be in the field's goal set.
+    pub goals: Vec<Cell>,
+}
+
+impl RecordSpec {
+    /// The goals to record on `task`: the named ones, each checked ([`Task::check_goal`]), or the
+    /// draw of `episodes`.
+    pub fn goals_on(&self, task: &Task) -> Result<Vec<Cell>, Error> {
+        if self.goals.is_empty() {
+            return draw_goals(&task.goals, self.episodes, self.seed);
+        }
+        if self.episodes.is_some() {
+            return Err(Error::Config("name goals or a number of episodes to draw, not both".into()));
+        }
+        self.goals.iter().map(|&g| task.check_goal(g)).collect()
+    }
 }
 
 /// Records greedy episodes of the saved policy `policy` into `rec` (`marsnav record`); returns their
@@ -33,7 +52,7 @@ pub fn record_policy(policy: &Path, spec: &RecordSpec, rec: &RecordingStream) ->
     let terrain = env.task().terrain.clone();
     let physics = &spec.eval.physics;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
-    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed)?;
+    let goals = spec.goals_on(env.task())?;
     let prefix = env.kind().name();
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover)
         .numbered()
@@ -55,7 +74,7 @@ pub fn record_planner(
     let physics = &spec.eval.physics;
     let mut env = make_env(spec.eval.env, terrain.clone(), physics, ObsEncoding::default(), sensing, 0)?;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
-    let goals = draw_goals(&env.task().goals, spec.episodes, spec.seed)?;
+    let goals = spec.goals_on(env.task())?;
     let prefix = env.kind().name();
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover).numbered();
     evaluate_with(&mut *env, planner.policy().as_mut(), Some(&goals), Some(&mut logger))

@@ -42,6 +42,19 @@ impl Cell {
     }
 }
 
+/// A cell written `X,Y` (column, row), as the command line takes one.
+impl std::str::FromStr for Cell {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad =
+            || format!("'{s}' is not a cell: write it X,Y, its column from the west edge and its row from the south");
+        let (x, y) = s.trim().trim_start_matches('(').trim_end_matches(')').split_once(',').ok_or_else(bad)?;
+        let (x, y) = (x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?);
+        Ok(Self { x, y })
+    }
+}
+
 impl std::fmt::Display for Cell {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "({}, {})", self.x, self.y)
@@ -259,6 +272,18 @@ mod tests {
     /// 3 × 2, blocked (1, 0): south row `.#.`, north row `...`.
     fn small() -> Grid {
         Grid::new(3, 2, vec![false, true, false, false, false, false])
+    }
+
+    #[test]
+    fn a_cell_reads_as_written() {
+        for text in ["29,19", " 29, 19 ", "(29, 19)"] {
+            assert_eq!(text.parse::<Cell>(), Ok(Cell::new(29, 19)), "{text:?}");
+        }
+        assert_eq!(Cell::new(29, 19).to_string().parse::<Cell>(), Ok(Cell::new(29, 19)), "Display reads back");
+        for bad in ["29", "29,", "-1,3", "a,b", "3,4,5", "70000,1"] {
+            let e = bad.parse::<Cell>().unwrap_err();
+            assert!(e.contains(bad) && e.contains("X,Y"), "{bad:?}: {e}");
+        }
     }
 
     #[test]

@@ -96,13 +96,27 @@ impl Task {
     pub fn choose_goal(&self, fixed: Option<Cell>, rng: &mut impl rand::Rng) -> Result<Cell, Error> {
         use rand::RngExt;
         match fixed {
-            Some(g) if self.shortest_path(g).is_some() && g != self.terrain.start => Ok(g),
-            Some(g) => Err(Error::Terrain {
-                name: self.terrain.name.clone(),
-                reason: format!("goal {g} is not a free cell reachable from the start"),
-            }),
+            Some(g) => self.check_goal(g),
             None => Ok(self.goals[rng.random_range(0..self.goals.len())]),
         }
+    }
+
+    /// `goal` when it is in the goal set, else the error that says why not: off the field, a blocked
+    /// cell, the start, or a free cell the start cannot reach.
+    pub fn check_goal(&self, goal: Cell) -> Result<Cell, Error> {
+        let g = &self.terrain.grid;
+        let why = if !g.contains(goal) {
+            format!("goal {goal} lies off the {}×{} field", g.width(), g.height())
+        } else if g.is_blocked(goal) {
+            format!("goal {goal} is a blocked cell")
+        } else if goal == self.terrain.start {
+            format!("goal {goal} is the start")
+        } else if self.shortest_path(goal).is_none() {
+            format!("goal {goal} is a free cell the start cannot reach")
+        } else {
+            return Ok(goal);
+        };
+        Err(Error::Terrain { name: self.terrain.name.clone(), reason: why })
     }
 
     /// Where an episode towards `goal` starts: the task's start, or `fixed` when it is a free cell
@@ -163,5 +177,34 @@ impl Task {
         out[1] = obs.agent.y as f32 * sy - 1.0;
         out[2] = obs.goal.x as f32 * sx - 1.0;
         out[3] = obs.goal.y as f32 * sy - 1.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+
+    use super::*;
+    use crate::world::terrain::parse_ascii;
+
+    /// A named goal is taken when it is in the goal set, and otherwise refused with the reason.
+    #[test]
+    fn a_named_goal_is_checked_with_its_reason() {
+        // North row first: (1, 1) is blocked, and (3, 2) is free but walled off by (2, 2) and (3, 1).
+        let terrain = parse_ascii("..#.\n.#.#\nS..#\n", "t").unwrap();
+        let task = Task::new(terrain).unwrap();
+        assert_eq!(task.check_goal(Cell::new(0, 2)).unwrap(), Cell::new(0, 2));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        assert_eq!(task.choose_goal(Some(Cell::new(2, 0)), &mut rng).unwrap(), Cell::new(2, 0));
+        for (goal, why) in [
+            (Cell::new(4, 0), "lies off the 4×3 field"),
+            (Cell::new(1, 1), "is a blocked cell"),
+            (Cell::new(0, 0), "is the start"),
+            (Cell::new(3, 2), "is a free cell the start cannot reach"),
+        ] {
+            let e = task.check_goal(goal).unwrap_err().to_string();
+            assert!(e.contains(&format!("goal {goal} {why}")), "{goal}: {e}");
+            assert!(task.choose_goal(Some(goal), &mut rng).is_err());
+        }
     }
 }
