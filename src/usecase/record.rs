@@ -49,10 +49,11 @@ impl RecordSpec {
 /// evaluation.
 pub fn record_policy(policy: &Path, spec: &RecordSpec, rec: &RecordingStream) -> Result<EvalReport, Error> {
     let (ckpt, mut env) = load_for(policy, &spec.eval)?;
+    // Named goals are checked before anything reaches the recording (or a viewer).
+    let goals = spec.goals_on(env.task())?;
     let terrain = env.task().terrain.clone();
     let physics = &spec.eval.physics;
     log_terrain(rec, &terrain, physics.raster.hazard_height)?;
-    let goals = spec.goals_on(env.task())?;
     let prefix = env.kind().name();
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover)
         .numbered()
@@ -73,8 +74,8 @@ pub fn record_planner(
     let terrain = spec.eval.terrain.clone().ok_or_else(|| Error::Config("a planner needs --terrain".into()))?;
     let physics = &spec.eval.physics;
     let mut env = make_env(spec.eval.env, terrain.clone(), physics, ObsEncoding::default(), sensing, 0)?;
-    log_terrain(rec, &terrain, physics.raster.hazard_height)?;
     let goals = spec.goals_on(env.task())?;
+    log_terrain(rec, &terrain, physics.raster.hazard_height)?;
     let prefix = env.kind().name();
     let mut logger = EpisodeLogger::new(rec.clone(), prefix, terrain.cell_size, physics.rover).numbered();
     evaluate_with(&mut *env, planner.policy().as_mut(), Some(&goals), Some(&mut logger))
