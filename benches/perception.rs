@@ -10,7 +10,7 @@ mod adam;
 use adam::bench_adam_step;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use marsnav::agent::DqnConfig;
-use marsnav::agent::nn::{Mlp, argmax};
+use marsnav::agent::nn::{Mlp, Propagation, PropagationConfig, PropagationSpec, Targets, argmax};
 use marsnav::agent::symmetric::{ActionFrame, SymmetricValues};
 use marsnav::train::{Algo, Quiet, TrainConfig, train};
 use marsnav::world::Cell;
@@ -86,6 +86,22 @@ fn sense_encode_act(c: &mut Criterion) {
             let view = View::capture(&belief, black_box(at), far);
             write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut z);
             argmax(high_sym.q_values(&high, &mut high_buf, &z))
+        })
+    });
+    // The same with a value-propagation head (`high.propagation.enabled`): 15 × 15 nodes relaxed per pass.
+    let spec = PropagationSpec {
+        layout: far,
+        distance: GoalDistance::Capped,
+        targets: Targets::Subgoals { radius: far.window, scales: far.scales },
+    };
+    let headed = high.clone().with_head(Propagation::new(spec), &PropagationConfig::default());
+    let mut headed_buf = headed.single_buffer();
+    let name = format!("far high level {:?} with value propagation: the same", headed.sizes());
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), far);
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut z);
+            argmax(high_sym.q_values(&headed, &mut headed_buf, &z))
         })
     });
     // The same as one batch of eight rows, one matrix product per layer: measured slower (the dense

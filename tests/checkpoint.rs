@@ -6,7 +6,7 @@ use marsnav::agent::Checkpoint;
 use marsnav::train::Quiet;
 use marsnav::train::TrainConfig;
 use marsnav::usecase::{EvalSpec, RunSpec, eval_policy, train_to_dir};
-use marsnav::world::terrain::Terrain;
+use marsnav::world::terrain::{GenSpec, Terrain};
 
 fn trained(dir: &std::path::Path) -> marsnav::output::Summary {
     let spec = RunSpec {
@@ -213,4 +213,31 @@ fn stopping_several_seeds_keeps_what_ran() {
     let again = marsnav::usecase::resume_seeds(d.path(), None, 2, &quiet, &go).unwrap();
     assert_eq!(again.per_seed, done.per_seed);
     assert_eq!(std::fs::read(d.path().join("seed-8/policy/model.safetensors")).unwrap(), before);
+}
+
+/// A policy whose levels carry value-propagation heads (the far recipe's settings on a small field)
+/// loads with its heads, learned away from their start, and evaluates as it did in training.
+#[test]
+fn a_policy_with_value_propagation_heads_evaluates_as_it_did_in_training() {
+    let d = tempfile::tempdir().unwrap();
+    let mut cfg =
+        TrainConfig::from_toml(&std::fs::read_to_string("configs/far-subgoals.toml").unwrap(), "far").unwrap();
+    let sets = ["episodes=40", "eval_every=40", "dqn.propagation.enabled=true", "high.propagation.enabled=true"];
+    for set in sets {
+        cfg.set(set).unwrap();
+    }
+    let spec = RunSpec {
+        terrain: GenSpec::parse("gen:gusev:12x12:0").unwrap().unwrap().terrain(&Default::default()).unwrap(),
+        config: cfg.resolve().unwrap(),
+        out: d.path().to_path_buf(),
+    };
+    let (summary, _) = train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let (e, _) = eval_policy(d.path(), &EvalSpec::default()).unwrap();
+    assert_eq!(e.eval, summary.eval);
+    let c = Checkpoint::load(d.path()).unwrap();
+    for net in std::iter::once(&c.net).chain(&c.high) {
+        let head = net.head().expect("each level keeps its head");
+        assert_eq!(head.side(), 15, "nodes of 3 cells to the second ring's 22");
+        assert_ne!(net.head_params()[..3], [0.0; 3], "the costs learned: {:?}", net.head_params());
+    }
 }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::agent::nn::AdamConfig;
+use crate::agent::nn::{AdamConfig, PropagationConfig};
 use crate::error::Error;
 
 /// Largest accepted hidden-layer width, batch and replay capacity: beyond them a typo would exhaust memory.
@@ -69,6 +69,10 @@ pub struct DqnConfig {
     /// unlearn it. Off for the moves by default (their one-hot inputs keep them in range; with
     /// coordinates they run away), on for the high levels.
     pub clip_targets: bool,
+    /// A value-propagation head on the Q-network ([`Propagation`](crate::agent::nn::Propagation)):
+    /// a learned cost per block of the local observation's coarse rings, the goal's value propagated
+    /// over them, and each action's Q-value raised by how much nearer the goal its target lies.
+    pub propagation: PropagationConfig,
 }
 
 impl Default for DqnConfig {
@@ -97,6 +101,7 @@ impl Default for DqnConfig {
             safe_exploration: true,
             collision_q_threshold: -0.5,
             clip_targets: false,
+            propagation: PropagationConfig::default(),
         }
     }
 }
@@ -134,6 +139,7 @@ impl DqnConfig {
         if !(0.0..=1.0).contains(&self.gamma) {
             return bad(format!("dqn.gamma must lie in [0, 1], got {}", self.gamma));
         }
+        self.propagation.validate_as(section)?;
         if !(self.adam.lr > 0.0 && self.adam.lr.is_finite()) {
             return bad(format!("dqn.adam.lr must be a positive finite number, got {}", self.adam.lr));
         }

@@ -138,7 +138,13 @@ impl Dqn {
         let mut sizes = vec![obs_dim];
         sizes.extend(&cfg.hidden);
         sizes.push(n_actions);
-        let online = Mlp::new(&sizes, rng);
+        Self::with_network(cfg, Mlp::new(&sizes, rng))
+    }
+
+    /// A learner whose online network starts as `online` (e.g. [`Mlp::with_head`]'s); the target
+    /// network starts as its copy.
+    pub fn with_network(cfg: &DqnConfig, online: Mlp) -> Self {
+        let (obs_dim, n_actions) = (online.n_inputs(), online.n_outputs());
         let target = online.clone();
         let b = cfg.batch_size;
         Self {

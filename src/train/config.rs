@@ -249,6 +249,24 @@ impl TrainConfig {
                 self.obs, self.sensing.scales
             )));
         }
+        for (name, on) in [("dqn", self.dqn.propagation.enabled), ("high", self.high.propagation.enabled)] {
+            let high = name == "high";
+            let on = on && (!high || self.algo.is_hierarchical());
+            if on && (self.obs != ObsEncoding::Local || self.sensing.scales == 0) {
+                return Err(Error::Config(format!(
+                    "{name}.propagation reads the local observation's coarse rings: train with --obs local \
+                     and --set sensing.scales=1 (to 3); this run has obs {} and sensing.scales {}",
+                    self.obs, self.sensing.scales
+                )));
+            }
+            if on && high && self.hier.action_space == crate::agent::hierarchy::ActionSpace::Map {
+                return Err(Error::Config(
+                    "high.propagation aims subgoals in the rover's frame: set hier.action_space to \
+                     \"window\" or \"rings\", not \"map\""
+                        .into(),
+                ));
+            }
+        }
         self.practice.validate()?;
         self.sensing.validate()?;
         self.physics.raster.validate(crate::world::terrain::CELL_SIZE_M)?;
@@ -296,6 +314,10 @@ mod tests {
         assert!(cfg.set("hier.interrupt_margin=2").unwrap_err().to_string().contains("hier.interrupt_margin"));
         let err = cfg.set("hier.far_reached=near").unwrap_err().to_string();
         assert!(err.contains("far_reached") && err.contains("cell") && err.contains("block"), "{err}");
+        let err = cfg.set("dqn.propagation.enabled=true").unwrap_err().to_string();
+        assert!(err.contains("dqn.propagation") && err.contains("sensing.scales"), "{err}");
+        let err = cfg.set("high.propagation.readout=nan").unwrap_err().to_string();
+        assert!(err.contains("high.propagation"), "{err}");
         cfg.set("hier.move_hindsight=episode").unwrap();
         assert_eq!(cfg.hier.move_hindsight, crate::agent::hierarchy::MoveHindsight::Episode);
     }

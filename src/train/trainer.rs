@@ -16,7 +16,7 @@ use crate::agent::hierarchy::{
     EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep, SubgoalSpace,
     greedy_policy,
 };
-use crate::agent::nn::Mlp;
+use crate::agent::nn::{Mlp, Propagation, PropagationSpec, Targets};
 use crate::agent::replay::{ReplayBuffer, Sample, Transition};
 use crate::agent::{Batch, Dqn, HighLearningKind, Recipe};
 use crate::error::Error;
@@ -127,11 +127,30 @@ impl<'c> Trainer<'c> {
                 HighLearningKind::Plain => HighLearning::Plain { top: level == spec.levels - 1 },
             })
             .collect();
+        let head = |on: bool, targets: Targets| {
+            on.then(|| {
+                let distance = cfg.sensing.goal_distance;
+                Propagation::new(PropagationSpec { layout: cfg.sensing.layout(), distance, targets })
+            })
+        };
         let low = Dqn::new(&cfg.dqn, obs_dim, env.n_actions(), &mut rng);
+        let low = match head(cfg.dqn.propagation.enabled, Targets::Moves) {
+            Some(h) => Dqn::with_network(&cfg.dqn, low.network().clone().with_head(h, &cfg.dqn.propagation)),
+            None => low,
+        };
         let (lo, hi) = low_value_range(cfg, recipe, env.largest_task());
         let mut agents = vec![if cfg.dqn.clip_targets { low.with_value_range(lo, hi) } else { low }];
         for (level, how) in (1..spec.levels).zip(&learning) {
             let agent = Dqn::new(&cfg.high, obs_dim, spec.space(level).n_actions(), &mut rng);
+            let targets = match *spec.space(level) {
+                SubgoalSpace::Window { radius, .. } => Some(Targets::Subgoals { radius, scales: 0 }),
+                SubgoalSpace::Rings { radius, scales, .. } => Some(Targets::Subgoals { radius, scales }),
+                SubgoalSpace::Map { .. } => None,
+            };
+            let agent = match targets.and_then(|t| head(cfg.high.propagation.enabled, t)) {
+                Some(h) => Dqn::with_network(&cfg.high, agent.network().clone().with_head(h, &cfg.high.propagation)),
+                None => agent,
+            };
             let (lo, hi) = how.value_range(cfg.high.gamma);
             agents.push(if cfg.high.clip_targets { agent.with_value_range(lo, hi) } else { agent });
         }

@@ -1,6 +1,9 @@
 //! Weights as safetensors, in the key layout of PyTorch's `nn.Sequential(Linear, ReLU, …, Linear)`:
 //! layer `i` is stored as `"{2i}.weight"` (`[out × in]`) and `"{2i}.bias"` (`[out]`), so that
-//! `model.load_state_dict(safetensors.torch.load_file(path))` loads it into the same architecture.
+//! `model.load_state_dict(safetensors.torch.load_file(path))` loads it into the same architecture. A
+//! network with a value-propagation head also holds `"propagation"` (its parameters) and names the
+//! head's spec in the file's metadata, so the file alone rebuilds it (in PyTorch, load such a file with
+//! `strict=False`: the head is not a layer there).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -8,7 +11,11 @@ use std::path::Path;
 use safetensors::{Dtype, SafeTensors, tensor::TensorView};
 
 use super::mlp::Mlp;
+use super::propagation::{Propagation, PropagationConfig, PropagationSpec};
 use crate::error::{Error, io_error};
+
+/// The name of a value-propagation head's tensor and of its spec in the metadata.
+const HEAD_TENSOR: &str = "propagation";
 
 /// Writes the network's weights to `path`.
 pub fn save_safetensors(net: &Mlp, path: &Path) -> Result<(), Error> {
@@ -26,6 +33,12 @@ pub fn save_safetensors(net: &Mlp, path: &Path) -> Result<(), Error> {
         owned.push((format!("{}.weight", 2 * i), vec![n_out, n_in], wt));
         owned.push((format!("{}.bias", 2 * i), vec![n_out], b.iter().flat_map(|v| v.to_le_bytes()).collect()));
     }
+    let mut meta = HashMap::from([("sizes".to_string(), format!("{:?}", net.sizes()))]);
+    if let Some(head) = net.head() {
+        let p = net.head_params();
+        owned.push((HEAD_TENSOR.into(), vec![p.len()], p.iter().flat_map(|v| v.to_le_bytes()).collect()));
+        meta.insert(HEAD_TENSOR.into(), serde_json::to_string(&head.spec()).expect("a spec serialises"));
+    }
     let views = owned
         .iter()
         .map(|(name, shape, data)| {
@@ -33,7 +46,7 @@ pub fn save_safetensors(net: &Mlp, path: &Path) -> Result<(), Error> {
             (name.clone(), view)
         })
         .collect::<Vec<_>>();
-    let meta = HashMap::from([("sizes".to_string(), format!("{:?}", net.sizes()))]);
+
     let bytes = safetensors::serialize(views, Some(meta))
         .map_err(|e| Error::Checkpoint { path: path.into(), reason: e.to_string() })?;
     crate::durable::write(path, &bytes)
@@ -58,7 +71,30 @@ pub fn safetensors_from_bytes(bytes: &[u8], sizes: &[usize], path: &Path) -> Res
     }
     // The initial weights are overwritten below; the seed only fills them meanwhile.
     let mut net = Mlp::new(sizes, &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0));
-    let expected = 2 * net.n_layers();
+    let head = match st_metadata(bytes).and_then(|m| m.get(HEAD_TENSOR).cloned()) {
+        Some(text) => {
+            let spec: PropagationSpec =
+                serde_json::from_str(&text).map_err(|e| bad(format!("the propagation head's spec: {e}")))?;
+            if spec.layout.scales == 0 || spec.layout.dim() != sizes[0] {
+                return Err(bad(format!(
+                    "the propagation head reads {} inputs, the network {}",
+                    spec.layout.dim(),
+                    sizes[0]
+                )));
+            }
+            let head = Propagation::new(spec);
+            if head.n_actions() != *sizes.last().expect("sizes") {
+                return Err(bad(format!(
+                    "the propagation head aims {} actions, the network has {}",
+                    head.n_actions(),
+                    sizes.last().expect("sizes")
+                )));
+            }
+            Some(head)
+        }
+        None => None,
+    };
+    let expected = 2 * net.n_layers() + head.is_some() as usize;
     if st.len() != expected {
         return Err(bad(format!("{} tensors, expected {expected} for layer sizes {sizes:?}", st.len())));
     }
@@ -96,7 +132,24 @@ pub fn safetensors_from_bytes(bytes: &[u8], sizes: &[usize], path: &Path) -> Res
         }
         bias.copy_from_slice(&b);
     }
+    if let Some(head) = head {
+        let n = head.n_params();
+        net = net.with_head(head, &PropagationConfig::default());
+        let t = st.tensor(HEAD_TENSOR).map_err(|_| bad(format!("tensor {HEAD_TENSOR} is missing")))?;
+        let values: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        if t.dtype() != Dtype::F32 || t.shape() != [n] || values.iter().any(|v| !v.is_finite()) {
+            return Err(bad(format!("tensor {HEAD_TENSOR} is not {n} finite F32 values")));
+        }
+        let at = net.n_params() - n;
+        net.params_mut()[at..].copy_from_slice(&values);
+    }
     Ok(net)
+}
+
+/// The metadata of a safetensors file's header.
+fn st_metadata(bytes: &[u8]) -> Option<HashMap<String, String>> {
+    let (_, meta) = SafeTensors::read_metadata(bytes).ok()?;
+    meta.metadata().clone()
 }
 
 #[cfg(test)]
@@ -115,5 +168,26 @@ mod tests {
         assert!(err.contains("0.weight") && err.contains("[8, 4]") && err.contains("[9, 4]"), "{err}");
         let err = load_safetensors(&path, &[4, 8, 8, 3]).unwrap_err().to_string();
         assert!(err.contains("expected 6"), "{err}");
+    }
+
+    #[test]
+    fn a_value_propagation_head_round_trips_with_its_spec() {
+        use crate::agent::nn::{Propagation, PropagationConfig, PropagationSpec, Targets};
+        use crate::world::sensing::{GoalDistance, LocalLayout};
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("h.safetensors");
+        let layout = LocalLayout { window: 4, scales: 2, trace: true };
+        let spec = PropagationSpec { layout, distance: GoalDistance::Capped, targets: Targets::Moves };
+        let mut net = Mlp::new(&[layout.dim(), 8, 4], &mut rand_chacha::ChaCha8Rng::seed_from_u64(4))
+            .with_head(Propagation::new(spec), &PropagationConfig::default());
+        let at = net.n_params() - 5;
+        net.params_mut()[at..].copy_from_slice(&[1.5, 0.25, -0.5, 0.1, 0.75]);
+        save_safetensors(&net, &path).unwrap();
+        let back = load_safetensors(&path, &[layout.dim(), 8, 4]).unwrap();
+        assert_eq!(back, net);
+        assert_eq!(back.head().unwrap().spec(), spec);
+        // The head's spec must fit the network it is stored with.
+        let err = load_safetensors(&path, &[layout.dim() + 1, 8, 4]).unwrap_err().to_string();
+        assert!(err.contains("propagation head reads"), "{err}");
     }
 }

@@ -2,6 +2,8 @@
 
 use rand::RngExt;
 
+use super::propagation::{Propagation, PropagationBuffer, PropagationConfig};
+
 /// Output block width of [`Mlp::forward_one`]: four 512-bit registers of accumulators.
 const CHUNK: usize = 64;
 
@@ -16,12 +18,19 @@ struct Layer {
     b: usize,
 }
 
-/// A multi-layer perceptron with ReLU on every hidden layer and a linear output.
+/// A multi-layer perceptron with ReLU on every hidden layer and a linear output, and optionally a
+/// value-propagation head beside its layers ([`Propagation`]) whose readout adds to the outputs, its
+/// few parameters after the layers' in the same flat vector (so optimiser, target updates and
+/// gradient clipping treat them as any other).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Mlp {
     sizes: Vec<usize>,
     layers: Vec<Layer>,
     params: Vec<f32>,
+    /// Written always (a training state's encoding is not self-describing); `policy.json` never
+    /// holds a network, and a safetensors file names the head in its metadata.
+    #[serde(default)]
+    head: Option<Propagation>,
 }
 
 /// Gradients of every parameter, in the layout of [`Mlp::params`].
@@ -38,6 +47,7 @@ pub struct Workspace {
     delta: [Vec<f32>; 2],
     /// Non-zero masks of one input row (sparse first layer).
     masks: Vec<u64>,
+    head: PropagationBuffer,
 }
 
 /// Reusable buffers for one observation (acting), sized for the widest layer.
@@ -47,6 +57,7 @@ pub struct SingleBuffer {
     b: Vec<f32>,
     /// Bit masks of the non-zero entries of `a` (see [`nonzero_masks`]).
     nonzero: Vec<u64>,
+    head: PropagationBuffer,
 }
 
 impl Mlp {
@@ -72,7 +83,38 @@ impl Mlp {
                 *p = rng.random_range(-bound..bound);
             }
         }
-        Self { sizes: sizes.to_vec(), layers, params }
+        Self { sizes: sizes.to_vec(), layers, params, head: None }
+    }
+
+    /// The network with value-propagation head `head` beside its layers, its parameters at the start
+    /// `start` gives ([`Propagation::initial_params`]).
+    ///
+    /// # Panics
+    /// If the head aims at another number of actions than the network has outputs, or reads more
+    /// inputs than it has (programming errors: the trainer builds both from one configuration).
+    pub fn with_head(mut self, head: Propagation, start: &PropagationConfig) -> Self {
+        assert!(self.head.is_none(), "one head a network");
+        assert_eq!(head.n_actions(), self.n_outputs(), "the head's actions are the network's outputs");
+        assert_eq!(head.spec().layout.dim(), self.n_inputs(), "the head reads the network's inputs");
+        self.params.extend(head.initial_params(start));
+        self.head = Some(head);
+        self
+    }
+
+    /// Its value-propagation head, if it has one.
+    pub fn head(&self) -> Option<&Propagation> {
+        self.head.as_ref()
+    }
+
+    /// The head's parameters (empty without one): a cost weight per channel, the cost's bias, the
+    /// readout's scale.
+    pub fn head_params(&self) -> &[f32] {
+        &self.params[self.layers_len()..]
+    }
+
+    /// Parameters of the layers alone.
+    fn layers_len(&self) -> usize {
+        self.layers.last().map_or(0, |l| l.b + l.n_out)
     }
 
     /// Layer widths, input first.
@@ -141,13 +183,19 @@ impl Mlp {
             acts: self.layers.iter().map(|l| vec![0.0; capacity * l.n_out]).collect(),
             delta: [vec![0.0; capacity * widest], vec![0.0; capacity * widest]],
             masks: Vec::with_capacity(self.sizes[0].div_ceil(64)),
+            head: self.head.as_ref().map(Propagation::buffer).unwrap_or_default(),
         }
     }
 
     /// Buffers for [`Mlp::forward_one`].
     pub fn single_buffer(&self) -> SingleBuffer {
         let widest = *self.sizes.iter().max().expect("sizes");
-        SingleBuffer { a: vec![0.0; widest], b: vec![0.0; widest], nonzero: Vec::with_capacity(widest.div_ceil(64)) }
+        SingleBuffer {
+            a: vec![0.0; widest],
+            b: vec![0.0; widest],
+            nonzero: Vec::with_capacity(widest.div_ceil(64)),
+            head: self.head.as_ref().map(Propagation::buffer).unwrap_or_default(),
+        }
     }
 
     /// Copies the parameters of `other` (a hard target-network update).
@@ -170,7 +218,7 @@ impl Mlp {
     /// that ReLU zeroed: about half of every hidden layer, so about half the work of a dense product.
     pub fn forward_one<'b>(&self, x: &[f32], buf: &'b mut SingleBuffer) -> &'b [f32] {
         debug_assert_eq!(x.len(), self.n_inputs());
-        let SingleBuffer { a, b, nonzero } = buf;
+        let SingleBuffer { a, b, nonzero, head } = buf;
         a[..x.len()].copy_from_slice(x);
         let last = self.layers.len() - 1;
         for (i, l) in self.layers.iter().enumerate() {
@@ -184,7 +232,11 @@ impl Mlp {
             }
             std::mem::swap(a, b);
         }
-        &a[..self.n_outputs()]
+        let q = &mut a[..self.n_outputs()];
+        if let Some(h) = &self.head {
+            h.add(self.head_params(), x, q, head);
+        }
+        q
     }
 
     /// Forward pass of `batch` rows of `x` (`[batch × n_inputs]`, row-major). Returns the outputs
@@ -217,17 +269,32 @@ impl Mlp {
                 }
             }
         }
-        &ws.acts[last][..batch * self.n_outputs()]
+        let (n_in, n_out) = (self.n_inputs(), self.n_outputs());
+        if let Some(h) = &self.head {
+            let params = &self.params[self.layers_len()..];
+            for (q, xr) in ws.acts[last][..batch * n_out].chunks_exact_mut(n_out).zip(x.chunks_exact(n_in)) {
+                h.add(params, xr, q, &mut ws.head);
+            }
+        }
+        &ws.acts[last][..batch * n_out]
     }
 
     /// Backward pass after [`Mlp::forward`] on the same `x` and `batch`: given ∂L/∂output
     /// (`[batch × n_outputs]`), writes ∂L/∂θ into `grads` (overwriting it).
     pub fn backward(&self, x: &[f32], batch: usize, ws: &mut Workspace, d_out: &[f32], grads: &mut Grads) {
         assert_eq!(d_out.len(), batch * self.n_outputs(), "output gradient is not [batch × outputs]");
-        let Workspace { acts, delta, masks, .. } = ws;
+        let Workspace { acts, delta, masks, head, .. } = ws;
         let [d_cur, d_prev] = delta;
         d_cur[..d_out.len()].copy_from_slice(d_out);
         let g = &mut grads.0;
+        if let Some(h) = &self.head {
+            let at = self.layers_len();
+            let (n_in, n_out) = (self.n_inputs(), self.n_outputs());
+            g[at..].fill(0.0);
+            for (dq, xr) in d_out.chunks_exact(n_out).zip(x.chunks_exact(n_in)) {
+                h.backward(&self.params[at..], xr, dq, &mut g[at..], head);
+            }
+        }
         for i in (0..self.layers.len()).rev() {
             let l = self.layers[i];
             let input: &[f32] = if i == 0 { x } else { &acts[i - 1][..batch * l.n_in] };

@@ -13,8 +13,10 @@ mod adam;
 mod io;
 mod mlp;
 mod ops;
+mod propagation;
 
 pub use adam::{Adam, AdamConfig};
 pub use io::{load_safetensors, safetensors_from_bytes, save_safetensors};
 pub use mlp::{Grads, Mlp, SingleBuffer, Workspace};
 pub use ops::{argmax, argmax_masked, clip_grad_norm, huber};
+pub use propagation::{Propagation, PropagationBuffer, PropagationConfig, PropagationSpec, Targets};
