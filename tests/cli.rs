@@ -259,6 +259,24 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     );
     let o = marsnav(&["eval", "--planner", "astar", "--terrain", "paper-10x10", "--set", "sensing.window=0"], d.path());
     assert_one_line_error(&o, &["sensing.window"]);
+    // Goals named one by one run in order on one field; a rock, a set of fields and a draw beside them
+    // are refused in one line.
+    let o =
+        marsnav(&["eval", "--policy", "run", "--goal", "9,9", "--goal", "0,5", "--json", "--per-episode"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let goals: Vec<_> = e["fields"][0]["episodes"].as_array().unwrap().iter().map(|ep| ep["goal"].clone()).collect();
+    assert_eq!(goals, [serde_json::json!({"x": 9, "y": 9}), serde_json::json!({"x": 0, "y": 5})]);
+    assert_one_line_error(
+        &marsnav(&["eval", "--policy", "run", "--goal", "8,0"], d.path()),
+        &["(8, 0) is a blocked cell"],
+    );
+    let o = marsnav(&["eval", "--planner", "astar", "--terrain", "gen:gusev:12x12:3-5", "--goal", "1,1"], d.path());
+    assert_one_line_error(&o, &["one field", "has 3"]);
+    assert_one_line_error(
+        &marsnav(&["eval", "--policy", "run", "--goal", "9,9", "--goals", "2"], d.path()),
+        &["--goal"],
+    );
 }
 
 #[test]

@@ -283,6 +283,10 @@ pub(super) struct EvalArgs {
     /// Goals per field, drawn by --seed without repeats [default: every reachable goal once]
     #[arg(long)]
     pub(super) goals: Option<usize>,
+    /// Evaluate the episode to this goal, X,Y (column, row from the south-west corner; repeatable, run
+    /// in order) on a single field, instead of a draw
+    #[arg(long = "goal", value_name = "X,Y", conflicts_with = "goals")]
+    pub(super) named: Vec<marsnav::world::Cell>,
     /// Seed of the goal draws of --goals (field i draws with SEED + i)
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,

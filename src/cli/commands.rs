@@ -61,6 +61,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         env: a.env,
         physics: cfg.physics,
         goals: a.goals,
+        named: a.named,
         seed: a.seed,
         per_episode: a.per_episode,
     };

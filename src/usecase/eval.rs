@@ -119,6 +119,9 @@ pub struct FieldSetSpec {
     pub physics: PhysicsConfig,
     /// Goals per field, drawn by `seed` without repeats (`None`: every reachable goal once).
     pub goals: Option<usize>,
+    /// Goals named one by one, run in order, in place of a draw: cells of a single field, each
+    /// checked against its goal set ([`Task::check_goal`](crate::world::env::Task::check_goal)).
+    pub named: Vec<crate::world::Cell>,
     /// Seed of the goal draws (field `i` draws with `seed + i`).
     pub seed: u64,
     /// Whether each field's report lists its episodes ([`FieldEval::episodes`]).
@@ -175,6 +178,9 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
     if spec.goals == Some(0) {
         return Err(Error::Config("--goals must be at least 1".into()));
     }
+    if !spec.named.is_empty() && spec.goals.is_some() {
+        return Err(Error::Config("name goals or a number of goals to draw, not both".into()));
+    }
     let loaded = match agent {
         Agent::Policy(dir) => Loaded::Policy(dir, Box::new(Checkpoint::load(dir)?)),
         Agent::Planner(p, sensing) => Loaded::Planner(*p, *sensing),
@@ -198,6 +204,12 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         (Some(set), None) => set.clone(),
         _ => EvalSet { terrain: String::new(), fields: fields.len(), goals: spec.goals, seed: spec.seed },
     };
+    if !spec.named.is_empty() && fields.len() != 1 {
+        return Err(Error::Config(format!(
+            "named goals are cells of one field, and this set has {}: give --terrain a single field",
+            fields.len()
+        )));
+    }
     let (mut reports, mut rows, mut all) = (Vec::new(), Vec::new(), Vec::<EpisodeResult>::new());
     let mut kind = spec.env;
     for (i, terrain) in fields.into_iter().enumerate() {
@@ -214,7 +226,10 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
             }
         };
         kind = env.kind();
-        let goals = draw.goals_of(i, &env.task().goals)?;
+        let goals = match spec.named.is_empty() {
+            true => draw.goals_of(i, &env.task().goals)?,
+            false => Some(spec.named.iter().map(|&g| env.task().check_goal(g)).collect::<Result<_, _>>()?),
+        };
         let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
         let subgoals = subgoal_stats(&report.episodes);

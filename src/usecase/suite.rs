@@ -164,6 +164,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
             env: spec.env,
             physics: spec.physics,
             goals: s.goals,
+            named: Vec::new(),
             seed: 0,
             per_episode: false,
         };
