@@ -78,16 +78,7 @@ fn sense_encode_act(c: &mut Criterion) {
     let far = SensingConfig { scales: 2, trace: true, ..cfg }.layout();
     let actions = ActionFrame::Rings { radius: far.window, scales: far.scales };
     let high = Mlp::new(&[far.dim(), 256, 128, actions.n_actions()], &mut ChaCha8Rng::seed_from_u64(0));
-    let (mut high_buf, mut z) = (high.single_buffer(), vec![0.0; far.dim()]);
     let mut high_sym = SymmetricValues::new(far, actions);
-    let name = format!("far high level {:?}: capture + encode + forward ×8 (symmetric) + argmax", high.sizes());
-    c.bench_function(&name, |b| {
-        b.iter(|| {
-            let view = View::capture(&belief, black_box(at), far);
-            write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut z);
-            argmax(high_sym.q_values(&high, &mut high_buf, &z))
-        })
-    });
     // The same with a value-propagation head (`high.propagation.enabled`): 15 × 15 nodes relaxed per pass.
     let spec = PropagationSpec {
         layout: far,
@@ -95,15 +86,19 @@ fn sense_encode_act(c: &mut Criterion) {
         targets: Targets::Subgoals { radius: far.window, scales: far.scales },
     };
     let headed = high.clone().with_head(Propagation::new(spec), &PropagationConfig::default());
-    let mut headed_buf = headed.single_buffer();
-    let name = format!("far high level {:?} with value propagation: the same", headed.sizes());
-    c.bench_function(&name, |b| {
-        b.iter(|| {
-            let view = View::capture(&belief, black_box(at), far);
-            write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut z);
-            argmax(high_sym.q_values(&headed, &mut headed_buf, &z))
-        })
-    });
+    let mut z = vec![0.0; far.dim()];
+    for (net, what) in [(&high, ""), (&headed, " with value propagation")] {
+        let mut buf = net.single_buffer();
+        let name =
+            format!("far high level {:?}{what}: capture + encode + forward ×8 (symmetric) + argmax", net.sizes());
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                let view = View::capture(&belief, black_box(at), far);
+                write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut z);
+                argmax(high_sym.q_values(net, &mut buf, &z))
+            })
+        });
+    }
     // The same as one batch of eight rows, one matrix product per layer: measured slower (the dense
     // product cannot skip ReLU's zeros), kept here as the comparison.
     let (mut rows, mut mean, mut ws) = (vec![0.0; 8 * x.len()], [0.0f32; 4], net.workspace(8));

@@ -18,7 +18,7 @@ use crate::agent::hierarchy::{
 };
 use crate::agent::nn::{Mlp, Propagation, PropagationSpec, Targets};
 use crate::agent::replay::{ReplayBuffer, Sample, Transition};
-use crate::agent::{Batch, Dqn, HighLearningKind, Recipe};
+use crate::agent::{Batch, Dqn, DqnConfig, HighLearningKind, Recipe};
 use crate::error::Error;
 use crate::world::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
 use crate::world::symmetry::LocalTurns;
@@ -127,30 +127,30 @@ impl<'c> Trainer<'c> {
                 HighLearningKind::Plain => HighLearning::Plain { top: level == spec.levels - 1 },
             })
             .collect();
-        let head = |on: bool, targets: Targets| {
-            on.then(|| {
-                let distance = cfg.sensing.goal_distance;
-                Propagation::new(PropagationSpec { layout: cfg.sensing.layout(), distance, targets })
-            })
+        // A level's learner, with a value-propagation head when its settings ask for one and its
+        // actions aim somewhere in the rover's frame.
+        let learner = |dqn: &DqnConfig, n_actions: usize, targets: Option<Targets>, rng: &mut ChaCha8Rng| {
+            let agent = Dqn::new(dqn, obs_dim, n_actions, rng);
+            match targets.filter(|_| dqn.propagation.enabled) {
+                Some(targets) => {
+                    let (layout, distance) = (cfg.sensing.layout(), cfg.sensing.goal_distance);
+                    let head = Propagation::new(PropagationSpec { layout, distance, targets });
+                    Dqn::with_network(dqn, agent.network().clone().with_head(head, &dqn.propagation))
+                }
+                None => agent,
+            }
         };
-        let low = Dqn::new(&cfg.dqn, obs_dim, env.n_actions(), &mut rng);
-        let low = match head(cfg.dqn.propagation.enabled, Targets::Moves) {
-            Some(h) => Dqn::with_network(&cfg.dqn, low.network().clone().with_head(h, &cfg.dqn.propagation)),
-            None => low,
-        };
+        let low = learner(&cfg.dqn, env.n_actions(), Some(Targets::Moves), &mut rng);
         let (lo, hi) = low_value_range(cfg, recipe, env.largest_task());
         let mut agents = vec![if cfg.dqn.clip_targets { low.with_value_range(lo, hi) } else { low }];
         for (level, how) in (1..spec.levels).zip(&learning) {
-            let agent = Dqn::new(&cfg.high, obs_dim, spec.space(level).n_actions(), &mut rng);
-            let targets = match *spec.space(level) {
+            let space = spec.space(level);
+            let targets = match *space {
                 SubgoalSpace::Window { radius, .. } => Some(Targets::Subgoals { radius, scales: 0 }),
                 SubgoalSpace::Rings { radius, scales, .. } => Some(Targets::Subgoals { radius, scales }),
                 SubgoalSpace::Map { .. } => None,
             };
-            let agent = match targets.and_then(|t| head(cfg.high.propagation.enabled, t)) {
-                Some(h) => Dqn::with_network(&cfg.high, agent.network().clone().with_head(h, &cfg.high.propagation)),
-                None => agent,
-            };
+            let agent = learner(&cfg.high, space.n_actions(), targets, &mut rng);
             let (lo, hi) = how.value_range(cfg.high.gamma);
             agents.push(if cfg.high.clip_targets { agent.with_value_range(lo, hi) } else { agent });
         }

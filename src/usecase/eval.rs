@@ -226,9 +226,10 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
             }
         };
         kind = env.kind();
-        let goals = match spec.named.is_empty() {
-            true => draw.goals_of(i, &env.task().goals)?,
-            false => Some(spec.named.iter().map(|&g| env.task().check_goal(g)).collect::<Result<_, _>>()?),
+        let goals = if spec.named.is_empty() {
+            draw.goals_of(i, &env.task().goals)?
+        } else {
+            Some(spec.named.iter().map(|&g| env.task().check_goal(g)).collect::<Result<_, _>>()?)
         };
         let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };

@@ -75,7 +75,8 @@ pub fn safetensors_from_bytes(bytes: &[u8], sizes: &[usize], path: &Path) -> Res
         Some(text) => {
             let spec: PropagationSpec =
                 serde_json::from_str(&text).map_err(|e| bad(format!("the propagation head's spec: {e}")))?;
-            if spec.layout.scales == 0 || spec.layout.dim() != sizes[0] {
+            spec.check().map_err(|e| bad(format!("the propagation head's spec: {e}")))?;
+            if spec.layout.dim() != sizes[0] {
                 return Err(bad(format!(
                     "the propagation head reads {} inputs, the network {}",
                     spec.layout.dim(),
@@ -189,5 +190,13 @@ mod tests {
         // The head's spec must fit the network it is stored with.
         let err = load_safetensors(&path, &[layout.dim() + 1, 8, 4]).unwrap_err().to_string();
         assert!(err.contains("propagation head reads"), "{err}");
+        // A spec naming more rings than there are is refused, not built.
+        let bytes = std::fs::read(&path).unwrap();
+        let (from, to) = (br#"\"scales\":2"#, br#"\"scales\":9"#);
+        let at = bytes.windows(from.len()).position(|w| w == from).expect("the spec names its rings");
+        let mut damaged = bytes.clone();
+        damaged[at..at + to.len()].copy_from_slice(to);
+        let err = safetensors_from_bytes(&damaged, &[layout.dim(), 8, 4], &path).unwrap_err().to_string();
+        assert!(err.contains("1 to 3 coarse rings") && err.contains("9 rings"), "{err}");
     }
 }

@@ -31,7 +31,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::world::Move;
-use crate::world::sensing::{COARSE_SCALES, DISTANCE_CAP, GoalDistance, LocalLayout, RING_BLOCKS, block_holding};
+use crate::world::sensing::{
+    COARSE_SCALES, DISTANCE_CAP, GoalDistance, LocalLayout, MAX_WINDOW, RING_BLOCKS, block_holding, block_offset,
+};
 
 /// Smallest cost of a node, so that every path costs more than its parent's and the backward pass's
 /// order (decreasing `D`) puts children first.
@@ -104,7 +106,7 @@ pub struct PropagationSpec {
 
 /// A value-propagation head as built from its spec: the grid's geometry and every action's target node.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(from = "PropagationSpec", into = "PropagationSpec")]
+#[serde(try_from = "PropagationSpec", into = "PropagationSpec")]
 pub struct Propagation {
     spec: PropagationSpec,
     /// Nodes a side.
@@ -121,9 +123,38 @@ impl From<Propagation> for PropagationSpec {
     }
 }
 
-impl From<PropagationSpec> for Propagation {
-    fn from(spec: PropagationSpec) -> Self {
-        Self::new(spec)
+impl TryFrom<PropagationSpec> for Propagation {
+    type Error = String;
+    /// A spec read from a file: checked before it is built.
+    fn try_from(spec: PropagationSpec) -> Result<Self, String> {
+        spec.check()?;
+        Ok(Self::new(spec))
+    }
+}
+
+impl PropagationSpec {
+    /// Whether a head can be built for it (a spec read from a file may name anything): a window of
+    /// at most [`MAX_WINDOW`] cells, one to three coarse rings, subgoal rings the layout has.
+    pub fn check(&self) -> Result<(), String> {
+        let l = self.layout;
+        if l.window > MAX_WINDOW || l.scales == 0 || l.scales as usize > COARSE_SCALES.len() {
+            return Err(format!(
+                "a value-propagation head needs a window of at most {MAX_WINDOW} cells and 1 to {} coarse rings, \
+                 not window {} with {} rings",
+                COARSE_SCALES.len(),
+                l.window,
+                l.scales
+            ));
+        }
+        if let Targets::Subgoals { radius, scales } = self.targets
+            && (radius > MAX_WINDOW || scales > l.scales)
+        {
+            return Err(format!(
+                "subgoals of a {radius}-cell window and {scales} rings on a layout of {} rings",
+                l.scales
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -145,10 +176,13 @@ impl Propagation {
     /// The head for `spec`.
     ///
     /// # Panics
-    /// If the layout has no coarse ring (the configuration refuses it first, in one line).
+    /// If [`PropagationSpec::check`] refuses the spec (the configuration refuses such settings first,
+    /// in one line, and a file's spec is checked as it is read).
     pub fn new(spec: PropagationSpec) -> Self {
+        if let Err(e) = spec.check() {
+            panic!("{e}");
+        }
         let layout = spec.layout;
-        assert!(layout.scales > 0, "value propagation needs a coarse ring");
         let half = layout.reach() as i32 / Self::NODE;
         let side = (2 * half + 1) as usize;
         let ch_stride = layout.channels() * RING_BLOCKS;
@@ -163,7 +197,8 @@ impl Propagation {
             }
         }
         let node = |dx: i32, dy: i32| {
-            let (i, j) = ((dx + 1).div_euclid(Self::NODE), (dy + 1).div_euclid(Self::NODE));
+            let h = Self::NODE / 2;
+            let (i, j) = ((dx + h).div_euclid(Self::NODE), (dy + h).div_euclid(Self::NODE));
             (i.abs() <= half && j.abs() <= half).then(|| ((j + half) as usize) * side + (i + half) as usize)
         };
         let targets = match spec.targets {
@@ -180,7 +215,7 @@ impl Propagation {
                     (-r..=r).flat_map(|dy| (-r..=r).map(move |dx| (dx, dy))).map(|(dx, dy)| node(dx, dy)).collect();
                 for &s in &COARSE_SCALES[..scales as usize] {
                     t.extend((0..RING_BLOCKS).map(|b| {
-                        let (ox, oy) = crate::world::sensing::block_offset(s, b);
+                        let (ox, oy) = block_offset(s, b);
                         node(ox, oy)
                     }));
                 }
