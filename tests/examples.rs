@@ -46,6 +46,7 @@ fn the_failures_example_draws_every_goal_and_records_the_failed_ones_without_ove
     assert!(o.status.success(), "the example failed:\n{}", text(&o));
     let out = String::from_utf8(o.stdout).unwrap();
     let lines: Vec<&str> = out.lines().collect();
+    assert!(lines.len() >= 11, "the map's 10 rows, then the figures: {out}");
     // The map, north row first: 10 rows of 10, one start, the paper map's rocks, every other cell a goal
     // with its outcome; then the figures.
     let map = &lines[..10];
@@ -62,14 +63,18 @@ fn the_failures_example_draws_every_goal_and_records_the_failed_ones_without_ove
         assert!(text(&o).contains(&format!("{failed} failed episodes recorded in failed.rrd")), "{}", text(&o));
         let written = std::fs::read(d.path().join("failed.rrd")).unwrap();
         assert!(written.len() > 1000, "a recording of {failed} episodes");
-        // The file now exists: a second run refuses it and leaves it as it was.
+        // The file now exists: a second run refuses it (`Error::Exists`) and leaves it as it was.
         let o = run(&failures, &["run", "failed.rrd"], d.path());
-        assert!(!o.status.success(), "an existing file is refused:\n{}", text(&o));
+        assert!(!o.status.success() && text(&o).contains("Exists"), "an existing file is refused:\n{}", text(&o));
         assert_eq!(std::fs::read(d.path().join("failed.rrd")).unwrap(), written);
     }
     // A user's file under a name that is not a recording's is refused, whatever the build, untouched.
     std::fs::write(d.path().join("notes.txt"), "mine").unwrap();
     let o = run(&failures, &["run", "notes.txt"], d.path());
     assert!(!o.status.success(), "a name not ending in .rrd is refused:\n{}", text(&o));
+    if cfg!(feature = "rerun") {
+        // An example's `main` prints the error's Debug form: the variant names the reason.
+        assert!(text(&o).contains("Extension"), "the reason: {}", text(&o));
+    }
     assert_eq!(std::fs::read_to_string(d.path().join("notes.txt")).unwrap(), "mine");
 }
