@@ -15,7 +15,7 @@ use marsnav::world::env::{ContinuousConfig, ContinuousEnv, ResetOptions};
 use marsnav::world::physics::{Command, PhysicsConfig, angle_diff};
 use marsnav::world::terrain::Terrain;
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     // `marsnav train --algo dqn-her --episodes 300 --set dqn.gamma=0.95 --no-record --out …`
     let out = std::env::temp_dir().join("marsnav-example-request");
     let request = TrainRequest {

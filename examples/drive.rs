@@ -9,7 +9,7 @@ use marsnav::world::terrain::Terrain;
 use marsnav::world::terrain::{Field, Rock, SandPatch};
 use marsnav::world::{Cell, Move};
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     // A 30 m × 15 m field: a rock ahead of the rover, a sand patch beyond it.
     let mut field = Field::empty("demo", 10, 5, 3.0, Cell::new(0, 2));
     field.rocks.push(Rock { vertices: vec![[13.0, 6.4], [14.6, 6.8], [14.2, 8.6], [12.8, 8.2]], height: 0.8 });

@@ -9,7 +9,7 @@ use marsnav::usecase::{EvalSpec, eval_policy, policy_terrain};
 use marsnav::world::Cell;
 use marsnav::world::env::Outcome;
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let dir = std::env::args().nth(1).unwrap_or_else(|| "runs/gdh-dqn-one-hot-paper-10x10-s0".into());
     let dir = std::path::Path::new(&dir);
     let terrain = policy_terrain(dir)?;

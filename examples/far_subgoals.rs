@@ -14,7 +14,7 @@ use marsnav::train::{Quiet, TrainConfig};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::{Env, ResetOptions};
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/far-subgoals.toml");
     let text = std::fs::read_to_string(path).map_err(|e| marsnav::Error::Config(format!("{path}: {e}")))?;
     let mut cfg = TrainConfig::from_toml(&text, path)?;

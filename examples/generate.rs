@@ -13,7 +13,7 @@ use marsnav::world::terrain::survey;
 use marsnav::world::terrain::{GeneratorConfig, Placement, generate};
 use marsnav::world::terrain::{RasterConfig, Terrain};
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
     let preset = args.next().unwrap_or_else(|| "gusev".into());
     let png = args.next().unwrap_or_else(|| std::env::temp_dir().join("marsnav-field.png").display().to_string());

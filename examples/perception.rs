@@ -12,7 +12,7 @@ use marsnav::train::{Algo, Quiet, TrainConfig};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::ObsEncoding;
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let mut cfg = TrainConfig::defaults_for(ObsEncoding::Local);
     cfg.algo = Algo::GdhDqn;
     cfg.episodes = 1_500;

@@ -5,13 +5,14 @@
 //! cargo run --release --example reachable -- 30,50,100 0-99 jezero,pathfinder
 //! ```
 
+use anyhow::Context;
 use marsnav::world::terrain::{GenSpec, PRESETS, RasterConfig};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let sizes: Vec<u16> =
         args.first().map_or("30,60,100", String::as_str).split(',').map(str::parse).collect::<Result<_, _>>()?;
-    let (first, last) = args.get(1).map_or("0-39", String::as_str).split_once('-').ok_or("seeds: A-B")?;
+    let (first, last) = args.get(1).map_or("0-39", String::as_str).split_once('-').context("seeds: A-B")?;
     let (first, last): (u64, u64) = (first.parse()?, last.parse()?);
     let all = PRESETS.map(|p| p.name).join(",");
     let presets = args.get(2).map_or(all.as_str(), String::as_str).split(',').map(String::from).collect::<Vec<_>>();
@@ -21,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut shares = Vec::new();
             for seed in first..=last {
                 let t = GenSpec::parse(&format!("gen:{preset}:{n}x{n}:{seed}"))?
-                    .ok_or("not a gen: spec")?
+                    .context("not a gen: spec")?
                     .terrain(&RasterConfig::default())?;
                 shares.push(t.grid.distances_from(t.start).reachable().count() as f64 / t.grid.len() as f64);
             }

@@ -10,7 +10,7 @@ use marsnav::train::{Quiet, TrainObserver};
 use marsnav::usecase::RunSpec;
 use marsnav::usecase::{PaperTable, ReproduceSpec, reproduce};
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let out = std::env::args().nth(1).unwrap_or_else(|| "/tmp/marsnav-table-3".into());
     let spec = ReproduceSpec {
         table: PaperTable::Three,

@@ -22,7 +22,7 @@ impl TrainObserver for StopAt<'_> {
     }
 }
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let root = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "runs/example".into()));
     let terrain = Terrain::bundled("paper-10x10")?;
     let config = TrainConfig { episodes: 3_000, ..TrainConfig::default() }.resolve()?;

@@ -13,7 +13,7 @@ use marsnav::train::{Quiet, train};
 use marsnav::world::env::{Env, GridEnv, ResetOptions};
 use marsnav::world::terrain::Terrain;
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let mut cfg = TrainConfig { algo: Algo::GdhDqn, episodes: 5_000, ..TrainConfig::default() };
     cfg.hier.levels = std::env::args().nth(1).as_deref().unwrap_or("auto").parse()?;
     let mut env = GridEnv::new(Terrain::bundled("paper-10x10")?, cfg.seed)?.with_encoding(cfg.obs);

@@ -7,7 +7,7 @@ use marsnav::agent::planner::Planner;
 use marsnav::usecase::{self, Agent, SuiteSpec};
 use marsnav::world::sensing::SensingConfig;
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "smoke-v1".to_string());
     let suite = usecase::suite(&name)?;

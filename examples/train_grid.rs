@@ -22,7 +22,7 @@ impl TrainObserver for Every1000 {
     }
 }
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let terrain = Terrain::bundled("paper-10x10")?;
     let mut cfg = TrainConfig { algo: Algo::DqnHer, episodes: 8_000, seed: 0, ..TrainConfig::default() };
     cfg.set("her.strategy=future")?; // any setting by its dotted name, as `--set` does

@@ -13,7 +13,7 @@ use marsnav::usecase::{RunSpec, train_to_dir};
 use marsnav::world::physics::PhysicsConfig;
 use marsnav::world::terrain::Terrain;
 
-fn main() -> Result<(), marsnav::Error> {
+fn main() -> anyhow::Result<()> {
     let terrain = Terrain::bundled("paper-10x10")?;
     let out = std::env::temp_dir().join("marsnav-transfer-example");
     let config = TrainConfig { algo: Algo::DqnHer, episodes: 6_000, seed: 1, ..TrainConfig::default() };

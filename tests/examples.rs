@@ -63,9 +63,10 @@ fn the_failures_example_draws_every_goal_and_records_the_failed_ones_without_ove
         assert!(text(&o).contains(&format!("{failed} failed episodes recorded in failed.rrd")), "{}", text(&o));
         let written = std::fs::read(d.path().join("failed.rrd")).unwrap();
         assert!(written.len() > 1000, "a recording of {failed} episodes");
-        // The file now exists: a second run refuses it (`Error::Exists`) and leaves it as it was.
+        // The file now exists: a second run refuses it, saying what to pass, and leaves it as it was.
         let o = run(&failures, &["run", "failed.rrd"], d.path());
-        assert!(!o.status.success() && text(&o).contains("Exists"), "an existing file is refused:\n{}", text(&o));
+        let refused = "failed.rrd exists: pass --force to replace it, or name another file";
+        assert!(!o.status.success() && text(&o).contains(refused), "an existing file is refused:\n{}", text(&o));
         assert_eq!(std::fs::read(d.path().join("failed.rrd")).unwrap(), written);
     }
     // A user's file under a name that is not a recording's is refused, whatever the build, untouched.
@@ -73,8 +74,9 @@ fn the_failures_example_draws_every_goal_and_records_the_failed_ones_without_ove
     let o = run(&failures, &["run", "notes.txt"], d.path());
     assert!(!o.status.success(), "a name not ending in .rrd is refused:\n{}", text(&o));
     if cfg!(feature = "rerun") {
-        // An example's `main` prints the error's Debug form: the variant names the reason.
-        assert!(text(&o).contains("Extension"), "the reason: {}", text(&o));
+        // The example prints the error as the CLI does, in words, not as a variant's fields.
+        assert!(text(&o).contains("notes.txt: a recording is written as .rrd"), "the reason: {}", text(&o));
+        assert!(!text(&o).contains("Extension {"), "{}", text(&o));
     }
     assert_eq!(std::fs::read_to_string(d.path().join("notes.txt")).unwrap(), "mine");
 }
