@@ -89,10 +89,21 @@ impl RepeatMask {
     /// best. A greedy policy whose window barely changes between two cells would otherwise send the
     /// rover back and forth between them; a move taken again from a cell leads where it has been.
     pub fn choose(&mut self, obs: &Observation, q: &[f32]) -> Action {
+        self.choose_avoiding(obs, q, [false; 4])
+    }
+
+    /// [`RepeatMask::choose`], preferring above all the moves `avoid` does not mark (in [`Move`] order):
+    /// the best of those neither taken from the rover's cell nor into a seen rock, while there is one.
+    pub fn choose_avoiding(&mut self, obs: &Observation, q: &[f32], avoid: [bool; 4]) -> Action {
         let at = obs.agent;
         let open = open_moves(obs);
+        let fresh = |a: usize| open[a] && !self.taken.contains(&(at, a));
         self.valid.clear();
-        self.valid.extend((0..q.len()).map(|a| open[a] && !self.taken.contains(&(at, a))));
+        self.valid.extend((0..q.len()).map(|a| fresh(a) && !avoid[a]));
+        if !self.valid.contains(&true) {
+            self.valid.clear();
+            self.valid.extend((0..q.len()).map(fresh));
+        }
         if !self.valid.contains(&true) {
             self.valid.iter_mut().enumerate().for_each(|(a, v)| *v = open[a]);
         }
@@ -186,5 +197,28 @@ mod tests {
         };
         let levels = local.levels(&map);
         assert!(levels[0].is_some() && levels[1].is_none(), "map subgoals have no frame to turn");
+    }
+
+    /// The repeat rule's tiers: first the moves neither avoided, taken from the cell nor into a seen
+    /// rock, then those neither taken nor into a rock, then those not into a rock.
+    #[test]
+    fn the_repeat_rule_prefers_moves_not_avoided_then_not_taken_then_open() {
+        use crate::world::sensing::{Belief, LocalLayout, View};
+        let mut belief = Belief::new(5, 5);
+        let at = Cell::new(2, 2);
+        belief.mark(Cell::new(2, 3), Knowledge::Blocked); // up
+        let obs =
+            Observation { agent: at, goal: Cell::new(4, 4), view: View::capture(&belief, at, LocalLayout::window(2)) };
+        let q = [0.9, 0.5, 0.3, 0.1]; // up, down, left, right (`Move` order), up the best
+        assert_eq!(Move::ALL.map(|m| m.delta()), [(0, 1), (0, -1), (-1, 0), (1, 0)]);
+        let mut r = RepeatMask::default();
+        assert_eq!(r.choose(&obs, &q), 1, "up is a seen rock: down, the best open move");
+        // Down and left avoided: right, though lower valued and open.
+        assert_eq!(r.choose_avoiding(&obs, &q, [false, true, true, false]), 3);
+        // Right and down now taken from this cell, left avoided: none is fresh and not avoided, so
+        // the fresh one, left.
+        assert_eq!(r.choose_avoiding(&obs, &q, [false, false, true, false]), 2);
+        // Every open move taken: the best open one, down, whatever is avoided.
+        assert_eq!(r.choose_avoiding(&obs, &q, [true, true, true, true]), 1);
     }
 }

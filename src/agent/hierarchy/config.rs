@@ -153,6 +153,11 @@ pub struct HierConfig {
     /// How much more a level must value another valid subgoal than the one under way, named from the
     /// rover's cell, to interrupt it (`interrupt`).
     pub interrupt_margin: f32,
+    /// Whether a greedy low level heading for a far subgoal (acting only, as `interrupt`) keeps off the
+    /// cells it has stood on under that subgoal while another move is open and not repeated from its
+    /// cell: it follows a wall longer than its window on instead of turning back along it, a turn that
+    /// would end the option as a loop.
+    pub no_backtrack: bool,
     /// Which moves the low level relabels its goals within (with the `[her]` settings).
     pub move_hindsight: MoveHindsight,
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
@@ -182,6 +187,7 @@ impl Default for HierConfig {
             far_reached: FarReached::Cell,
             interrupt: false,
             interrupt_margin: 0.05,
+            no_backtrack: false,
             move_hindsight: MoveHindsight::Option,
             explore_new: true,
             explore_novelty: 0.5,

@@ -310,6 +310,17 @@ impl OptionStack {
         }
     }
 
+    /// Whether stepping onto `cell` would end the innermost option under way as a loop: the agent has
+    /// stood on it since that option began (its first cell included). False off the map or with no
+    /// option under way.
+    pub fn loops_back(&self, grid: &Grid, cell: Cell) -> bool {
+        let visited = |f: &Frame| {
+            let last = self.last_visit[grid.index(cell)];
+            last != u32::MAX && last >= f.started_at
+        };
+        grid.contains(cell) && self.frames.last().is_some_and(visited)
+    }
+
     /// Records a move of level 0 towards the current target, with its extrinsic reward.
     pub fn moved(&mut self, reward: f32) {
         self.moves += 1;

@@ -150,17 +150,36 @@ impl Policy for HierPolicy {
             // it sees, or back and forth between two cells whose views barely differ (as a belief
             // built by rays can leave them): it takes the flat policies' move (`Acting::mask_repeats`),
             // the best neither taken from this cell in the episode nor into a seen rock, else the best
-            // into a cell its window does not show blocked.
+            // into a cell its window does not show blocked. Under a far subgoal with
+            // `hier.no_backtrack`, a move back onto a cell stood on under it comes last of the open
+            // ones: at a wall longer than the window the values turn the rover back along it, which
+            // ends the option as a loop, where going on finds the wall's end.
+            let backtracks = backtracks(&self.stack, grid, obs);
             if let Some(r) = self.repeats.as_mut() {
-                return r.choose(obs, q);
+                return r.choose_avoiding(obs, q, backtracks);
             }
             let open = open_moves(obs);
+            let ahead = std::array::from_fn::<bool, 4, _>(|a| open[a] && !backtracks[a]);
+            if ahead.contains(&true) {
+                return argmax_masked(q, &ahead);
+            }
             if open.contains(&true) {
                 return argmax_masked(q, &open);
             }
         }
         argmax(q)
     }
+}
+
+/// Which moves (in [`Move`](crate::world::Move) order) would step back onto a cell stood on under the
+/// far subgoal under way ([`HierSpec::no_backtrack`]); none without the rule or a far subgoal.
+fn backtracks(stack: &OptionStack, grid: &crate::world::Grid, obs: &Observation) -> [bool; 4] {
+    let far = stack.spec().no_backtrack && stack.frames().last().is_some_and(|f| f.far);
+    crate::world::Move::ALL.map(|m| {
+        let (dx, dy) = m.delta();
+        let (x, y) = (obs.agent.x as i32 + dx, obs.agent.y as i32 + dy);
+        far && x >= 0 && y >= 0 && stack.loops_back(grid, Cell::new(x as u16, y as u16))
+    })
 }
 
 /// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`, acting as

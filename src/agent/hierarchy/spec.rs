@@ -38,6 +38,10 @@ pub struct HierSpec {
     /// before it existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interrupt: Option<f32>,
+    /// Whether a greedy low level under a far subgoal keeps off the cells it stood on under it
+    /// ([`HierConfig::no_backtrack`]; acting only); false in policies saved before it existed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub no_backtrack: bool,
 }
 
 impl HierSpec {
@@ -53,6 +57,7 @@ impl HierSpec {
             explore_new: false,
             on_view: false,
             interrupt: None,
+            no_backtrack: false,
         }
     }
 
@@ -125,6 +130,7 @@ impl HierSpec {
             explore_new: cfg.explore_new,
             on_view: false,
             interrupt: cfg.interrupt.then_some(cfg.interrupt_margin),
+            no_backtrack: cfg.no_backtrack,
         })
     }
 
@@ -176,11 +182,12 @@ mod tests {
     fn a_hierarchy_saved_without_interruption_runs_its_options_out() {
         let old = r#"{"levels":2,"subgoal_steps":8,"adaptive":false,"spaces":[],"hand_down_value":0.5}"#;
         let spec: HierSpec = serde_json::from_str(old).unwrap();
-        assert_eq!(spec.interrupt, None);
-        assert!(!serde_json::to_string(&spec).unwrap().contains("interrupt"));
-        let new = HierSpec { interrupt: Some(0.05), ..spec };
+        assert_eq!((spec.interrupt, spec.no_backtrack), (None, false));
+        let text = serde_json::to_string(&spec).unwrap();
+        assert!(!text.contains("interrupt") && !text.contains("no_backtrack"), "{text}");
+        let new = HierSpec { interrupt: Some(0.05), no_backtrack: true, ..spec };
         let text = serde_json::to_string(&new).unwrap();
-        assert!(text.contains(r#""interrupt":0.05"#), "{text}");
+        assert!(text.contains(r#""interrupt":0.05"#) && text.contains(r#""no_backtrack":true"#), "{text}");
         assert_eq!(serde_json::from_str::<HierSpec>(&text).unwrap(), new);
     }
 }
