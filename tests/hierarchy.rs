@@ -2,10 +2,11 @@
 //! both action spaces train and evaluate, a saved hierarchical policy evaluates as it did in training,
 //! and hierarchies that do not fit the terrain are refused; options one at a time, on open ground.
 
+use std::collections::HashSet;
 use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::hierarchy::{
-    ActionSpace, Chooser, FarCell, FarReached, HierConfig, HierSpec, Levels, OptionStack, SubgoalSpace,
+    ActionSpace, Chooser, FarCell, FarReached, HierConfig, HierSpec, Levels, NoBacktrack, OptionStack, SubgoalSpace,
 };
 use marsnav::train::{Algo, TrainConfig};
 use marsnav::train::{Quiet, TrainObserver, TrainRun, TrainState, train};
@@ -146,7 +147,7 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     for &goal in goals.iter().step_by(7) {
         let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
         policy.reset();
-        let mut taken = std::collections::HashSet::new();
+        let mut taken = HashSet::new();
         let mut last = None;
         loop {
             let a = policy.act(&env, &obs);
@@ -186,49 +187,59 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     );
 
     // With `hier.no_backtrack`, heading for a far subgoal it never steps back onto a cell it stood on
-    // under that subgoal while another open move is neither that nor repeated from its cell. (Without
-    // the rule this policy does, on these very goals.) Interrupting is off here: this undertrained level
-    // would change its subgoal nearly every move, and so leave no option long enough to turn back in.
-    let mut saved = saved;
-    let hierarchy = saved.meta.hierarchy.as_mut().unwrap();
-    (hierarchy.no_backtrack, hierarchy.interrupt) = (true, None);
-    let mut policy = saved.policy(env.task().terrain.grid.len());
-    let mut kept_off = 0;
-    for &goal in goals.iter().step_by(7) {
-        let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
-        policy.reset();
-        let (mut taken, mut under) = (std::collections::HashSet::new(), std::collections::HashSet::new());
-        let (mut last, mut far_option) = (None, false);
-        loop {
-            let a = policy.act(&env, &obs);
-            let s = policy.subgoal(1);
-            if s != last || policy.subgoal_ended(1).is_some() {
-                // A new option: far when its subgoal lies beyond the window where it was chosen.
-                under.clear();
-                far_option = s.is_some_and(|s| s.chebyshev(obs.agent) > window);
-            }
-            last = s;
-            under.insert(obs.agent);
-            let onto = |m: usize| {
-                let (dx, dy) = marsnav::world::Move::ALL[m].delta();
-                Cell::new((obs.agent.x as i32 + dx) as u16, (obs.agent.y as i32 + dy) as u16)
-            };
-            let open = marsnav::agent::open_moves(&obs);
-            let ahead: Vec<usize> =
-                (0..4).filter(|&m| open[m] && !taken.contains(&(obs.agent, m)) && !under.contains(&onto(m))).collect();
-            if far_option && !ahead.is_empty() {
-                assert!(!under.contains(&onto(a)), "back onto {} under a far subgoal, with {ahead:?} open", onto(a));
-                kept_off += (0..4).any(|m| open[m] && under.contains(&onto(m))) as usize;
-            }
-            taken.insert((obs.agent, a));
-            let step = env.step(a);
-            obs = step.obs;
-            if step.outcome().is_some() {
-                break;
+    // under that subgoal (or, with "episode", in the episode) while another open move is neither that
+    // nor repeated from its cell. (Without the rule this policy does, on these very goals.)
+    // Interrupting is off here: this undertrained level would change its subgoal nearly every move,
+    // and so leave no option long enough to turn back in.
+    for rule in [NoBacktrack::Option, NoBacktrack::Episode] {
+        let mut saved = marsnav::agent::Checkpoint::load(dir.path()).unwrap();
+        let hierarchy = saved.meta.hierarchy.as_mut().unwrap();
+        (hierarchy.no_backtrack, hierarchy.interrupt) = (rule, None);
+        let mut policy = saved.policy(env.task().terrain.grid.len());
+        let mut kept_off = 0;
+        for &goal in goals.iter().step_by(7) {
+            let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
+            policy.reset();
+            let (mut taken, mut under, mut episode) = (HashSet::new(), HashSet::new(), HashSet::new());
+            let (mut last, mut far_option) = (None, false);
+            loop {
+                let a = policy.act(&env, &obs);
+                let s = policy.subgoal(1);
+                if s != last || policy.subgoal_ended(1).is_some() {
+                    // A new option: far when its subgoal lies beyond the window where it was chosen.
+                    under.clear();
+                    far_option = s.is_some_and(|s| s.chebyshev(obs.agent) > window);
+                }
+                last = s;
+                under.insert(obs.agent);
+                episode.insert(obs.agent);
+                let kept = if rule == NoBacktrack::Episode { &episode } else { &under };
+                let onto = |m: usize| {
+                    let (dx, dy) = marsnav::world::Move::ALL[m].delta();
+                    Cell::new((obs.agent.x as i32 + dx) as u16, (obs.agent.y as i32 + dy) as u16)
+                };
+                let open = marsnav::agent::open_moves(&obs);
+                let ahead: Vec<usize> = (0..4)
+                    .filter(|&m| open[m] && !taken.contains(&(obs.agent, m)) && !kept.contains(&onto(m)))
+                    .collect();
+                if far_option && !ahead.is_empty() {
+                    assert!(
+                        !kept.contains(&onto(a)),
+                        "{rule:?}: back onto {} under a far subgoal, {ahead:?} open",
+                        onto(a)
+                    );
+                    kept_off += (0..4).any(|m| open[m] && kept.contains(&onto(m))) as usize;
+                }
+                taken.insert((obs.agent, a));
+                let step = env.step(a);
+                obs = step.obs;
+                if step.outcome().is_some() {
+                    break;
+                }
             }
         }
+        assert!(kept_off > 0, "{rule:?}: a way back was open under a far subgoal: the rule is exercised");
     }
-    assert!(kept_off > 0, "a way back was open under a far subgoal: the rule is exercised");
 }
 
 /// `space` executing its far subgoals at `far_cell`.
@@ -253,7 +264,7 @@ fn the_far_subgoal_recipe_reads_as_documented() {
     assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
     let margin = HierConfig::default().interrupt_margin;
     assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, margin), "it interrupts at the default margin");
-    assert!(cfg.hier.no_backtrack, "its low level keeps off the cells it stood on under a far subgoal");
+    assert_eq!(cfg.hier.no_backtrack, NoBacktrack::Episode, "under a far subgoal it keeps off the cells it stood on");
     let run = cfg.resolve().unwrap();
     assert_eq!(run.sensing.goal_distance, marsnav::world::sensing::GoalDistance::Capped);
     // Its pool: gusev and jezero ground at 30×30 and 60×60.

@@ -92,6 +92,29 @@ pub enum MoveHindsight {
     Episode,
 }
 
+/// Which cells a greedy low level heading for a far subgoal keeps off while another move is open and
+/// not repeated from its cell ([`HierConfig::no_backtrack`]; acting only).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoBacktrack {
+    /// None: its values and the repeat rule choose (policies saved before the rule existed).
+    #[default]
+    Off,
+    /// The cells it stood on under the far subgoal under way: at a wall longer than its window it
+    /// follows the wall on instead of turning back along it, a turn that would end the option as a loop.
+    Option,
+    /// The cells it stood on in the episode: it also breaks new ground rather than retrace an earlier
+    /// option's way, and goes back over its trace only where nothing else is open (a dead end).
+    Episode,
+}
+
+impl NoBacktrack {
+    /// Whether the rule is off.
+    pub fn is_off(&self) -> bool {
+        *self == NoBacktrack::Off
+    }
+}
+
 /// How a high level discounts the value after an option.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -153,11 +176,9 @@ pub struct HierConfig {
     /// How much more a level must value another valid subgoal than the one under way, named from the
     /// rover's cell, to interrupt it (`interrupt`).
     pub interrupt_margin: f32,
-    /// Whether a greedy low level heading for a far subgoal (acting only, as `interrupt`) keeps off the
-    /// cells it has stood on under that subgoal while another move is open and not repeated from its
-    /// cell: it follows a wall longer than its window on instead of turning back along it, a turn that
-    /// would end the option as a loop.
-    pub no_backtrack: bool,
+    /// Which cells a greedy low level heading for a far subgoal keeps off (acting only, as
+    /// `interrupt`): none, those it stood on under that subgoal, or those it stood on in the episode.
+    pub no_backtrack: NoBacktrack,
     /// Which moves the low level relabels its goals within (with the `[her]` settings).
     pub move_hindsight: MoveHindsight,
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
@@ -187,7 +208,7 @@ impl Default for HierConfig {
             far_reached: FarReached::Cell,
             interrupt: false,
             interrupt_margin: 0.05,
-            no_backtrack: false,
+            no_backtrack: NoBacktrack::Off,
             move_hindsight: MoveHindsight::Option,
             explore_new: true,
             explore_novelty: 0.5,

@@ -38,7 +38,9 @@ mod policy;
 mod spec;
 mod subgoal;
 
-pub use config::{ActionSpace, Discount, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS, MoveHindsight};
+pub use config::{
+    ActionSpace, Discount, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS, MoveHindsight, NoBacktrack,
+};
 pub use hindsight::{
     HighLearning, HighReward, OptionTransition, PathStep, VirtualLevel, sample_options, sample_virtual_options,
 };

@@ -310,13 +310,13 @@ impl OptionStack {
         }
     }
 
-    /// Whether stepping onto `cell` would end the innermost option under way as a loop: the agent has
-    /// stood on it since that option began (its first cell included). False off the map or with no
-    /// option under way.
-    pub fn loops_back(&self, grid: &Grid, cell: Cell) -> bool {
+    /// Whether the agent has stood on `cell` under the innermost option under way (since it began, its
+    /// first cell included: stepping onto it would end the option as a loop), or, with `in_episode`, at
+    /// any time in the episode. False off the map, and with no option under way.
+    pub fn stood_on(&self, grid: &Grid, cell: Cell, in_episode: bool) -> bool {
         let visited = |f: &Frame| {
             let last = self.last_visit[grid.index(cell)];
-            last != u32::MAX && last >= f.started_at
+            last != u32::MAX && (in_episode || last >= f.started_at)
         };
         grid.contains(cell) && self.frames.last().is_some_and(visited)
     }

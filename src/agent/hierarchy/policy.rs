@@ -1,5 +1,6 @@
 //! Acting greedily with a hierarchy's networks.
 
+use super::config::NoBacktrack;
 use super::options::{Chooser, EndedOption, Frame, OptionStack};
 use super::spec::HierSpec;
 use super::subgoal::SubgoalSpace;
@@ -151,9 +152,9 @@ impl Policy for HierPolicy {
             // built by rays can leave them): it takes the flat policies' move (`Acting::mask_repeats`),
             // the best neither taken from this cell in the episode nor into a seen rock, else the best
             // into a cell its window does not show blocked. Under a far subgoal with
-            // `hier.no_backtrack`, a move back onto a cell stood on under it comes last of the open
-            // ones: at a wall longer than the window the values turn the rover back along it, which
-            // ends the option as a loop, where going on finds the wall's end.
+            // `hier.no_backtrack`, a move back onto a cell stood on under it (or in the episode) comes
+            // last of the open ones: at a wall longer than the window the values turn the rover back
+            // along it, which ends the option as a loop, where going on finds the wall's end.
             let backtracks = backtracks(&self.stack, grid, obs);
             if let Some(r) = self.repeats.as_mut() {
                 return r.choose_avoiding(obs, q, backtracks);
@@ -171,14 +172,17 @@ impl Policy for HierPolicy {
     }
 }
 
-/// Which moves (in [`Move`](crate::world::Move) order) would step back onto a cell stood on under the
-/// far subgoal under way ([`HierSpec::no_backtrack`]); none without the rule or a far subgoal.
+/// Which moves (in [`Move`](crate::world::Move) order) would step back onto a cell the rule keeps the
+/// low level off under the far subgoal under way ([`HierSpec::no_backtrack`]); none without the rule
+/// or a far subgoal.
 fn backtracks(stack: &OptionStack, grid: &crate::world::Grid, obs: &Observation) -> [bool; 4] {
-    let far = stack.spec().no_backtrack && stack.frames().last().is_some_and(|f| f.far);
+    let rule = stack.spec().no_backtrack;
+    let far = !rule.is_off() && stack.frames().last().is_some_and(|f| f.far);
+    let in_episode = rule == NoBacktrack::Episode;
     crate::world::Move::ALL.map(|m| {
         let (dx, dy) = m.delta();
         let (x, y) = (obs.agent.x as i32 + dx, obs.agent.y as i32 + dy);
-        far && x >= 0 && y >= 0 && stack.loops_back(grid, Cell::new(x as u16, y as u16))
+        far && x >= 0 && y >= 0 && stack.stood_on(grid, Cell::new(x as u16, y as u16), in_episode)
     })
 }
 

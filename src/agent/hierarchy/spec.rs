@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::config::{ActionSpace, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS};
+use super::config::{ActionSpace, HierConfig, Levels, MAX_LEVELS, MAX_SUBGOAL_ACTIONS, NoBacktrack};
 use super::subgoal::SubgoalSpace;
 use crate::error::Error;
 use crate::world::env::Task;
@@ -38,10 +38,10 @@ pub struct HierSpec {
     /// before it existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interrupt: Option<f32>,
-    /// Whether a greedy low level under a far subgoal keeps off the cells it stood on under it
-    /// ([`HierConfig::no_backtrack`]; acting only); false in policies saved before it existed.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub no_backtrack: bool,
+    /// Which cells a greedy low level under a far subgoal keeps off ([`HierConfig::no_backtrack`];
+    /// acting only); none in policies saved before it existed.
+    #[serde(default, skip_serializing_if = "NoBacktrack::is_off")]
+    pub no_backtrack: NoBacktrack,
 }
 
 impl HierSpec {
@@ -57,7 +57,7 @@ impl HierSpec {
             explore_new: false,
             on_view: false,
             interrupt: None,
-            no_backtrack: false,
+            no_backtrack: NoBacktrack::Off,
         }
     }
 
@@ -182,12 +182,12 @@ mod tests {
     fn a_hierarchy_saved_without_interruption_runs_its_options_out() {
         let old = r#"{"levels":2,"subgoal_steps":8,"adaptive":false,"spaces":[],"hand_down_value":0.5}"#;
         let spec: HierSpec = serde_json::from_str(old).unwrap();
-        assert_eq!((spec.interrupt, spec.no_backtrack), (None, false));
+        assert_eq!((spec.interrupt, spec.no_backtrack), (None, NoBacktrack::Off));
         let text = serde_json::to_string(&spec).unwrap();
         assert!(!text.contains("interrupt") && !text.contains("no_backtrack"), "{text}");
-        let new = HierSpec { interrupt: Some(0.05), no_backtrack: true, ..spec };
+        let new = HierSpec { interrupt: Some(0.05), no_backtrack: NoBacktrack::Episode, ..spec };
         let text = serde_json::to_string(&new).unwrap();
-        assert!(text.contains(r#""interrupt":0.05"#) && text.contains(r#""no_backtrack":true"#), "{text}");
+        assert!(text.contains(r#""interrupt":0.05"#) && text.contains(r#""no_backtrack":"episode""#), "{text}");
         assert_eq!(serde_json::from_str::<HierSpec>(&text).unwrap(), new);
     }
 }
