@@ -153,8 +153,9 @@ impl Policy for HierPolicy {
             // the best neither taken from this cell in the episode nor into a seen rock, else the best
             // into a cell its window does not show blocked. Under a far subgoal with
             // `hier.no_backtrack`, a move back onto a cell stood on under it (or in the episode) comes
-            // last of the open ones: at a wall longer than the window the values turn the rover back
-            // along it, which ends the option as a loop, where going on finds the wall's end.
+            // after every other open move not taken from this cell: at a wall longer than the window
+            // the values turn the rover back along it, which ends the option as a loop, where going on
+            // finds the wall's end.
             let backtracks = backtracks(&self.stack, grid, obs);
             if let Some(r) = self.repeats.as_mut() {
                 return r.choose_avoiding(obs, q, backtracks);
