@@ -214,21 +214,15 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
                 under.insert(obs.agent);
                 episode.insert(obs.agent);
                 let kept = if rule == NoBacktrack::Episode { &episode } else { &under };
-                let onto = |m: usize| {
-                    let (dx, dy) = marsnav::world::Move::ALL[m].delta();
-                    Cell::new((obs.agent.x as i32 + dx) as u16, (obs.agent.y as i32 + dy) as u16)
-                };
+                let grid = &env.task().terrain.grid;
+                let onto = |m: usize| grid.neighbour(obs.agent, marsnav::world::Move::ALL[m]);
+                let back = |m: usize| onto(m).is_some_and(|c| kept.contains(&c));
                 let open = marsnav::agent::open_moves(&obs);
-                let ahead: Vec<usize> = (0..4)
-                    .filter(|&m| open[m] && !taken.contains(&(obs.agent, m)) && !kept.contains(&onto(m)))
-                    .collect();
+                let ahead: Vec<usize> =
+                    (0..4).filter(|&m| open[m] && !taken.contains(&(obs.agent, m)) && !back(m)).collect();
                 if far_option && !ahead.is_empty() {
-                    assert!(
-                        !kept.contains(&onto(a)),
-                        "{rule:?}: back onto {} under a far subgoal, {ahead:?} open",
-                        onto(a)
-                    );
-                    kept_off += (0..4).any(|m| open[m] && kept.contains(&onto(m))) as usize;
+                    assert!(!back(a), "{rule:?}: back onto {:?} under a far subgoal, {ahead:?} open", onto(a));
+                    kept_off += (0..4).any(|m| open[m] && back(m)) as usize;
                 }
                 taken.insert((obs.agent, a));
                 let step = env.step(a);

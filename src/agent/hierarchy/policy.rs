@@ -180,11 +180,8 @@ fn backtracks(stack: &OptionStack, grid: &crate::world::Grid, obs: &Observation)
     let rule = stack.spec().no_backtrack;
     let far = !rule.is_off() && stack.frames().last().is_some_and(|f| f.far);
     let in_episode = rule == NoBacktrack::Episode;
-    crate::world::Move::ALL.map(|m| {
-        let (dx, dy) = m.delta();
-        let (x, y) = (obs.agent.x as i32 + dx, obs.agent.y as i32 + dy);
-        far && x >= 0 && y >= 0 && stack.stood_on(grid, Cell::new(x as u16, y as u16), in_episode)
-    })
+    crate::world::Move::ALL
+        .map(|m| far && grid.neighbour(obs.agent, m).is_some_and(|c| stack.stood_on(grid, c, in_episode)))
 }
 
 /// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`, acting as
