@@ -234,6 +234,60 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
         }
         assert!(kept_off > 0, "{rule:?}: a way back was open under a far subgoal: the rule is exercised");
     }
+
+    // With `hier.follow_walls` too, heading for a far subgoal beside a rock it sees (the map's edge
+    // included), it never leaves the rock by a move away from the goal while another open move stays
+    // beside a rock and is neither repeated from its cell nor back onto its trace. (Without the rule
+    // this policy does, on these very goals.)
+    let mut saved = marsnav::agent::Checkpoint::load(dir.path()).unwrap();
+    let hierarchy = saved.meta.hierarchy.as_mut().unwrap();
+    (hierarchy.no_backtrack, hierarchy.follow_walls, hierarchy.interrupt) = (NoBacktrack::Episode, true, None);
+    let mut policy = saved.policy(env.task().terrain.grid.len());
+    let mut kept_to = 0;
+    for &goal in goals.iter().step_by(3) {
+        let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
+        policy.reset();
+        let (mut taken, mut episode) = (HashSet::new(), HashSet::new());
+        let (mut last, mut far_option) = (None, false);
+        loop {
+            let a = policy.act(&env, &obs);
+            let s = policy.subgoal(1);
+            if s != last || policy.subgoal_ended(1).is_some() {
+                far_option = s.is_some_and(|s| s.chebyshev(obs.agent) > window);
+            }
+            last = s;
+            episode.insert(obs.agent);
+            let grid = &env.task().terrain.grid;
+            let view = obs.view;
+            let beside_rock = |(x, y): (i32, i32)| {
+                (-1..=1).any(|dy| (-1..=1).any(|dx| (dx, dy) != (0, 0) && view.at(x + dx, y + dy) == Knowledge::Blocked))
+            };
+            let delta = |m: usize| marsnav::world::Move::ALL[m].delta();
+            let away = |m: usize| {
+                let (dx, dy) = delta(m);
+                let to = |x: i32, y: i32| (goal.x as i32 - x).abs() + (goal.y as i32 - y).abs();
+                let (x, y) = (obs.agent.x as i32, obs.agent.y as i32);
+                to(x + dx, y + dy) > to(x, y)
+            };
+            let open = marsnav::agent::open_moves(&obs);
+            let back = |m: usize| {
+                grid.neighbour(obs.agent, marsnav::world::Move::ALL[m]).is_some_and(|c| episode.contains(&c))
+            };
+            let allowed = |m: usize| open[m] && !taken.contains(&(obs.agent, m)) && !back(m);
+            let leaves_away = |m: usize| beside_rock((0, 0)) && !beside_rock(delta(m)) && away(m);
+            if far_option && (0..4).any(|m| allowed(m) && beside_rock(delta(m))) {
+                assert!(!leaves_away(a), "off the rock at {} away from {goal} under a far subgoal", obs.agent);
+                kept_to += (0..4).any(|m| allowed(m) && leaves_away(m)) as usize;
+            }
+            taken.insert((obs.agent, a));
+            let step = env.step(a);
+            obs = step.obs;
+            if step.outcome().is_some() {
+                break;
+            }
+        }
+    }
+    assert!(kept_to > 0, "a way off the rock away from the goal was open under a far subgoal: the rule is exercised");
 }
 
 /// `space` executing its far subgoals at `far_cell`.
@@ -259,6 +313,7 @@ fn the_far_subgoal_recipe_reads_as_documented() {
     let margin = HierConfig::default().interrupt_margin;
     assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, margin), "it interrupts at the default margin");
     assert_eq!(cfg.hier.no_backtrack, NoBacktrack::Episode, "under a far subgoal it keeps off the cells it stood on");
+    assert!(cfg.hier.follow_walls, "under a far subgoal it keeps to a rock it is beside until it has come round");
     let run = cfg.resolve().unwrap();
     assert_eq!(run.sensing.goal_distance, marsnav::world::sensing::GoalDistance::Capped);
     // Its pool: gusev and jezero ground at 30×30 and 60×60.

@@ -24,6 +24,7 @@ mod policy;
 pub mod replay;
 mod shaping;
 pub mod symmetric;
+mod wall_follow;
 
 pub use algo::{Actor, Algo, HighLearningKind, Recipe};
 pub use checkpoint::{BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR, PolicyMeta, checkpoint_dir};
@@ -32,3 +33,4 @@ pub use dqn::{Batch, Dqn, DqnState};
 pub use local::LocalConfig;
 pub use policy::{Acting, Policy, QPolicy, RepeatMask, SubgoalEnd, open_moves};
 pub use shaping::ShapeConfig;
+pub use wall_follow::WallFollow;

@@ -89,21 +89,19 @@ impl RepeatMask {
     /// best. A greedy policy whose window barely changes between two cells would otherwise send the
     /// rover back and forth between them; a move taken again from a cell leads where it has been.
     pub fn choose(&mut self, obs: &Observation, q: &[f32]) -> Action {
-        self.choose_avoiding(obs, q, [false; 4])
+        self.choose_avoiding(obs, q, &[])
     }
 
-    /// [`RepeatMask::choose`], preferring above all the moves `avoid` does not mark (in [`Move`] order):
-    /// the best of those neither taken from the rover's cell nor into a seen rock, while there is one.
-    pub fn choose_avoiding(&mut self, obs: &Observation, q: &[f32], avoid: [bool; 4]) -> Action {
+    /// [`RepeatMask::choose`], preferring above all the moves the first of `avoid` does not mark (in
+    /// [`Move`] order), then those the second does not, and so on: the best of those neither taken
+    /// from the rover's cell nor into a seen rock, from the first tier that holds one.
+    pub fn choose_avoiding(&mut self, obs: &Observation, q: &[f32], avoid: &[[bool; 4]]) -> Action {
         let at = obs.agent;
         let open = open_moves(obs);
         let fresh = |a: usize| open[a] && !self.taken.contains(&(at, a));
+        let tier = avoid.iter().find(|tier| (0..q.len()).any(|a| fresh(a) && !tier[a]));
         self.valid.clear();
-        self.valid.extend((0..q.len()).map(|a| fresh(a) && !avoid[a]));
-        if !self.valid.contains(&true) {
-            self.valid.clear();
-            self.valid.extend((0..q.len()).map(fresh));
-        }
+        self.valid.extend((0..q.len()).map(|a| fresh(a) && !tier.is_some_and(|t| t[a])));
         if !self.valid.contains(&true) {
             self.valid.iter_mut().enumerate().for_each(|(a, v)| *v = open[a]);
         }
@@ -214,11 +212,18 @@ mod tests {
         let mut r = RepeatMask::default();
         assert_eq!(r.choose(&obs, &q), 1, "up is a seen rock: down, the best open move");
         // Down and left avoided: right, though lower valued and open.
-        assert_eq!(r.choose_avoiding(&obs, &q, [false, true, true, false]), 3);
+        assert_eq!(r.choose_avoiding(&obs, &q, &[[false, true, true, false]]), 3);
         // Right and down now taken from this cell, left avoided: none is fresh and not avoided, so
         // the fresh one, left.
-        assert_eq!(r.choose_avoiding(&obs, &q, [false, false, true, false]), 2);
+        assert_eq!(r.choose_avoiding(&obs, &q, &[[false, false, true, false]]), 2);
         // Every open move taken: the best open one, down, whatever is avoided.
-        assert_eq!(r.choose_avoiding(&obs, &q, [true, true, true, true]), 1);
+        assert_eq!(r.choose_avoiding(&obs, &q, &[[true, true, true, true]]), 1);
+        // Tiers, from a fresh start: the first tier (down and right avoided) leaves left; one that
+        // avoids every open move leaves nothing, so the second (down and left avoided) leaves right.
+        let mut r = RepeatMask::default();
+        let second = [false, true, true, false];
+        assert_eq!(r.choose_avoiding(&obs, &q, &[[false, true, false, true], second]), 2);
+        let mut r = RepeatMask::default();
+        assert_eq!(r.choose_avoiding(&obs, &q, &[[false, true, true, true], second]), 3);
     }
 }

@@ -179,6 +179,11 @@ pub struct HierConfig {
     /// Which cells a greedy low level heading for a far subgoal keeps off (acting only, as
     /// `interrupt`): none, those it stood on under that subgoal, or those it stood on in the episode.
     pub no_backtrack: NoBacktrack,
+    /// Whether a greedy low level heading for a far subgoal keeps to a rock it is beside (acting only,
+    /// as `interrupt`): it leaves the rock only by a move towards the goal from no farther from the goal
+    /// than where it met the rock, while another move is open and not masked by the step-back rule
+    /// ([`WallFollow`](crate::agent::WallFollow)).
+    pub follow_walls: bool,
     /// Which moves the low level relabels its goals within (with the `[her]` settings).
     pub move_hindsight: MoveHindsight,
     /// Exploratory (random) subgoals are drawn among the valid cells not reached yet in the episode,
@@ -209,6 +214,7 @@ impl Default for HierConfig {
             interrupt: false,
             interrupt_margin: 0.05,
             no_backtrack: NoBacktrack::Off,
+            follow_walls: false,
             move_hindsight: MoveHindsight::Option,
             explore_new: true,
             explore_novelty: 0.5,

@@ -6,7 +6,7 @@ use super::spec::HierSpec;
 use super::subgoal::SubgoalSpace;
 use crate::agent::nn::{Mlp, SingleBuffer, argmax, argmax_masked};
 use crate::agent::symmetric::SymmetricValues;
-use crate::agent::{Acting, Policy, QPolicy, RepeatMask, SubgoalEnd, open_moves};
+use crate::agent::{Acting, Policy, QPolicy, RepeatMask, SubgoalEnd, WallFollow, open_moves};
 use crate::world::Cell;
 use crate::world::env::{Action, Env, Observation};
 
@@ -21,6 +21,7 @@ pub struct HierPolicy {
     ended: Vec<EndedOption>,
     started: bool,
     repeats: Option<RepeatMask>,
+    walls: WallFollow,
 }
 
 impl HierPolicy {
@@ -31,7 +32,8 @@ impl HierPolicy {
         let input = vec![0.0; nets[0].n_inputs()];
         let symmetric = vec![None; spec.levels];
         let stack = OptionStack::new(spec, cells);
-        Self { nets, bufs, input, symmetric, stack, ended: Vec::new(), started: false, repeats: None }
+        let walls = WallFollow::default();
+        Self { nets, bufs, input, symmetric, stack, ended: Vec::new(), started: false, repeats: None, walls }
     }
 
     /// The same policy acting as `acting` says at every level it can ([`Acting::levels`]).
@@ -115,6 +117,7 @@ impl Policy for HierPolicy {
     fn reset(&mut self) {
         self.stack.begin();
         self.started = false;
+        self.walls.clear();
         if let Some(r) = self.repeats.as_mut() {
             r.clear();
         }
@@ -155,15 +158,28 @@ impl Policy for HierPolicy {
             // `hier.no_backtrack`, a move back onto a cell stood on under it (or in the episode) comes
             // after every other open move not taken from this cell: at a wall longer than the window
             // the values turn the rover back along it, which ends the option as a loop, where going on
-            // finds the wall's end.
+            // finds the wall's end. With `hier.follow_walls` a move that leaves the rock the rover is
+            // beside before it has come round comes later still (`WallFollow`): descending on the
+            // distance, the values would sweep the ground before a long wall instead of following it.
             let backtracks = backtracks(&self.stack, grid, obs);
+            let under_far = self.stack.frames().last().is_some_and(|f| f.far);
+            let leaving = match self.stack.spec().follow_walls && under_far {
+                true => self.walls.leaving(obs),
+                false => {
+                    self.walls.clear();
+                    [false; 4]
+                }
+            };
+            let first = std::array::from_fn(|a| backtracks[a] || leaving[a]);
             if let Some(r) = self.repeats.as_mut() {
-                return r.choose_avoiding(obs, q, backtracks);
+                return r.choose_avoiding(obs, q, &[first, backtracks]);
             }
             let open = open_moves(obs);
-            let ahead = std::array::from_fn::<bool, 4, _>(|a| open[a] && !backtracks[a]);
-            if ahead.contains(&true) {
-                return argmax_masked(q, &ahead);
+            for tier in [first, backtracks] {
+                let ahead = std::array::from_fn::<bool, 4, _>(|a| open[a] && !tier[a]);
+                if ahead.contains(&true) {
+                    return argmax_masked(q, &ahead);
+                }
             }
             if open.contains(&true) {
                 return argmax_masked(q, &open);

@@ -42,6 +42,10 @@ pub struct HierSpec {
     /// acting only); none in policies saved before it existed.
     #[serde(default, skip_serializing_if = "NoBacktrack::is_off")]
     pub no_backtrack: NoBacktrack,
+    /// Whether a greedy low level under a far subgoal keeps to a rock it is beside
+    /// ([`HierConfig::follow_walls`]; absent in policies saved before the rule existed: false).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub follow_walls: bool,
 }
 
 impl HierSpec {
@@ -58,6 +62,7 @@ impl HierSpec {
             on_view: false,
             interrupt: None,
             no_backtrack: NoBacktrack::Off,
+            follow_walls: false,
         }
     }
 
@@ -131,6 +136,7 @@ impl HierSpec {
             on_view: false,
             interrupt: cfg.interrupt.then_some(cfg.interrupt_margin),
             no_backtrack: cfg.no_backtrack,
+            follow_walls: cfg.follow_walls,
         })
     }
 
@@ -182,12 +188,13 @@ mod tests {
     fn a_hierarchy_saved_without_interruption_runs_its_options_out() {
         let old = r#"{"levels":2,"subgoal_steps":8,"adaptive":false,"spaces":[],"hand_down_value":0.5}"#;
         let spec: HierSpec = serde_json::from_str(old).unwrap();
-        assert_eq!((spec.interrupt, spec.no_backtrack), (None, NoBacktrack::Off));
+        assert_eq!((spec.interrupt, spec.no_backtrack, spec.follow_walls), (None, NoBacktrack::Off, false));
         let text = serde_json::to_string(&spec).unwrap();
-        assert!(!text.contains("interrupt") && !text.contains("no_backtrack"), "{text}");
-        let new = HierSpec { interrupt: Some(0.05), no_backtrack: NoBacktrack::Episode, ..spec };
+        assert!(!text.contains("interrupt") && !text.contains("no_backtrack") && !text.contains("follow_walls"), "{text}");
+        let new = HierSpec { interrupt: Some(0.05), no_backtrack: NoBacktrack::Episode, follow_walls: true, ..spec };
         let text = serde_json::to_string(&new).unwrap();
         assert!(text.contains(r#""interrupt":0.05"#) && text.contains(r#""no_backtrack":"episode""#), "{text}");
+        assert!(text.contains(r#""follow_walls":true"#), "{text}");
         assert_eq!(serde_json::from_str::<HierSpec>(&text).unwrap(), new);
     }
 }
