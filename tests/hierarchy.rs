@@ -235,8 +235,8 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
         assert!(kept_off > 0, "{rule:?}: a way back was open under a far subgoal: the rule is exercised");
     }
 
-    // With `hier.follow_walls` too, heading for a far subgoal beside a rock it sees (the map's edge
-    // included), it never leaves the rock by a move away from the goal while another open move stays
+    // With `hier.follow_walls` too, heading for a far subgoal beside a rock it sees (not the map's
+    // edge), it never leaves the rock by a move away from the goal while another open move stays
     // beside a rock and is neither repeated from its cell nor back onto its trace. (Without the rule
     // this policy does, on these very goals.)
     let mut saved = marsnav::agent::Checkpoint::load(dir.path()).unwrap();
@@ -259,9 +259,13 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
             episode.insert(obs.agent);
             let grid = &env.task().terrain.grid;
             let view = obs.view;
-            let beside_rock = |(x, y): (i32, i32)| {
-                (-1..=1).any(|dy| (-1..=1).any(|dx| (dx, dy) != (0, 0) && view.at(x + dx, y + dy) == Knowledge::Blocked))
+            let on_map = |x: i32, y: i32| {
+                let (x, y) = (obs.agent.x as i32 + x, obs.agent.y as i32 + y);
+                (0..grid.width() as i32).contains(&x) && (0..grid.height() as i32).contains(&y)
             };
+            let rock = |x: i32, y: i32| on_map(x, y) && view.at(x, y) == Knowledge::Blocked;
+            let beside_rock =
+                |(x, y): (i32, i32)| (-1..=1).any(|dy| (-1..=1).any(|dx| (dx, dy) != (0, 0) && rock(x + dx, y + dy)));
             let delta = |m: usize| marsnav::world::Move::ALL[m].delta();
             let away = |m: usize| {
                 let (dx, dy) = delta(m);

@@ -164,7 +164,7 @@ impl Policy for HierPolicy {
             let backtracks = backtracks(&self.stack, grid, obs);
             let under_far = self.stack.frames().last().is_some_and(|f| f.far);
             let leaving = match self.stack.spec().follow_walls && under_far {
-                true => self.walls.leaving(obs),
+                true => self.walls.leaving(obs, grid),
                 false => {
                     self.walls.clear();
                     [false; 4]

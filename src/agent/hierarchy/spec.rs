@@ -190,7 +190,10 @@ mod tests {
         let spec: HierSpec = serde_json::from_str(old).unwrap();
         assert_eq!((spec.interrupt, spec.no_backtrack, spec.follow_walls), (None, NoBacktrack::Off, false));
         let text = serde_json::to_string(&spec).unwrap();
-        assert!(!text.contains("interrupt") && !text.contains("no_backtrack") && !text.contains("follow_walls"), "{text}");
+        assert!(
+            !text.contains("interrupt") && !text.contains("no_backtrack") && !text.contains("follow_walls"),
+            "{text}"
+        );
         let new = HierSpec { interrupt: Some(0.05), no_backtrack: NoBacktrack::Episode, follow_walls: true, ..spec };
         let text = serde_json::to_string(&new).unwrap();
         assert!(text.contains(r#""interrupt":0.05"#) && text.contains(r#""no_backtrack":"episode""#), "{text}");
