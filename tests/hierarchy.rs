@@ -5,6 +5,7 @@
 use std::collections::HashSet;
 use std::sync::atomic::AtomicBool;
 
+use marsnav::agent::Policy;
 use marsnav::agent::hierarchy::{
     ActionSpace, Chooser, FarCell, FarReached, HierConfig, HierSpec, Levels, NoBacktrack, OptionStack, SubgoalSpace,
 };
@@ -196,41 +197,29 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
         let hierarchy = saved.meta.hierarchy.as_mut().unwrap();
         (hierarchy.no_backtrack, hierarchy.interrupt) = (rule, None);
         let mut policy = saved.policy(env.task().terrain.grid.len());
-        let mut kept_off = 0;
+        let (mut kept_off, grid) = (0, env.task().terrain.grid.clone());
         for &goal in goals.iter().step_by(7) {
-            let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
-            policy.reset();
-            let (mut taken, mut under, mut episode) = (HashSet::new(), HashSet::new(), HashSet::new());
-            let (mut last, mut far_option) = (None, false);
-            loop {
-                let a = policy.act(&env, &obs);
-                let s = policy.subgoal(1);
-                if s != last || policy.subgoal_ended(1).is_some() {
-                    // A new option: far when its subgoal lies beyond the window where it was chosen.
+            let mut under = HashSet::new();
+            drive_far(&mut env, policy.as_mut(), goal, window, |m| {
+                if m.new_option {
                     under.clear();
-                    far_option = s.is_some_and(|s| s.chebyshev(obs.agent) > window);
                 }
-                last = s;
-                under.insert(obs.agent);
-                episode.insert(obs.agent);
-                let kept = if rule == NoBacktrack::Episode { &episode } else { &under };
-                let grid = &env.task().terrain.grid;
-                let onto = |m: usize| grid.neighbour(obs.agent, marsnav::world::Move::ALL[m]);
-                let back = |m: usize| onto(m).is_some_and(|c| kept.contains(&c));
-                let open = marsnav::agent::open_moves(&obs);
+                under.insert(m.obs.agent);
+                let kept = if rule == NoBacktrack::Episode { m.episode } else { &under };
+                let onto = |mv: usize| grid.neighbour(m.obs.agent, marsnav::world::Move::ALL[mv]);
+                let back = |mv: usize| onto(mv).is_some_and(|c| kept.contains(&c));
+                let open = marsnav::agent::open_moves(m.obs);
                 let ahead: Vec<usize> =
-                    (0..4).filter(|&m| open[m] && !taken.contains(&(obs.agent, m)) && !back(m)).collect();
-                if far_option && !ahead.is_empty() {
-                    assert!(!back(a), "{rule:?}: back onto {:?} under a far subgoal, {ahead:?} open", onto(a));
-                    kept_off += (0..4).any(|m| open[m] && back(m)) as usize;
+                    (0..4).filter(|&mv| open[mv] && !m.taken.contains(&(m.obs.agent, mv)) && !back(mv)).collect();
+                if m.far_option && !ahead.is_empty() {
+                    assert!(
+                        !back(m.action),
+                        "{rule:?}: back onto {:?} under a far subgoal, {ahead:?} open",
+                        onto(m.action)
+                    );
+                    kept_off += (0..4).any(|mv| open[mv] && back(mv)) as usize;
                 }
-                taken.insert((obs.agent, a));
-                let step = env.step(a);
-                obs = step.obs;
-                if step.outcome().is_some() {
-                    break;
-                }
-            }
+            });
         }
         assert!(kept_off > 0, "{rule:?}: a way back was open under a far subgoal: the rule is exercised");
     }
@@ -243,21 +232,10 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
     let hierarchy = saved.meta.hierarchy.as_mut().unwrap();
     (hierarchy.no_backtrack, hierarchy.follow_walls, hierarchy.interrupt) = (NoBacktrack::Episode, true, None);
     let mut policy = saved.policy(env.task().terrain.grid.len());
-    let mut kept_to = 0;
+    let (mut kept_to, grid) = (0, env.task().terrain.grid.clone());
     for &goal in goals.iter().step_by(3) {
-        let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
-        policy.reset();
-        let (mut taken, mut episode) = (HashSet::new(), HashSet::new());
-        let (mut last, mut far_option) = (None, false);
-        loop {
-            let a = policy.act(&env, &obs);
-            let s = policy.subgoal(1);
-            if s != last || policy.subgoal_ended(1).is_some() {
-                far_option = s.is_some_and(|s| s.chebyshev(obs.agent) > window);
-            }
-            last = s;
-            episode.insert(obs.agent);
-            let grid = &env.task().terrain.grid;
+        drive_far(&mut env, policy.as_mut(), goal, window, |m| {
+            let (obs, a) = (m.obs, m.action);
             let view = obs.view;
             let on_map = |x: i32, y: i32| {
                 let (x, y) = (obs.agent.x as i32 + x, obs.agent.y as i32 + y);
@@ -266,32 +244,59 @@ fn a_hierarchy_of_far_subgoals_trains_saves_and_evaluates_as_in_training() {
             let rock = |x: i32, y: i32| on_map(x, y) && view.at(x, y) == Knowledge::Blocked;
             let beside_rock =
                 |(x, y): (i32, i32)| (-1..=1).any(|dy| (-1..=1).any(|dx| (dx, dy) != (0, 0) && rock(x + dx, y + dy)));
-            let delta = |m: usize| marsnav::world::Move::ALL[m].delta();
-            let away = |m: usize| {
-                let (dx, dy) = delta(m);
-                let to = |x: i32, y: i32| (goal.x as i32 - x).abs() + (goal.y as i32 - y).abs();
-                let (x, y) = (obs.agent.x as i32, obs.agent.y as i32);
-                to(x + dx, y + dy) > to(x, y)
-            };
-            let open = marsnav::agent::open_moves(&obs);
-            let back = |m: usize| {
-                grid.neighbour(obs.agent, marsnav::world::Move::ALL[m]).is_some_and(|c| episode.contains(&c))
-            };
-            let allowed = |m: usize| open[m] && !taken.contains(&(obs.agent, m)) && !back(m);
-            let leaves_away = |m: usize| beside_rock((0, 0)) && !beside_rock(delta(m)) && away(m);
-            if far_option && (0..4).any(|m| allowed(m) && beside_rock(delta(m))) {
+            let onto = |mv: usize| grid.neighbour(obs.agent, marsnav::world::Move::ALL[mv]);
+            let away = |mv: usize| onto(mv).is_some_and(|c| c.manhattan(goal) > obs.agent.manhattan(goal));
+            let back = |mv: usize| onto(mv).is_some_and(|c| m.episode.contains(&c));
+            let open = marsnav::agent::open_moves(obs);
+            let allowed = |mv: usize| open[mv] && !m.taken.contains(&(obs.agent, mv)) && !back(mv);
+            let delta = |mv: usize| marsnav::world::Move::ALL[mv].delta();
+            let leaves_away = |mv: usize| beside_rock((0, 0)) && !beside_rock(delta(mv)) && away(mv);
+            if m.far_option && (0..4).any(|mv| allowed(mv) && beside_rock(delta(mv))) {
                 assert!(!leaves_away(a), "off the rock at {} away from {goal} under a far subgoal", obs.agent);
-                kept_to += (0..4).any(|m| allowed(m) && leaves_away(m)) as usize;
+                kept_to += (0..4).any(|mv| allowed(mv) && leaves_away(mv)) as usize;
             }
-            taken.insert((obs.agent, a));
-            let step = env.step(a);
-            obs = step.obs;
-            if step.outcome().is_some() {
-                break;
-            }
-        }
+        });
     }
     assert!(kept_to > 0, "a way off the rock away from the goal was open under a far subgoal: the rule is exercised");
+}
+
+/// One greedy move of a policy of far subgoals, as the acting rules' checks see it.
+struct FarMove<'a> {
+    obs: &'a Observation,
+    action: usize,
+    /// Whether level 1's option changed with this move.
+    new_option: bool,
+    /// Whether the option under way is far: its subgoal lay beyond the window where it was chosen.
+    far_option: bool,
+    /// The moves taken from each cell before this one.
+    taken: &'a HashSet<(Cell, usize)>,
+    /// The cells stood on in the episode, this one included.
+    episode: &'a HashSet<Cell>,
+}
+
+/// Drives `policy` greedily from `env`'s start to `goal`, handing `check` every move before it is made.
+fn drive_far(env: &mut GridEnv, policy: &mut dyn Policy, goal: Cell, window: u16, mut check: impl FnMut(&FarMove)) {
+    let mut obs = env.reset(marsnav::world::env::ResetOptions::goal(goal)).unwrap();
+    policy.reset();
+    let (mut taken, mut episode) = (HashSet::new(), HashSet::new());
+    let (mut last, mut far_option) = (None, false);
+    loop {
+        let action = policy.act(&*env, &obs);
+        let s = policy.subgoal(1);
+        let new_option = s != last || policy.subgoal_ended(1).is_some();
+        if new_option {
+            far_option = s.is_some_and(|s| s.chebyshev(obs.agent) > window);
+        }
+        last = s;
+        episode.insert(obs.agent);
+        check(&FarMove { obs: &obs, action, new_option, far_option, taken: &taken, episode: &episode });
+        taken.insert((obs.agent, action));
+        let step = env.step(action);
+        obs = step.obs;
+        if step.outcome().is_some() {
+            break;
+        }
+    }
 }
 
 /// `space` executing its far subgoals at `far_cell`.

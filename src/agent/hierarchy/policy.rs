@@ -161,14 +161,13 @@ impl Policy for HierPolicy {
             // finds the wall's end. With `hier.follow_walls` a move that leaves the rock the rover is
             // beside before it has come round comes later still (`WallFollow`): descending on the
             // distance, the values would sweep the ground before a long wall instead of following it.
-            let backtracks = backtracks(&self.stack, grid, obs);
             let under_far = self.stack.frames().last().is_some_and(|f| f.far);
-            let leaving = match self.stack.spec().follow_walls && under_far {
-                true => self.walls.leaving(obs, grid),
-                false => {
-                    self.walls.clear();
-                    [false; 4]
-                }
+            let backtracks = if under_far { backtracks(&self.stack, grid, obs) } else { [false; 4] };
+            let leaving = if under_far && self.stack.spec().follow_walls {
+                self.walls.leaving(obs, grid)
+            } else {
+                self.walls.clear();
+                [false; 4]
             };
             let first = std::array::from_fn(|a| backtracks[a] || leaving[a]);
             if let Some(r) = self.repeats.as_mut() {
@@ -190,14 +189,12 @@ impl Policy for HierPolicy {
 }
 
 /// Which moves (in [`Move`](crate::world::Move) order) would step back onto a cell the rule keeps the
-/// low level off under the far subgoal under way ([`HierSpec::no_backtrack`]); none without the rule
-/// or a far subgoal.
+/// low level off under the far subgoal under way ([`HierSpec::no_backtrack`]); none without the rule.
 fn backtracks(stack: &OptionStack, grid: &crate::world::Grid, obs: &Observation) -> [bool; 4] {
     let rule = stack.spec().no_backtrack;
-    let far = !rule.is_off() && stack.frames().last().is_some_and(|f| f.far);
     let in_episode = rule == NoBacktrack::Episode;
     crate::world::Move::ALL
-        .map(|m| far && grid.neighbour(obs.agent, m).is_some_and(|c| stack.stood_on(grid, c, in_episode)))
+        .map(|m| !rule.is_off() && grid.neighbour(obs.agent, m).is_some_and(|c| stack.stood_on(grid, c, in_episode)))
 }
 
 /// The greedy policy of the networks of every level (`high`: level 1 first) under `spec`, acting as
