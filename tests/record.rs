@@ -299,5 +299,7 @@ fn a_recording_cut_short_by_a_kill_reads_up_to_where_it_stops() {
     }
     assert!(good > 10, "only {good} messages before the cut");
     assert!(entities.iter().any(|e| e.starts_with("/world/terrain")), "{entities:?}");
-    assert!(entities.contains("/world/train/rover"), "the recorded episodes: {entities:?}");
+    // Which of an episode's entities made it out before the kill depends on when the recording's batcher
+    // last flushed each of them, so any of them will do.
+    assert!(entities.iter().any(|e| e.starts_with("/world/train/")), "the recorded episodes: {entities:?}");
 }
