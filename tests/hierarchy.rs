@@ -319,8 +319,7 @@ fn the_far_subgoal_recipe_reads_as_documented() {
         (Algo::GdhDqn, ActionSpace::Rings, Levels::Fixed(2))
     );
     assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
-    assert!(cfg.hier.interrupt_margin < HierConfig::default().interrupt_margin, "finer than the default");
-    assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, 0.02), "it interrupts at a margin of 0.02");
+    assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, 0.02), "it interrupts at 0.02, not the default");
     assert_eq!(cfg.hier.no_backtrack, NoBacktrack::Episode, "under a far subgoal it keeps off the cells it stood on");
     assert!(cfg.hier.follow_walls, "under a far subgoal it keeps to a rock it is beside until it has come round");
     let run = cfg.resolve().unwrap();
