@@ -43,16 +43,17 @@ pub(super) enum Command {
     Reproduce(ReproduceArgs),
     /// Tabulate run folders from their summaries: one row per run (a single seed or the mean over seeds).
     Report(ReportArgs),
-    /// Run a benchmark suite: fixed, versioned sets of held-out fields, every policy and planner named on
-    /// the same goals, one table per set and pooled.
+    /// Run a benchmark suite: fixed, versioned sets of fields (held out, or the validation fields
+    /// choices are made on), every policy and planner named on the same goals, one table per set and
+    /// pooled.
     Suite(SuiteArgs),
 }
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub(super) struct SuiteArgs {
-    /// The suite: standard-v1 (every preset, 30×30 to 300×300, the paper's maps) or smoke-v1 (two small
-    /// sets)
+    /// The suite: standard-v1 (held out: every preset, 30×30 to 300×300, the paper's maps),
+    /// validation-v1 (the fields to choose on: not held out) or smoke-v1 (two small sets)
     pub(super) name: String,
     /// Policy folder, or a run folder holding policy/ (repeatable)
     #[arg(long)]

@@ -1,12 +1,14 @@
-//! A benchmark suite: fixed, versioned sets of held-out fields that any policies and both planners run
-//! on with the same goals and step limits, tabulated per set and pooled (`marsnav suite`).
+//! A benchmark suite: fixed, versioned sets of fields that any policies and both planners run on with
+//! the same goals and step limits, tabulated per set and pooled (`marsnav suite`).
 //!
 //! A suite's name carries its version (`standard-v1`): its sets, seeds and goal counts never change
-//! under that name, so that figures from different releases and machines compare. Its seeds (7000 and
-//! up) lie outside every seed range the project trained, validated or reported on before the suite
-//! existed. Each set runs every agent on the same goals (drawn by seed 0 + the field's index) with the
-//! fields' own step limit (width + height); time per decision is the evaluation's wall time over the
-//! moves it made, on the machine the report names.
+//! under that name, so that figures from different releases and machines compare. The held-out
+//! suite's seeds (7000 and up) lie outside every seed range the project trained, validated or reported
+//! on before the suite existed. The validation suite holds the sets the project's choices are made on
+//! (seeds 1000–1009 and 3000–3014), none of them a training field or a held-out one: choose on it,
+//! report on the held-out one. Each set runs every agent on the same goals (drawn by seed 0 + the
+//! field's index) with the fields' own step limit (width + height); time per decision is the
+//! evaluation's wall time over the moves it made, on the machine the report names.
 
 use std::time::Instant;
 
@@ -36,6 +38,9 @@ pub struct Suite {
     pub name: &'static str,
     /// What it is for.
     pub about: &'static str,
+    /// Whether its fields are held out: no choice of the project looked at them. A validation suite's
+    /// are the fields choices are made on, so its figures are not held out.
+    pub held_out: bool,
     /// Its sets, in the table's order.
     pub sets: &'static [SuiteSet],
 }
@@ -49,6 +54,7 @@ pub const SUITES: &[Suite] = &[
     Suite {
         name: "standard-v1",
         about: "every preset, 30×30 to 300×300, and the paper's three maps",
+        held_out: true,
         sets: &[
             set("gusev 30×30", &["gen:gusev:30x30:7000-7009"], Some(100)),
             set("gusev 100×100", &["gen:gusev:100x100:7000-7002"], Some(200)),
@@ -64,8 +70,27 @@ pub const SUITES: &[Suite] = &[
         ],
     },
     Suite {
+        name: "validation-v1",
+        about: "the validation fields the project's choices are made on: not held out",
+        held_out: false,
+        sets: &[
+            set("gusev 30×30 1000–1004", &["gen:gusev:30x30:1000-1004"], Some(200)),
+            set("jezero 30×30 1000–1009", &["gen:jezero:30x30:1000-1009"], Some(200)),
+            set("gusev 100×100 3000–3001", &["gen:gusev:100x100:3000-3001"], Some(500)),
+            set("jezero 100×100 3000–3001", &["gen:jezero:100x100:3000-3001"], Some(300)),
+            set("gusev 300×300 3000", &["gen:gusev:300x300:3000"], Some(200)),
+            set("insight 40×40 3000–3004", &["gen:insight:40x40:3000-3004"], Some(200)),
+            set("jezero 100×100 3002–3006", &["gen:jezero:100x100:3002-3006"], Some(200)),
+            set("insight 40×40 3005–3014", &["gen:insight:40x40:3005-3014"], Some(200)),
+            set("gusev 80×80 3000–3009", &["gen:gusev:80x80:3000-3009"], Some(100)),
+            set("insight 150×150 3000–3004", &["gen:insight:150x150:3000-3004"], Some(100)),
+            set("phoenix 60×60 3000–3004", &["gen:phoenix:60x60:3000-3004"], Some(100)),
+        ],
+    },
+    Suite {
         name: "smoke-v1",
         about: "two small sets, for a quick check of the tooling",
+        held_out: true,
         sets: &[
             set("gusev 12×12", &["gen:gusev:12x12:7000-7001"], Some(10)),
             set("paper 10×10", &["paper-10x10"], None),
@@ -122,6 +147,10 @@ pub struct SuiteRow {
 pub struct SuiteReport {
     /// The suite's name, version included.
     pub suite: String,
+    /// Whether its fields are held out ([`Suite::held_out`]; reports written before validation suites
+    /// read as held out, which every suite then was).
+    #[serde(default = "held_out_before")]
+    pub held_out: bool,
     /// The release that ran it.
     pub marsnav_version: String,
     /// The machine it ran on.
@@ -132,6 +161,10 @@ pub struct SuiteReport {
     pub sets: Vec<SuiteRow>,
     /// Each agent over every goal of every set (`set` is `pooled`).
     pub pooled: Vec<SuiteRow>,
+}
+
+fn held_out_before() -> bool {
+    true
 }
 
 /// Runs every agent of `spec` on every set of `suite`; `progress` hears of each (set, agent) as it
@@ -200,6 +233,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         .collect();
     Ok(SuiteReport {
         suite: suite.name.to_string(),
+        held_out: suite.held_out,
         marsnav_version: env!("CARGO_PKG_VERSION").to_string(),
         machine: crate::output::machine(),
         env: spec.env,
@@ -231,6 +265,12 @@ impl SuiteReport {
             "Suite {} ({} world), marsnav {}, {}:\n\n",
             self.suite, self.env, self.marsnav_version, self.machine
         );
+        if !self.held_out {
+            t.push_str(
+                "Validation fields: choices are made on them, so these figures are not held out (report \
+                 held-out figures from standard-v1).\n\n",
+            );
+        }
         t.push_str("| set | agent | goals | success | collision | timeout | SPL | µs per move |\n");
         t.push_str("|---|---|---:|---:|---:|---:|---:|---:|\n");
         for r in self.sets.iter().chain(&self.pooled) {
@@ -410,7 +450,7 @@ mod tests {
     fn suites_are_found_by_name_and_an_unknown_one_is_named() {
         assert_eq!(suite("smoke-v1").unwrap().sets.len(), 2);
         let e = suite("standard").unwrap_err().to_string();
-        assert!(e.contains("unknown suite 'standard'") && e.contains("standard-v1, smoke-v1"), "{e}");
+        assert!(e.contains("unknown suite 'standard'") && e.contains("standard-v1, validation-v1, smoke-v1"), "{e}");
         assert!(!e.contains('\n'));
         // Every set of every suite names fields that parse (generating them is the suite's run).
         for s in SUITES {
@@ -426,12 +466,53 @@ mod tests {
         }
     }
 
+    /// The fields of a generator spec, as (preset, size, seed).
+    fn fields_of(spec: &str) -> Vec<(String, [u16; 2], u64)> {
+        match crate::world::terrain::GenSpec::parse(spec).unwrap() {
+            Some(g) => (g.seed..=g.last_seed.unwrap_or(g.seed)).map(|s| (g.preset.clone(), g.cells, s)).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Held out means held out: no field of the validation suite is in the held-out suite or in a
+    /// training pool the project ships (the recipe's pool file, the default gusev 30×30 pool), and set
+    /// names are unique within a suite.
+    #[test]
+    fn validation_fields_are_neither_held_out_nor_trained_on() {
+        let of_suite = |name: &str| -> Vec<_> {
+            let s = suite(name).unwrap();
+            s.sets.iter().flat_map(|set| set.specs.iter().flat_map(|spec| fields_of(spec))).collect()
+        };
+        let (validation, held_out) = (of_suite("validation-v1"), of_suite("standard-v1"));
+        assert_eq!((validation.len(), held_out.len()), (60, 49), "generated fields of each suite");
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut trained = fields_of("gen:gusev:30x30:0-199");
+        for spec in crate::usecase::read_pool_file(&root.join("configs/far-subgoals-pool.toml")).unwrap() {
+            trained.extend(fields_of(&spec));
+        }
+        for f in &validation {
+            assert!(!held_out.contains(f), "{f:?} is a validation field and a held-out one");
+            assert!(!trained.contains(f), "{f:?} is a validation field and a training one");
+        }
+        for f in &held_out {
+            assert!(!trained.contains(f), "{f:?} is a held-out field and a training one");
+        }
+        for s in SUITES {
+            let mut names: Vec<&str> = s.sets.iter().map(|set| set.name).collect();
+            names.sort();
+            names.dedup();
+            assert_eq!(names.len(), s.sets.len(), "{}: set names repeat", s.name);
+        }
+        assert!(suite("standard-v1").unwrap().held_out && !suite("validation-v1").unwrap().held_out);
+    }
+
     #[test]
     fn the_subgoal_table_lists_the_hierarchies_only() {
         let stats = EvalStats { success_rate: 0.5, goals: 10, ..EvalStats::default() };
         let planner = row("gusev 30×30", "dstar-lite", "dstar-lite", stats, 100, 0.001);
         let mut report = SuiteReport {
             suite: "t-v1".into(),
+            held_out: true,
             marsnav_version: "0".into(),
             machine: "m".into(),
             env: EnvKind::Grid,
@@ -481,6 +562,7 @@ mod tests {
         let pooled = sets.iter().map(|r| SuiteRow { set: "pooled".into(), ..r.clone() }).collect();
         let report = SuiteReport {
             suite: "t-v1".into(),
+            held_out: true,
             marsnav_version: "0".into(),
             machine: "m".into(),
             env: EnvKind::Grid,
@@ -494,6 +576,14 @@ mod tests {
         assert!(t.contains("| **pooled** | 10+ | 4 |"), "{t}");
         assert!(!t.contains("| 2-8 |"), "a band without goals has no row: {t}");
         assert!(report.markdown().contains(&t));
+        // A validation suite's table says its figures are not held out; a report written before
+        // validation suites reads as held out.
+        assert!(!report.markdown().contains("not held out"));
+        let validation = SuiteReport { held_out: false, ..report.clone() };
+        assert!(validation.markdown().contains("Validation fields: choices are made on them"));
+        let mut json = serde_json::to_value(&validation).unwrap();
+        json.as_object_mut().unwrap().remove("held_out");
+        assert!(serde_json::from_value::<SuiteReport>(json).unwrap().held_out);
         let old = SuiteReport { sets: vec![], pooled: vec![SuiteRow { by_detour: vec![], ..planner }], ..report };
         assert_eq!(old.detour_table(), "", "a report without bands has no table");
     }
