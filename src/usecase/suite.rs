@@ -5,7 +5,7 @@
 //! under that name, so that figures from different releases and machines compare. The held-out
 //! suite's seeds (7000 and up) lie outside every seed range the project trained, validated or reported
 //! on before the suite existed. The validation suite holds the sets the project's choices are made on
-//! (seeds 1000–1009 and 3000–3014), none of them a training field or a held-out one: choose on it,
+//! (seeds 1000–1009 and 3000–3599), none of them a training field or a held-out one: choose on it,
 //! report on the held-out one. Each set runs every agent on the same goals (drawn by seed 0 + the
 //! field's index) with the fields' own step limit (width + height); time per decision is the
 //! evaluation's wall time over the moves it made, on the machine the report names.
@@ -85,6 +85,28 @@ pub const SUITES: &[Suite] = &[
             set("gusev 80×80 3000–3009", &["gen:gusev:80x80:3000-3009"], Some(100)),
             set("insight 150×150 3000–3004", &["gen:insight:150x150:3000-3004"], Some(100)),
             set("phoenix 60×60 3000–3004", &["gen:phoenix:60x60:3000-3004"], Some(100)),
+            // The insight fields of 3100–3599 where the most goals lie 10 or more moves beyond the
+            // straight way (16–29 %, against under 5 % for nine in ten; A*'s paths, not a policy's figures):
+            // craters and their ejecta between the start and much of the field, the held-out insight
+            // set's hard case, which the seed ranges above hardly hold.
+            set(
+                "insight 40×40, craters in the way",
+                &[
+                    "gen:insight:40x40:3457",
+                    "gen:insight:40x40:3118",
+                    "gen:insight:40x40:3376",
+                    "gen:insight:40x40:3484",
+                    "gen:insight:40x40:3381",
+                    "gen:insight:40x40:3145",
+                    "gen:insight:40x40:3571",
+                    "gen:insight:40x40:3481",
+                    "gen:insight:40x40:3461",
+                    "gen:insight:40x40:3423",
+                    "gen:insight:40x40:3267",
+                    "gen:insight:40x40:3140",
+                ],
+                Some(100),
+            ),
         ],
     },
     Suite {
@@ -484,7 +506,7 @@ mod tests {
             s.sets.iter().flat_map(|set| set.specs.iter().flat_map(|spec| fields_of(spec))).collect()
         };
         let (validation, held_out) = (of_suite("validation-v1"), of_suite("standard-v1"));
-        assert_eq!((validation.len(), held_out.len()), (60, 49), "generated fields of each suite");
+        assert_eq!((validation.len(), held_out.len()), (72, 49), "generated fields of each suite");
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let mut trained = fields_of("gen:gusev:30x30:0-199");
         for spec in crate::usecase::read_pool_file(&root.join("configs/far-subgoals-pool.toml")).unwrap() {
