@@ -16,6 +16,7 @@ mod request;
 mod run;
 mod seeds;
 mod suite;
+mod suites;
 mod transfer;
 
 pub use crate::world::env::{MAX_EPISODES, draw_goals};
@@ -40,7 +41,8 @@ pub use seeds::{
     ObserverFactory, SeedRun, SeedsRun, aggregate_runs, aggregate_seeds, continue_run, resume_seeds, seed_specs,
     seeds_of, train_jobs, train_seeds,
 };
-pub use suite::{SUITES, Suite, SuiteReport, SuiteRow, SuiteSet, SuiteSpec, run_suite, suite};
+pub use suite::{SuiteReport, SuiteRow, SuiteSpec, run_suite};
+pub use suites::{SUITES, Suite, SuiteSet, suite};
 #[cfg(feature = "rerun")]
 pub use transfer::record_disagreements;
 pub use transfer::{
