@@ -3,10 +3,10 @@
 //!
 //! A suite's name carries its version (`standard-v1`): its sets, seeds and goal counts never change
 //! under that name, so that figures from different releases and machines compare. The held-out
-//! suite's seeds (7000 and up) lie outside every seed range the project trained, validated or reported
+//! suites' seeds (7000 and up) lie outside every seed range the project trained, validated or reported
 //! on before the suite existed. The validation suite holds the sets the project's choices are made on
 //! (seeds 1000–1009 and 3000–3599), none of them a training field or a held-out one: choose on it,
-//! report on the held-out one.
+//! report on the held-out ones.
 //!
 //! [`run_suite`]: super::run_suite
 
@@ -56,6 +56,24 @@ pub const SUITES: &[Suite] = &[
             set("jezero 30×30", &["gen:jezero:30x30:7000-7009"], Some(100)),
             set("jezero 100×100", &["gen:jezero:100x100:7000-7002"], Some(200)),
             set("pathfinder 30×30", &["gen:pathfinder:30x30:7000-7009"], Some(100)),
+            set("paper 10×10", &["paper-10x10"], None),
+            set("paper 20×20", &["paper-20x20"], None),
+            set("paper 20×30", &["paper-20x30"], None),
+        ],
+    },
+    Suite {
+        name: "standard-v2",
+        about: "standard-v1's presets and sizes on four to eight times the fields, fewer goals a field",
+        held_out: true,
+        sets: &[
+            set("gusev 30×30", &["gen:gusev:30x30:7000-7039"], Some(50)),
+            set("gusev 100×100", &["gen:gusev:100x100:7000-7009"], Some(100)),
+            set("gusev 300×300", &["gen:gusev:300x300:7000-7005"], Some(100)),
+            set("insight 40×40", &["gen:insight:40x40:7000-7039"], Some(50)),
+            set("phoenix 60×60", &["gen:phoenix:60x60:7000-7019"], Some(50)),
+            set("jezero 30×30", &["gen:jezero:30x30:7000-7039"], Some(50)),
+            set("jezero 100×100", &["gen:jezero:100x100:7000-7009"], Some(100)),
+            set("pathfinder 30×30", &["gen:pathfinder:30x30:7000-7039"], Some(50)),
             set("paper 10×10", &["paper-10x10"], None),
             set("paper 20×20", &["paper-20x20"], None),
             set("paper 20×30", &["paper-20x30"], None),
@@ -128,7 +146,10 @@ mod tests {
     fn suites_are_found_by_name_and_an_unknown_one_is_named() {
         assert_eq!(suite("smoke-v1").unwrap().sets.len(), 2);
         let e = suite("standard").unwrap_err().to_string();
-        assert!(e.contains("unknown suite 'standard'") && e.contains("standard-v1, validation-v1, smoke-v1"), "{e}");
+        assert!(
+            e.contains("unknown suite 'standard'") && e.contains("standard-v1, standard-v2, validation-v1, smoke-v1"),
+            "{e}"
+        );
         assert!(!e.contains('\n'));
         // Every set of every suite names fields that parse (generating them is the suite's run).
         for s in SUITES {
@@ -161,8 +182,13 @@ mod tests {
             let s = suite(name).unwrap();
             s.sets.iter().flat_map(|set| set.specs.iter().flat_map(|spec| fields_of(spec))).collect()
         };
-        let (validation, held_out) = (of_suite("validation-v1"), of_suite("standard-v1"));
-        assert_eq!((validation.len(), held_out.len()), (72, 49), "generated fields of each suite");
+        let validation = of_suite("validation-v1");
+        let held_out: Vec<_> = SUITES.iter().filter(|s| s.held_out).flat_map(|s| of_suite(s.name)).collect();
+        assert_eq!(
+            (validation.len(), of_suite("standard-v1").len(), of_suite("standard-v2").len()),
+            (72, 49, 206),
+            "generated fields of each suite"
+        );
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let mut trained = fields_of("gen:gusev:30x30:0-199");
         for spec in crate::usecase::read_pool_file(&root.join("configs/far-subgoals-pool.toml")).unwrap() {
@@ -181,6 +207,9 @@ mod tests {
             names.dedup();
             assert_eq!(names.len(), s.sets.len(), "{}: set names repeat", s.name);
         }
-        assert!(suite("standard-v1").unwrap().held_out && !suite("validation-v1").unwrap().held_out);
+        assert!(suite("standard-v2").unwrap().held_out && !suite("validation-v1").unwrap().held_out);
+        // A later version of a suite keeps its sets' names, so that tables compare row by row.
+        let names = |n: &str| suite(n).unwrap().sets.iter().map(|s| s.name).collect::<Vec<_>>();
+        assert_eq!(names("standard-v1"), names("standard-v2"));
     }
 }
