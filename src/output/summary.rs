@@ -202,18 +202,30 @@ fn one() -> usize {
     1
 }
 
-/// This machine, as summaries record it: the processor's model name and the cores a run can use.
+/// This machine, as summaries record it: the processor's model name, CPU family and model (as `lscpu`
+/// names them), and the cores a run can use.
 pub fn machine() -> String {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let model = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines().find_map(|l| {
-                l.strip_prefix("model name").map(|v| v.trim_start_matches([' ', '\t', ':']).trim().to_string())
-            })
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    machine_of(&cpuinfo, cores)
+}
+
+/// [`machine`] from the text of `/proc/cpuinfo` and the cores: the model name, then its CPU family and
+/// model when the text gives them (machines of one model name can differ several times in speed, and
+/// the family tells them apart), then the cores.
+fn machine_of(cpuinfo: &str, cores: usize) -> String {
+    // The first processor's fields: `key<tabs>: value`.
+    let field = |key: &str| {
+        cpuinfo.lines().find_map(|l| {
+            let (k, v) = l.split_once(':')?;
+            (k.trim() == key).then(|| v.trim().to_string())
         })
-        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
-    format!("{model}, {cores} cores")
+    };
+    let model = field("model name").unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    match (field("cpu family"), field("model")) {
+        (Some(f), Some(m)) => format!("{model} (CPU family {f}, model {m}), {cores} cores"),
+        _ => format!("{model}, {cores} cores"),
+    }
 }
 
 /// A table of a summary for people.
@@ -294,6 +306,15 @@ pub fn detour_figures(bands: &[DetourStats]) -> String {
 mod tests {
     use super::super::curve::test_window as w;
     use super::*;
+
+    #[test]
+    fn the_machine_names_its_cpu_family() {
+        let text = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 26\nmodel\t\t: 2\nmodel name\t: AMD EPYC\n\
+                    processor\t: 1\ncpu family\t: 26\nmodel\t\t: 2\n";
+        assert_eq!(machine_of(text, 2), "AMD EPYC (CPU family 26, model 2), 2 cores");
+        assert_eq!(machine_of("model name\t: Some CPU\n", 4), "Some CPU, 4 cores", "no family given");
+        assert!(machine_of("", 1).ends_with(", 1 cores") && !machine_of("", 1).contains("family"));
+    }
 
     #[test]
     fn best_window_is_the_first_highest_complete_one() {
