@@ -178,7 +178,7 @@ impl SuiteReport {
         if !self.held_out {
             t.push_str(
                 "Validation fields: choices are made on them, so these figures are not held out (report \
-                 held-out figures from standard-v1).\n\n",
+                 held-out figures from a standard suite).\n\n",
             );
         }
         t.push_str("| set | agent | goals | success | collision | timeout | SPL | µs per move |\n");
@@ -430,7 +430,8 @@ mod tests {
         // validation suites reads as held out.
         assert!(!report.markdown().contains("not held out"));
         let validation = SuiteReport { held_out: false, ..report.clone() };
-        assert!(validation.markdown().contains("Validation fields: choices are made on them"));
+        let t = validation.markdown();
+        assert!(t.contains("Validation fields: choices are made on them"), "{t}");
         let mut json = serde_json::to_value(&validation).unwrap();
         json.as_object_mut().unwrap().remove("held_out");
         assert!(serde_json::from_value::<SuiteReport>(json).unwrap().held_out);

@@ -168,7 +168,7 @@ mod tests {
     /// The fields of a generator spec, as (preset, size, seed).
     fn fields_of(spec: &str) -> Vec<(String, [u16; 2], u64)> {
         match crate::world::terrain::GenSpec::parse(spec).unwrap() {
-            Some(g) => (g.seed..=g.last_seed.unwrap_or(g.seed)).map(|s| (g.preset.clone(), g.cells, s)).collect(),
+            Some(g) => g.seeds().map(|s| (g.preset.clone(), g.cells, s)).collect(),
             None => Vec::new(),
         }
     }

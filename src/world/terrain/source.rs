@@ -135,6 +135,11 @@ impl GenSpec {
         Ok(Some(g))
     }
 
+    /// The seeds it names: one, or a pool's range.
+    pub fn seeds(&self) -> std::ops::RangeInclusive<u64> {
+        self.seed..=self.last_seed.unwrap_or(self.seed)
+    }
+
     /// The (first) field's name: `PRESET-WxH-sSEED`.
     pub fn name(&self) -> String {
         self.name_of(self.seed)
@@ -151,7 +156,7 @@ impl GenSpec {
 
     /// Every field of the pool (one for a single seed), rasterised under `raster`.
     pub fn pool(&self, raster: &RasterConfig) -> Result<Vec<Terrain>, Error> {
-        (self.seed..=self.last_seed.unwrap_or(self.seed)).map(|s| self.terrain_of(s, raster)).collect()
+        self.seeds().map(|s| self.terrain_of(s, raster)).collect()
     }
 
     fn terrain_of(&self, seed: u64, raster: &RasterConfig) -> Result<Terrain, Error> {
