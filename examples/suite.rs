@@ -1,5 +1,5 @@
 //! A benchmark suite through the library: the planners (and any policy folders given) on the fixed sets
-//! of a named suite (held out, or `validation-v1`'s to choose on), one table per set and pooled.
+//! of a named suite (held out, or a validation suite's to choose on), one table per set and pooled.
 //!
 //! `cargo run --release --example suite -- [SUITE [POLICY_DIR...]]` (default: `smoke-v1`, planners only)
 

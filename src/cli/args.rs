@@ -53,8 +53,8 @@ pub(super) enum Command {
 #[command(allow_negative_numbers = true)]
 pub(super) struct SuiteArgs {
     /// The suite: standard-v1 (held out: every preset, 30×30 to 300×300, the paper's maps), standard-v2
-    /// (the same on four to eight times the fields), validation-v1 (the fields to choose on: not held
-    /// out) or smoke-v1 (two small sets)
+    /// (the same on four to eight times the fields), validation-v1 and validation-v2 (the fields to
+    /// choose on: not held out; v2 adds dense ground from 50 starts) or smoke-v1 (two small sets)
     pub(super) name: String,
     /// Policy folder, or a run folder holding policy/ (repeatable)
     #[arg(long)]
