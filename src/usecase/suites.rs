@@ -79,8 +79,8 @@ const VALIDATION_V1: [SuiteSet; 12] = [
 ];
 
 /// `validation-v2`'s sets: `validation-v1`'s and dense ground from many more starts. A field's start
-/// decides most of its goals (a rover that leaves a pocket the wrong way misses every far goal of the
-/// field), so five dense fields of 200 goals are about five draws; these are 30 and 20.
+/// decides most of its goals (a rover that leaves a pocket the wrong way misses nearly every far goal
+/// of the field), so five dense fields of 200 goals are about five draws; these are 30 and 20.
 const VALIDATION_V2: [SuiteSet; 14] = concat(
     VALIDATION_V1,
     [
