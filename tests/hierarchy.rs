@@ -319,6 +319,7 @@ fn the_far_subgoal_recipe_reads_as_documented() {
         (Algo::GdhDqn, ActionSpace::Rings, Levels::Fixed(2))
     );
     assert_eq!((cfg.sensing.scales, cfg.sensing.trace, cfg.sensing.window), (2, true, 4));
+    assert_eq!(cfg.episodes, 6000, "it trains half as long again as the default");
     assert_eq!((cfg.hier.interrupt, cfg.hier.interrupt_margin), (true, 0.02), "it interrupts at 0.02, not the default");
     assert_eq!(cfg.hier.no_backtrack, NoBacktrack::Episode, "under a far subgoal it keeps off the cells it stood on");
     assert!(cfg.hier.follow_walls, "under a far subgoal it keeps to a rock it is beside until it has come round");
