@@ -242,7 +242,7 @@ mod tests {
         let names = |n: &str| suite(n).unwrap().sets.iter().map(|s| s.name).collect::<Vec<_>>();
         assert_eq!(names("standard-v1"), names("standard-v2"));
         // The second validation suite adds sets after the first's, so that its tables extend v1's.
-        assert_eq!(names("validation-v1"), names("validation-v2")[..12]);
+        assert_eq!(names("validation-v1"), names("validation-v2")[..VALIDATION_V1.len()]);
         assert!(!suite("validation-v2").unwrap().held_out);
     }
 }
