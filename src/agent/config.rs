@@ -73,6 +73,30 @@ pub struct DqnConfig {
     /// a learned cost per block of the local observation's coarse rings, the goal's value propagated
     /// over them, and each action's Q-value raised by how much nearer the goal its target lies.
     pub propagation: PropagationConfig,
+    /// Weight of the belief planner's margin loss on the moves (0: off; the moves only). Each move
+    /// stored for the goal it was made towards is labelled, in training alone, with the moves that
+    /// start a shortest way to that goal over the belief of that moment (unknown cells free, as D* Lite
+    /// reads it); the loss `max_a [Q(s, a) + margin·(a not labelled)] − max_{a labelled} Q(s, a)` asks
+    /// the labelled moves to lead the others by `teacher_margin`, beside the TD loss. Acting reads the
+    /// Q-network alone.
+    pub teacher: f32,
+    /// The lead the labelled moves are asked to hold over the others, in Q-value.
+    pub teacher_margin: f32,
+    /// The map the teacher's shortest ways run over: the rover's belief of that moment (`"belief"`),
+    /// or the field's true map (`"terrain"`), a way the rover could not know, taught as what the ground
+    /// it has seen tends to hide.
+    pub teacher_map: TeacherMap,
+}
+
+/// The map the moves' teacher (`dqn.teacher`) finds its shortest ways over.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TeacherMap {
+    /// What the rover has sensed so far, unknown cells free, as D* Lite reads it.
+    #[default]
+    Belief,
+    /// The field's true map.
+    Terrain,
 }
 
 impl Default for DqnConfig {
@@ -102,6 +126,9 @@ impl Default for DqnConfig {
             collision_q_threshold: -0.5,
             clip_targets: false,
             propagation: PropagationConfig::default(),
+            teacher: 0.0,
+            teacher_margin: 0.05,
+            teacher_map: TeacherMap::Belief,
         }
     }
 }
@@ -170,6 +197,13 @@ impl DqnConfig {
             if !(0.0..=1.0).contains(&v) {
                 return bad(format!("dqn.{name} must lie in [0, 1], got {v}"));
             }
+        }
+        if !(self.teacher >= 0.0 && self.teacher.is_finite() && self.teacher_margin >= 0.0 && self.teacher_margin.is_finite())
+        {
+            return bad(format!(
+                "dqn.teacher and dqn.teacher_margin must be finite and at least 0, got {} and {}",
+                self.teacher, self.teacher_margin
+            ));
         }
         if !(self.huber_delta > 0.0 && self.max_grad_norm > 0.0) {
             return bad("dqn.huber_delta and dqn.max_grad_norm must be positive".into());

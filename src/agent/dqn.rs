@@ -27,6 +27,9 @@ pub struct Batch {
     pub next_valid: Vec<bool>,
     /// Discount of each transition's bootstrap; empty: γ for every one.
     pub discounts: Vec<f32>,
+    /// Per transition, the actions the belief planner labelled (bit `a` for action `a`; 0: none), read
+    /// by the margin loss when `teacher` is above 0; empty: no labels.
+    pub experts: Vec<u8>,
 }
 
 impl Batch {
@@ -39,6 +42,7 @@ impl Batch {
         self.terminated.clear();
         self.next_valid.clear();
         self.discounts.clear();
+        self.experts.clear();
     }
 
     /// Appends `sample`, encoded by `env`, with reward `reward`.
@@ -51,6 +55,7 @@ impl Batch {
         self.actions.push(sample.action as usize);
         self.rewards.push(reward);
         self.terminated.push(sample.terminated);
+        self.experts.push(sample.expert);
     }
 
     /// Transitions in the batch.
@@ -114,6 +119,8 @@ struct UpdateRule {
     adam: crate::agent::nn::AdamConfig,
     safe_exploration: bool,
     collision_q_threshold: f32,
+    teacher: f32,
+    teacher_margin: f32,
 }
 
 impl UpdateRule {
@@ -128,6 +135,8 @@ impl UpdateRule {
             adam: crate::agent::nn::AdamConfig { lr: f32::NAN, ..cfg.adam },
             safe_exploration: cfg.safe_exploration,
             collision_q_threshold: cfg.collision_q_threshold,
+            teacher: cfg.teacher,
+            teacher_margin: cfg.teacher_margin,
         }
     }
 }
@@ -319,6 +328,7 @@ impl Dqn {
         for i in 0..n {
             d_out[i * a_n + batch.actions[i]] = self.d_errors[i];
         }
+        let loss = loss + margin_loss(self.rule.teacher, self.rule.teacher_margin, a_n, q, batch, d_out);
         self.online.backward(&self.stacked[..n * dim], n, &mut self.ws_online, d_out, &mut self.grads);
         clip_grad_norm(&mut self.grads, rule.max_grad_norm);
         self.adam.step(&mut self.online, &self.grads, &rule.adam, lr);
@@ -357,6 +367,38 @@ impl Dqn {
             self.target.soft_update_from(&self.online, self.rule.tau);
         }
     }
+}
+
+/// The belief planner's margin loss over the labelled transitions of `batch` (their mean, times
+/// `w`, `dqn.teacher`), its gradient added to `d_out`: for each, the action `a_m` that maximises
+/// `Q(s, a) + margin·(a not labelled)` against the best labelled action `a_e`, zero once `a_e` leads
+/// every other by the margin (large-margin classification of demonstrated actions beside TD).
+fn margin_loss(w: f32, margin: f32, a_n: usize, q: &[f32], batch: &Batch, d_out: &mut [f32]) -> f32 {
+    if w <= 0.0 || batch.experts.is_empty() {
+        return 0.0;
+    }
+    let n = batch.len();
+    let scale = w / n as f32;
+    let mut loss = 0.0;
+    for i in 0..n {
+        let labels = batch.experts[i];
+        if labels == 0 {
+            continue;
+        }
+        let row = &q[i * a_n..(i + 1) * a_n];
+        let labelled = |a: usize| a < 8 && labels & (1 << a) != 0;
+        let a_e = (0..a_n).filter(|&a| labelled(a)).max_by(|&x, &y| row[x].total_cmp(&row[y]));
+        let Some(a_e) = a_e else { continue };
+        let lifted = |a: usize| row[a] + if labelled(a) { 0.0 } else { margin };
+        let a_m = (0..a_n).max_by(|&x, &y| lifted(x).total_cmp(&lifted(y))).expect("actions");
+        let gap = lifted(a_m) - row[a_e];
+        if gap > 0.0 {
+            loss += scale * gap;
+            d_out[i * a_n + a_m] += scale;
+            d_out[i * a_n + a_e] -= scale;
+        }
+    }
+    loss
 }
 
 #[cfg(test)]
@@ -414,6 +456,7 @@ mod tests {
             terminated: vec![terminated; 4],
             next_valid: Vec::new(),
             discounts,
+            experts: Vec::new(),
         };
         for i in 0..3000 {
             dqn.learn(&batch, cfg.adam.lr);
@@ -422,6 +465,73 @@ mod tests {
             }
         }
         dqn.q_values(&x)[0]
+    }
+
+    /// The margin loss's gradient, written by hand, against central differences of the loss in each
+    /// Q-value, with labels of one move, of two, and none.
+    #[test]
+    fn margin_gradient_matches_finite_differences() {
+        let batch = Batch { actions: vec![0; 3], experts: vec![0b0100, 0b1001, 0], ..Batch::default() };
+        let q = [0.30f32, 0.10, 0.25, 0.31, -0.2, 0.4, 0.0, 0.12, 0.5, 0.6, 0.7, 0.8];
+        let mut grad = vec![0.0; 12];
+        let loss = margin_loss(2.0, 0.05, 4, &q, &batch, &mut grad);
+        assert!(loss > 0.0);
+        for k in 0..12 {
+            let h = 1e-3;
+            let (mut up, mut down) = (q, q);
+            up[k] += h;
+            down[k] -= h;
+            let mut scratch = vec![0.0; 12];
+            let numeric = (margin_loss(2.0, 0.05, 4, &up, &batch, &mut scratch)
+                - margin_loss(2.0, 0.05, 4, &down, &batch, &mut scratch))
+                / (2.0 * h);
+            assert!((numeric - grad[k]).abs() < 1e-3, "Q {k}: analytic {} numeric {numeric}", grad[k]);
+        }
+        // The unlabelled row and a row whose labelled move leads by the margin cost nothing.
+        assert!(grad[8..].iter().all(|&g| g == 0.0));
+        let led = [0.0f32, 0.0, 0.2, 0.1];
+        let one = Batch { actions: vec![0], experts: vec![0b0100], ..Batch::default() };
+        assert_eq!(margin_loss(1.0, 0.05, 4, &led, &one, &mut [0.0; 4]), 0.0);
+        assert_eq!(margin_loss(0.0, 0.05, 4, &q, &batch, &mut grad), 0.0, "off at weight 0");
+    }
+
+    /// With the teacher on, the labelled move becomes the greedy one and leads by about the margin,
+    /// though the TD loss alone (every move valued 0) gives no reason to prefer it.
+    #[test]
+    fn the_labelled_move_becomes_greedy() {
+        let cfg = DqnConfig { hidden: vec![16], batch_size: 8, teacher: 1.0, teacher_margin: 0.1, ..DqnConfig::default() };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut dqn = Dqn::new(&cfg, 3, 4, &mut rng);
+        let obs: Vec<f32> = (0..24).map(|i| ((i * 7 % 11) as f32 / 11.0) - 0.5).collect();
+        // Inputs 0–3 labelled move 2 (left), inputs 4–7 moves 0 or 3; every taken move terminal at 0.
+        let experts = vec![0b0100, 0b0100, 0b0100, 0b0100, 0b1001, 0b1001, 0b1001, 0b1001];
+        let batch = Batch {
+            obs: obs.clone(),
+            next_obs: obs.clone(),
+            actions: vec![1; 8],
+            rewards: vec![0.0; 8],
+            terminated: vec![true; 8],
+            experts,
+            ..Batch::default()
+        };
+        for _ in 0..2000 {
+            dqn.learn(&batch, cfg.adam.lr);
+        }
+        for i in 0..8 {
+            let q = dqn.q_values(&obs[i * 3..(i + 1) * 3]).to_vec();
+            let best = argmax(&q);
+            let labelled = batch.experts[i] & (1 << best) != 0;
+            assert!(labelled, "input {i}: greedy move {best} not labelled, Q {q:?}");
+            let lead = q[best] - (0..4).filter(|&a| batch.experts[i] & (1 << a) == 0).map(|a| q[a]).fold(f32::MIN, f32::max);
+            assert!(lead > 0.08, "input {i}: lead {lead}, Q {q:?}");
+        }
+        // Without the teacher the same labels change nothing: the loss is the TD loss alone.
+        let off = DqnConfig { teacher: 0.0, ..cfg.clone() };
+        let mut a = Dqn::new(&off, 3, 4, &mut rand_chacha::ChaCha8Rng::seed_from_u64(5));
+        let mut b = a.clone();
+        let unlabelled = Batch { experts: Vec::new(), ..batch.clone() };
+        assert_eq!(a.learn(&batch, off.adam.lr), b.learn(&unlabelled, off.adam.lr));
+        assert_eq!(a.network(), b.network());
     }
 
     #[test]

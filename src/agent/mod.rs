@@ -28,7 +28,7 @@ mod wall_follow;
 
 pub use algo::{Actor, Algo, HighLearningKind, Recipe};
 pub use checkpoint::{BEST_POLICY_DIR, CHECKPOINT_FORMAT, Checkpoint, POLICY_DIR, PolicyMeta, checkpoint_dir};
-pub use config::DqnConfig;
+pub use config::{DqnConfig, TeacherMap};
 pub use dqn::{Batch, Dqn, DqnState};
 pub use local::LocalConfig;
 pub use policy::{Acting, Policy, QPolicy, RepeatMask, SubgoalEnd, open_moves};

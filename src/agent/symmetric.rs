@@ -142,6 +142,10 @@ pub fn turn_batch(
             row.copy_from_slice(&scratch[..dim]);
         }
         batch.actions[i] = actions.apply(s, batch.actions[i]);
+        if let Some(labels) = batch.experts.get_mut(i).filter(|l| **l != 0) {
+            let turned = (0..n_actions.min(8)).filter(|&a| *labels & (1 << a) != 0).map(|a| 1u8 << actions.apply(s, a));
+            *labels = turned.fold(0, |m, b| m | b);
+        }
         if !batch.next_valid.is_empty() {
             let row = &mut batch.next_valid[i * n_actions..(i + 1) * n_actions];
             for (a, v) in row.iter().enumerate() {
@@ -240,6 +244,42 @@ mod tests {
         }
         assert_eq!(seen.len(), 8, "every symmetry is drawn");
         assert_eq!((batch.rewards, batch.terminated), (before.rewards, before.terminated));
+    }
+
+    /// The belief planner's labelled moves turn with the transition they belong to.
+    #[test]
+    fn a_turned_batch_turns_the_labelled_moves() {
+        let r = LocalLayout { window: 2, scales: 1, trace: true };
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let (dim, n) = (r.dim(), 64);
+        let mut batch = Batch::default();
+        for i in 0..n {
+            batch.obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
+            batch.next_obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
+            batch.actions.push(i % 4);
+            batch.rewards.push(0.0);
+            batch.terminated.push(false);
+            batch.experts.push((i % 16) as u8);
+        }
+        let before = batch.clone();
+        turn_batch(&mut batch, &LocalTurns::new(r), ActionFrame::Moves, &mut rng, &mut Vec::new());
+        let mut turned = vec![0.0; dim];
+        let mut moved = 0;
+        for i in 0..n {
+            let row = |v: &[f32]| v[i * dim..(i + 1) * dim].to_vec();
+            let s = Symmetry::ALL
+                .into_iter()
+                .find(|s| {
+                    s.apply_local(r, &row(&before.obs), &mut turned);
+                    turned == row(&batch.obs)
+                })
+                .expect("turned by a symmetry");
+            let want = (0..4).filter(|&a| before.experts[i] & (1 << a) != 0).fold(0u8, |m, a| m | 1 << ActionFrame::Moves.apply(s, a));
+            assert_eq!(batch.experts[i], want, "transition {i} under {s:?}");
+            assert_eq!(batch.experts[i].count_ones(), before.experts[i].count_ones());
+            moved += (batch.experts[i] != before.experts[i]) as usize;
+        }
+        assert!(moved > n / 4, "most labels move under a random symmetry: {moved}");
     }
 
     /// A symmetry of the grid moves the rings' actions as it moves the field: the valid actions of the

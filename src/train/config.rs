@@ -267,6 +267,18 @@ impl TrainConfig {
                 ));
             }
         }
+        if self.dqn.teacher > 0.0 && self.obs != ObsEncoding::Local {
+            return Err(Error::Config(format!(
+                "dqn.teacher labels moves from the rover's belief: train with --obs local; this run has obs {}",
+                self.obs
+            )));
+        }
+        if self.high.teacher != 0.0 {
+            return Err(Error::Config(format!(
+                "high.teacher: the belief planner labels the moves only (dqn.teacher); got high.teacher = {}",
+                self.high.teacher
+            )));
+        }
         self.practice.validate()?;
         self.sensing.validate()?;
         self.physics.raster.validate(crate::world::terrain::CELL_SIZE_M)?;
@@ -316,6 +328,12 @@ mod tests {
         assert!(err.contains("far_reached") && err.contains("cell") && err.contains("block"), "{err}");
         let err = cfg.set("dqn.propagation.enabled=true").unwrap_err().to_string();
         assert!(err.contains("dqn.propagation") && err.contains("sensing.scales"), "{err}");
+        let err = TrainConfig::default().set("dqn.teacher=1").unwrap_err().to_string();
+        assert!(err.contains("dqn.teacher") && err.contains("--obs local"), "{err}");
+        let err = cfg.set("high.teacher=1").unwrap_err().to_string();
+        assert!(err.contains("high.teacher"), "{err}");
+        let err = cfg.set("dqn.teacher=-1").unwrap_err().to_string();
+        assert!(err.contains("dqn.teacher"), "{err}");
         let err = cfg.set("high.propagation.readout=nan").unwrap_err().to_string();
         assert!(err.contains("high.propagation"), "{err}");
         cfg.set("hier.move_hindsight=episode").unwrap();

@@ -31,6 +31,7 @@ mod practice;
 mod resolved;
 mod state;
 mod subgoals;
+mod teacher;
 mod trainer;
 mod training;
 mod updates;

@@ -18,7 +18,7 @@ use crate::agent::hierarchy::{
 };
 use crate::agent::nn::{Mlp, Propagation, PropagationSpec, Targets};
 use crate::agent::replay::{ReplayBuffer, Sample, Transition};
-use crate::agent::{Batch, Dqn, DqnConfig, HighLearningKind, Recipe};
+use crate::agent::{Batch, Dqn, DqnConfig, HighLearningKind, Recipe, TeacherMap};
 use crate::error::Error;
 use crate::world::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
 use crate::world::symmetry::LocalTurns;
@@ -98,6 +98,8 @@ pub(super) struct Scratch {
     pub(super) valid: Vec<bool>,
     /// Exploration weights of a high level's actions.
     pub(super) weight: Vec<f64>,
+    /// The belief planner labelling the moves (`dqn.teacher`).
+    pub(super) teacher: super::teacher::Teacher,
 }
 
 /// The returns the low level's rewards allow, for `dqn.clip_targets`: every world's sparse reward (and
@@ -318,6 +320,13 @@ impl<'c> Trainer<'c> {
             let low_obs = obs.with_goal(target);
             env.encode(&low_obs, &mut self.scratch.x);
             let action = self.agents[0].act(&self.scratch.x, epsilon, &mut self.st.rng);
+            let expert = match (env.belief().filter(|_| self.cfg.dqn.teacher > 0.0), self.cfg.dqn.teacher_map) {
+                (None, _) => 0,
+                (Some(belief), TeacherMap::Belief) => self.scratch.teacher.labels(belief, low_obs.agent, low_obs.goal),
+                (Some(_), TeacherMap::Terrain) => {
+                    self.scratch.teacher.labels_on_map(&self.episode.grid, low_obs.agent, low_obs.goal)
+                }
+            };
             let step = env.step(action);
             if let Some(s) = sink.as_deref_mut() {
                 let subgoals: Vec<(usize, Cell)> = self.stack.frames().iter().map(|f| (f.level, f.subgoal)).collect();
@@ -328,7 +337,7 @@ impl<'c> Trainer<'c> {
             self.record_path(&obs, &step, env.field());
             let info = StepInfo { physics: None, ..step.info };
             let (next, next_view) = (step.obs.agent, step.obs.view);
-            self.episode.moves.push(Transition { obs: low_obs, action: action as u32, next, next_view, info });
+            self.episode.moves.push(Transition { obs: low_obs, action: action as u32, next, next_view, info, expert });
             self.st.env_steps += 1;
             self.st.visits[self.parts.frame.index(step.obs.agent)] += 1;
             self.learn_level(&*env, 0, self.st.env_steps);

@@ -259,6 +259,7 @@ pub fn sample_virtual_options(
             relabelled: goal != start.goal,
             moves: k as u32,
             field: start.field,
+            expert: 0,
         });
     }
 }
@@ -296,6 +297,7 @@ pub fn sample_options(
             relabelled,
             moves: t.moves.max(1),
             field: t.field,
+            expert: 0,
         });
     }
 }

@@ -18,6 +18,10 @@ pub struct Transition {
     pub next_view: View,
     /// What the world reported; relabelled rewards are recomputed from it.
     pub info: StepInfo,
+    /// The moves that started a shortest way to `obs.goal` over the belief when the move was made (bit
+    /// `a` for move `a`; 0 when not labelled): the margin loss's labels (`dqn.teacher`).
+    #[serde(default)]
+    pub expert: u8,
 }
 
 /// A transition with the absolute indices of its episode, `[episode_start, episode_end)`.
@@ -102,7 +106,7 @@ mod tests {
     fn t(x: u16) -> Transition {
         let c = Cell::new(x, 0);
         let obs = Observation::at(c, c);
-        Transition { obs, action: 0, next: c, next_view: View::default(), info: StepInfo::default() }
+        Transition { obs, action: 0, next: c, next_view: View::default(), info: StepInfo::default(), expert: 0 }
     }
 
     #[test]

@@ -72,6 +72,9 @@ pub struct Sample {
     pub moves: u32,
     /// The field of a pool it was made on (0 in a single world).
     pub field: u16,
+    /// The moves the belief planner labelled for this goal when the move was made (bit `a` for move
+    /// `a`; 0: none, and always 0 for a relabelled goal, whose way the labels do not know).
+    pub expert: u8,
 }
 
 /// The absolute index of the transition whose achieved goal replaces the goal of the transition at
@@ -119,6 +122,7 @@ pub fn sample_her(
             relabelled,
             moves: 1,
             field: 0,
+            expert: if relabelled { 0 } else { t.expert },
         });
     }
 }
@@ -150,6 +154,7 @@ mod tests {
                 next: Cell::new(x + 1, 0),
                 next_view: Default::default(),
                 info: StepInfo { collision: None, steps: x as u32 + 1, physics: None },
+                expert: 0,
             })
             .collect()
     }
