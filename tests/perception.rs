@@ -47,7 +47,7 @@ fn relabelling_a_local_transition_changes_the_goal_and_keeps_the_windows() {
     for m in [Move::Right, Move::Right, Move::Up] {
         let s = env.step(m as usize);
         let info = StepInfo { physics: None, ..s.info };
-        episode.push(Transition { obs, action: m as u32, next: s.obs.agent, next_view: s.obs.view, info });
+        episode.push(Transition { obs, action: m as u32, next: s.obs.agent, next_view: s.obs.view, info, expert: 0 });
         obs = s.obs;
     }
     let mut buffer = ReplayBuffer::new(16);
@@ -320,4 +320,30 @@ fn a_flat_policy_that_masks_repeats_leaves_loops_without_driving_into_rocks() {
     assert!(!collided, "masking never picks a move into a rock it sees: {cells:?}");
     let distinct: std::collections::HashSet<_> = cells.iter().collect();
     assert!(distinct.len() >= 4, "it leaves the first two cells' loop: {cells:?}");
+}
+
+/// The belief planner's margin loss (`dqn.teacher`) is read in training and teaches the moves: with the
+/// same seed and a small budget, a local DQN-HER taught by it drives held-out fields far better than one
+/// without; both are saved and evaluated alike, as networks alone.
+#[test]
+fn the_belief_planner_teaches_the_moves_in_training_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let raster = TrainConfig::default().physics.raster;
+    let held_out = usecase::field_set(&["gen:gusev:10x10:500-519".into()], &raster).unwrap().fields;
+    let fields = FieldSetSpec { fields: held_out, ..FieldSetSpec::default() };
+    let mut rates = Vec::new();
+    for teacher in [0.0, 1.0] {
+        let mut cfg = quick_local(Algo::DqnHer, 100);
+        cfg.dqn.teacher = teacher;
+        let out = dir.path().join(format!("teacher-{teacher}"));
+        let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap();
+        let terrain = terrain.terrain(&cfg.physics.raster).unwrap();
+        let spec = RunSpec { terrain, config: cfg.resolve().unwrap(), out: out.clone() };
+        usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+        let (summary, _) = usecase::eval_fields(&Agent::Policy(out), &fields).unwrap();
+        eprintln!("teacher {teacher}: {:?}", summary.pooled);
+        rates.push(summary.pooled.success_rate);
+    }
+    // 100 episodes: about half the held-out goals untaught, above nine in ten taught.
+    assert!(rates[1] >= 0.85 && rates[1] >= rates[0] + 0.2, "taught {:.3} against {:.3} untaught", rates[1], rates[0]);
 }

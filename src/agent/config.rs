@@ -198,7 +198,10 @@ impl DqnConfig {
                 return bad(format!("dqn.{name} must lie in [0, 1], got {v}"));
             }
         }
-        if !(self.teacher >= 0.0 && self.teacher.is_finite() && self.teacher_margin >= 0.0 && self.teacher_margin.is_finite())
+        if !(self.teacher >= 0.0
+            && self.teacher.is_finite()
+            && self.teacher_margin >= 0.0
+            && self.teacher_margin.is_finite())
         {
             return bad(format!(
                 "dqn.teacher and dqn.teacher_margin must be finite and at least 0, got {} and {}",

@@ -499,7 +499,8 @@ mod tests {
     /// though the TD loss alone (every move valued 0) gives no reason to prefer it.
     #[test]
     fn the_labelled_move_becomes_greedy() {
-        let cfg = DqnConfig { hidden: vec![16], batch_size: 8, teacher: 1.0, teacher_margin: 0.1, ..DqnConfig::default() };
+        let cfg =
+            DqnConfig { hidden: vec![16], batch_size: 8, teacher: 1.0, teacher_margin: 0.1, ..DqnConfig::default() };
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut dqn = Dqn::new(&cfg, 3, 4, &mut rng);
         let obs: Vec<f32> = (0..24).map(|i| ((i * 7 % 11) as f32 / 11.0) - 0.5).collect();
@@ -522,7 +523,8 @@ mod tests {
             let best = argmax(&q);
             let labelled = batch.experts[i] & (1 << best) != 0;
             assert!(labelled, "input {i}: greedy move {best} not labelled, Q {q:?}");
-            let lead = q[best] - (0..4).filter(|&a| batch.experts[i] & (1 << a) == 0).map(|a| q[a]).fold(f32::MIN, f32::max);
+            let lead =
+                q[best] - (0..4).filter(|&a| batch.experts[i] & (1 << a) == 0).map(|a| q[a]).fold(f32::MIN, f32::max);
             assert!(lead > 0.08, "input {i}: lead {lead}, Q {q:?}");
         }
         // Without the teacher the same labels change nothing: the loss is the TD loss alone.

@@ -274,7 +274,9 @@ mod tests {
                     turned == row(&batch.obs)
                 })
                 .expect("turned by a symmetry");
-            let want = (0..4).filter(|&a| before.experts[i] & (1 << a) != 0).fold(0u8, |m, a| m | 1 << ActionFrame::Moves.apply(s, a));
+            let want = (0..4)
+                .filter(|&a| before.experts[i] & (1 << a) != 0)
+                .fold(0u8, |m, a| m | 1 << ActionFrame::Moves.apply(s, a));
             assert_eq!(batch.experts[i], want, "transition {i} under {s:?}");
             assert_eq!(batch.experts[i].count_ones(), before.experts[i].count_ones());
             moved += (batch.experts[i] != before.experts[i]) as usize;
