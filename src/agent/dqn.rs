@@ -297,6 +297,11 @@ impl Dqn {
         let n = batch.len();
         let rule = self.rule;
         assert!(n > 0 && n <= rule.batch_size, "batch of {n} for batch_size {}", rule.batch_size);
+        assert!(
+            batch.experts.is_empty() || batch.experts.len() == n,
+            "labels for {} of {n} transitions",
+            batch.experts.len()
+        );
         let a_n = self.online.n_outputs();
         let dim = self.online.n_inputs();
         // Bootstrap values of s′ under the target network.
@@ -328,7 +333,8 @@ impl Dqn {
         for i in 0..n {
             d_out[i * a_n + batch.actions[i]] = self.d_errors[i];
         }
-        let loss = loss + margin_loss(self.rule.teacher, self.rule.teacher_margin, a_n, q, batch, d_out);
+        let loss = loss
+            + super::margin::margin_loss(self.rule.teacher, self.rule.teacher_margin, a_n, q, &batch.experts, d_out);
         self.online.backward(&self.stacked[..n * dim], n, &mut self.ws_online, d_out, &mut self.grads);
         clip_grad_norm(&mut self.grads, rule.max_grad_norm);
         self.adam.step(&mut self.online, &self.grads, &rule.adam, lr);
@@ -367,38 +373,6 @@ impl Dqn {
             self.target.soft_update_from(&self.online, self.rule.tau);
         }
     }
-}
-
-/// The belief planner's margin loss over the labelled transitions of `batch` (their mean, times
-/// `w`, `dqn.teacher`), its gradient added to `d_out`: for each, the action `a_m` that maximises
-/// `Q(s, a) + margin·(a not labelled)` against the best labelled action `a_e`, zero once `a_e` leads
-/// every other by the margin (large-margin classification of demonstrated actions beside TD).
-fn margin_loss(w: f32, margin: f32, a_n: usize, q: &[f32], batch: &Batch, d_out: &mut [f32]) -> f32 {
-    if w <= 0.0 || batch.experts.is_empty() {
-        return 0.0;
-    }
-    let n = batch.len();
-    let scale = w / n as f32;
-    let mut loss = 0.0;
-    for i in 0..n {
-        let labels = batch.experts[i];
-        if labels == 0 {
-            continue;
-        }
-        let row = &q[i * a_n..(i + 1) * a_n];
-        let labelled = |a: usize| a < 8 && labels & (1 << a) != 0;
-        let a_e = (0..a_n).filter(|&a| labelled(a)).max_by(|&x, &y| row[x].total_cmp(&row[y]));
-        let Some(a_e) = a_e else { continue };
-        let lifted = |a: usize| row[a] + if labelled(a) { 0.0 } else { margin };
-        let a_m = (0..a_n).max_by(|&x, &y| lifted(x).total_cmp(&lifted(y))).expect("actions");
-        let gap = lifted(a_m) - row[a_e];
-        if gap > 0.0 {
-            loss += scale * gap;
-            d_out[i * a_n + a_m] += scale;
-            d_out[i * a_n + a_e] -= scale;
-        }
-    }
-    loss
 }
 
 #[cfg(test)]
@@ -465,34 +439,6 @@ mod tests {
             }
         }
         dqn.q_values(&x)[0]
-    }
-
-    /// The margin loss's gradient, written by hand, against central differences of the loss in each
-    /// Q-value, with labels of one move, of two, and none.
-    #[test]
-    fn margin_gradient_matches_finite_differences() {
-        let batch = Batch { actions: vec![0; 3], experts: vec![0b0100, 0b1001, 0], ..Batch::default() };
-        let q = [0.30f32, 0.10, 0.25, 0.31, -0.2, 0.4, 0.0, 0.12, 0.5, 0.6, 0.7, 0.8];
-        let mut grad = vec![0.0; 12];
-        let loss = margin_loss(2.0, 0.05, 4, &q, &batch, &mut grad);
-        assert!(loss > 0.0);
-        for k in 0..12 {
-            let h = 1e-3;
-            let (mut up, mut down) = (q, q);
-            up[k] += h;
-            down[k] -= h;
-            let mut scratch = vec![0.0; 12];
-            let numeric = (margin_loss(2.0, 0.05, 4, &up, &batch, &mut scratch)
-                - margin_loss(2.0, 0.05, 4, &down, &batch, &mut scratch))
-                / (2.0 * h);
-            assert!((numeric - grad[k]).abs() < 1e-3, "Q {k}: analytic {} numeric {numeric}", grad[k]);
-        }
-        // The unlabelled row and a row whose labelled move leads by the margin cost nothing.
-        assert!(grad[8..].iter().all(|&g| g == 0.0));
-        let led = [0.0f32, 0.0, 0.2, 0.1];
-        let one = Batch { actions: vec![0], experts: vec![0b0100], ..Batch::default() };
-        assert_eq!(margin_loss(1.0, 0.05, 4, &led, &one, &mut [0.0; 4]), 0.0);
-        assert_eq!(margin_loss(0.0, 0.05, 4, &q, &batch, &mut grad), 0.0, "off at weight 0");
     }
 
     /// With the teacher on, the labelled move becomes the greedy one and leads by about the margin,

@@ -18,6 +18,7 @@ mod config;
 mod dqn;
 pub mod hierarchy;
 mod local;
+mod margin;
 pub mod nn;
 pub mod planner;
 mod policy;
