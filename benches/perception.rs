@@ -129,14 +129,16 @@ fn adam_step(c: &mut Criterion) {
 }
 
 /// Training with the local observation's defaults on one generated 30×30 field, one gradient step per
-/// move, from an empty buffer.
+/// move, from an empty buffer; DQN-HER also with `dqn.teacher`.
 fn training_throughput(c: &mut Criterion) {
     let mut group = c.benchmark_group("training, local observation");
     group.sample_size(10);
     let t = gusev("30x30", 0);
-    for algo in [Algo::DqnHer, Algo::GdhDqn] {
+    // The last: the moves taught by the belief planner (a search over the belief per move, the margin
+    // loss per gradient step).
+    for (algo, teacher) in [(Algo::DqnHer, 0.0), (Algo::GdhDqn, 0.0), (Algo::DqnHer, 0.25)] {
         let mut cfg = TrainConfig::defaults_for(ObsEncoding::Local);
-        (cfg.algo, cfg.episodes, cfg.eval_every) = (algo, 50, 0);
+        (cfg.algo, cfg.episodes, cfg.eval_every, cfg.dqn.teacher) = (algo, 50, 0, teacher);
         (cfg.dqn.learning_starts, cfg.high.learning_starts) = (64, 16);
         let run = |cfg: &TrainConfig| {
             let env = GridEnv::new(t.clone(), cfg.seed).unwrap().with_encoding(cfg.obs);
@@ -146,7 +148,10 @@ fn training_throughput(c: &mut Criterion) {
         };
         let steps = run(&cfg).env_steps;
         group.throughput(Throughput::Elements(steps));
-        group.bench_function(format!("{} gusev-30x30 env steps", algo.name()), |b| b.iter(|| run(&cfg).env_steps));
+        let taught = if teacher > 0.0 { ", taught" } else { "" };
+        group.bench_function(format!("{}{taught} gusev-30x30 env steps", algo.name()), |b| {
+            b.iter(|| run(&cfg).env_steps)
+        });
     }
     group.finish();
 }
