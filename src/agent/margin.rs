@@ -2,11 +2,13 @@
 //! labelled moves beside the TD loss, its gradient written by hand into the Q-values' (the network's
 //! backward pass takes it from there), checked against finite differences.
 
-/// The belief planner's margin loss over a batch's labelled transitions (their mean over the batch,
-/// times `w`, `dqn.teacher`; `experts[i]` the labels of transition `i`, bit `a` for action `a`, 0 for
-/// none, and `q` its `a_n` Q-values a row), its gradient added to `d_out`: for each, the action `a_m` that maximises
-/// `Q(s, a) + margin·(a not labelled)` against the best labelled action `a_e`, zero once `a_e` leads
-/// every other by the margin (large-margin classification of demonstrated actions beside TD).
+/// The belief planner's margin loss over a batch's labelled transitions, and its gradient added to
+/// `d_out`. `experts[i]` holds transition `i`'s labels (bit `a` for action `a`, 0 for none) and `q` its
+/// `a_n` Q-values a row. For each labelled row: the action `a_m` that maximises
+/// `Q(s, a) + margin·(a not labelled)` against the best labelled action `a_e`, the loss
+/// `Q(s, a_m) + margin·[a_m not labelled] − Q(s, a_e)`, zero once `a_e` leads every other by the margin
+/// (large-margin classification of demonstrated actions beside TD); the mean over the batch, times `w`
+/// (`dqn.teacher`).
 pub(crate) fn margin_loss(w: f32, margin: f32, a_n: usize, q: &[f32], experts: &[u8], d_out: &mut [f32]) -> f32 {
     if w <= 0.0 || experts.is_empty() {
         return 0.0;

@@ -203,41 +203,53 @@ mod tests {
         check_equivariant(ActionFrame::Rings { radius: 2, scales: 2 });
     }
 
+    /// `n` transitions of random inputs for layout `r`, action `i mod n_actions` for transition `i`.
+    fn random_batch(r: LocalLayout, n: usize, n_actions: usize, rng: &mut ChaCha8Rng) -> Batch {
+        let dim = r.dim();
+        let mut batch = Batch::default();
+        for i in 0..n {
+            batch.obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
+            batch.next_obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
+            batch.actions.push(i % n_actions);
+            batch.rewards.push(0.0);
+            batch.terminated.push(false);
+        }
+        batch
+    }
+
+    /// The symmetry that turned transition `i`'s input before the move from `before` into `after`.
+    fn symmetry_of(r: LocalLayout, before: &Batch, after: &Batch, i: usize) -> Symmetry {
+        let dim = r.dim();
+        let row = |v: &[f32]| v[i * dim..(i + 1) * dim].to_vec();
+        let mut turned = vec![0.0; dim];
+        Symmetry::ALL
+            .into_iter()
+            .find(|s| {
+                s.apply_local(r, &row(&before.obs), &mut turned);
+                turned == row(&after.obs)
+            })
+            .expect("the inputs before the move are turned by a symmetry")
+    }
+
     /// Each turned transition is the transition turned by one symmetry: both inputs, the action and
     /// the actions valid after it, consistently; over many draws every symmetry occurs.
     #[test]
     fn a_turned_batch_turns_each_transition_as_a_whole() {
         let (r, frame) = (LocalLayout { window: 2, scales: 1, trace: true }, ActionFrame::Window { radius: 2 });
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let dim = r.dim();
-        let n = 64;
-        let mut batch = Batch::default();
-        for i in 0..n {
-            batch.obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
-            batch.next_obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
-            batch.actions.push(i % frame.n_actions());
-            batch.rewards.push(0.0);
-            batch.terminated.push(false);
-            batch.next_valid.extend((0..frame.n_actions()).map(|a| (a + i) % 3 == 0));
-        }
+        let (dim, n, k) = (r.dim(), 64, frame.n_actions());
+        let mut batch = random_batch(r, n, k, &mut rng);
+        batch.next_valid = (0..n).flat_map(|i| (0..k).map(move |a| (a + i) % 3 == 0)).collect();
         let before = batch.clone();
         turn_batch(&mut batch, &LocalTurns::new(r), frame, &mut rng, &mut Vec::new());
         let mut seen = std::collections::HashSet::new();
         let mut turned = vec![0.0; dim];
         for i in 0..n {
-            let row = |v: &[f32]| v[i * dim..(i + 1) * dim].to_vec();
-            let s = Symmetry::ALL
-                .into_iter()
-                .find(|s| {
-                    s.apply_local(r, &row(&before.obs), &mut turned);
-                    turned == row(&batch.obs)
-                })
-                .expect("the inputs before the move are turned by a symmetry");
+            let s = symmetry_of(r, &before, &batch, i);
             seen.insert(s);
-            s.apply_local(r, &row(&before.next_obs), &mut turned);
-            assert_eq!(turned, row(&batch.next_obs), "the inputs after the move by the same one");
+            s.apply_local(r, &before.next_obs[i * dim..(i + 1) * dim], &mut turned);
+            assert_eq!(turned, batch.next_obs[i * dim..(i + 1) * dim], "the inputs after the move by the same one");
             assert_eq!(batch.actions[i], frame.apply(s, before.actions[i]));
-            let k = frame.n_actions();
             for a in 0..k {
                 assert_eq!(batch.next_valid[i * k + frame.apply(s, a)], before.next_valid[i * k + a]);
             }
@@ -251,29 +263,14 @@ mod tests {
     fn a_turned_batch_turns_the_labelled_moves() {
         let r = LocalLayout { window: 2, scales: 1, trace: true };
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let (dim, n) = (r.dim(), 64);
-        let mut batch = Batch::default();
-        for i in 0..n {
-            batch.obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
-            batch.next_obs.extend((0..dim).map(|_| rng.random_range(-1.0..1.0f32)));
-            batch.actions.push(i % 4);
-            batch.rewards.push(0.0);
-            batch.terminated.push(false);
-            batch.experts.push((i % 16) as u8);
-        }
+        let n = 64;
+        let mut batch = random_batch(r, n, 4, &mut rng);
+        batch.experts = (0..n).map(|i| (i % 16) as u8).collect();
         let before = batch.clone();
         turn_batch(&mut batch, &LocalTurns::new(r), ActionFrame::Moves, &mut rng, &mut Vec::new());
-        let mut turned = vec![0.0; dim];
         let mut moved = 0;
         for i in 0..n {
-            let row = |v: &[f32]| v[i * dim..(i + 1) * dim].to_vec();
-            let s = Symmetry::ALL
-                .into_iter()
-                .find(|s| {
-                    s.apply_local(r, &row(&before.obs), &mut turned);
-                    turned == row(&batch.obs)
-                })
-                .expect("turned by a symmetry");
+            let s = symmetry_of(r, &before, &batch, i);
             let want = (0..4)
                 .filter(|&a| before.experts[i] & (1 << a) != 0)
                 .fold(0u8, |m, a| m | 1 << ActionFrame::Moves.apply(s, a));

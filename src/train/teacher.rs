@@ -9,7 +9,9 @@ use std::collections::VecDeque;
 use crate::world::sensing::{Belief, Knowledge};
 use crate::world::{Cell, Grid, Move};
 
-/// Breadth-first search over the belief from the goal, its buffers kept from one call to the next.
+/// Breadth-first search over the belief from the goal, its buffers kept from one call to the next. It
+/// runs at every move of training, so it neither allocates (the world's `Grid::distances_from` builds a
+/// fresh field over the whole map, and the belief is no `Grid`) nor searches past the rover's cell.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Teacher {
     /// Cells from the goal, valid where `seen` holds this call's stamp.
