@@ -4,6 +4,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::config::DqnConfig;
+use super::margin::margin_loss;
 use crate::agent::nn::{Adam, Grads, Mlp, SingleBuffer, Workspace, argmax, argmax_masked, clip_grad_norm, huber};
 use crate::agent::replay::Sample;
 use crate::error::Error;
@@ -333,8 +334,7 @@ impl Dqn {
         for i in 0..n {
             d_out[i * a_n + batch.actions[i]] = self.d_errors[i];
         }
-        let loss = loss
-            + super::margin::margin_loss(self.rule.teacher, self.rule.teacher_margin, a_n, q, &batch.experts, d_out);
+        let loss = loss + margin_loss(self.rule.teacher, self.rule.teacher_margin, a_n, q, &batch.experts, d_out);
         self.online.backward(&self.stacked[..n * dim], n, &mut self.ws_online, d_out, &mut self.grads);
         clip_grad_norm(&mut self.grads, rule.max_grad_norm);
         self.adam.step(&mut self.online, &self.grads, &rule.adam, lr);
