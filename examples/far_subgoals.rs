@@ -1,6 +1,7 @@
 //! GDH-DQN with far subgoals (`configs/far-subgoals.toml`): train it on a small mixed pool, follow one
 //! greedy episode on a field ten times larger and print each subgoal its high level chose, the far ones
-//! (blocks of the coarse rings beyond the window) marked, then evaluate it beside D* Lite there.
+//! (blocks of the coarse rings beyond the window) marked, then evaluate it beside D* Lite there, with
+//! how often each one's moves keep to the belief's shortest ways (D* Lite's always do).
 //!
 //! `cargo run --release --example far_subgoals [-- EPISODES]` (1,500 by default: a few minutes; the
 //! recipe's 4,000 on the full pools give the figures of docs/suite.md)
@@ -9,7 +10,7 @@ use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::Checkpoint;
 use marsnav::agent::planner::Planner;
-use marsnav::output::{detour_figures, eval_figures};
+use marsnav::output::{agreement_figures, detour_figures, eval_figures};
 use marsnav::train::{Quiet, TrainConfig};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::{Env, ResetOptions};
@@ -58,12 +59,15 @@ fn main() -> anyhow::Result<()> {
         }
     }
 
-    let set = FieldSetSpec { fields: vec![terrain], goals: Some(100), ..Default::default() };
+    let set = FieldSetSpec { fields: vec![terrain], goals: Some(100), agreement: true, ..Default::default() };
     for agent in [Agent::Policy(out.clone()), Agent::Planner(Planner::DstarLite, cfg.sensing)] {
         let (s, _) = usecase::eval_fields(&agent, &set)?;
         println!("{big} {:<10} {}", s.algo, eval_figures(&s.pooled));
         // Where the way round is longer than the window shows, a learned policy falls behind first.
         println!("  {}", detour_figures(&s.by_detour));
+        if let Some(a) = &s.agreement {
+            println!("  {}", agreement_figures(a));
+        }
         if let Some(g) = s.subgoals {
             println!(
                 "  level 1: {:.1} subgoals an episode, {:.0} % reached, {:.0} % interrupted; {:.0} % far, {:.0} % \

@@ -224,6 +224,23 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     assert_eq!((e["fields"].as_array().unwrap().len(), e["pooled"]["goals"].as_u64()), (3, Some(21)));
     assert_eq!(e["fields"][1]["terrain"], "gusev-12x12-s4");
     assert!(e["fields"][0].get("episodes").is_none(), "episodes only when asked for");
+    assert!(e.get("agreement").is_none(), "agreement only when asked for");
+    // --agreement: every move of D* Lite starts a shortest way over its belief; the text says so.
+    let o = marsnav(
+        &["eval", "--planner", "dstar-lite", "--terrain", "gen:gusev:12x12:3-5", "--goals", "7", "--agreement"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("moves on the belief's way: 100.0 % of "), "{text}");
+    // The policy of this run is one-hot and reads no belief, but the rover still senses as it drives:
+    // its moves are held against the ways the belief shows.
+    let o = marsnav(&["eval", "--policy", "run", "--agreement", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let all = &e["agreement"]["all"];
+    assert!(all["moves"].as_u64().unwrap() > 0 && all["agreed"].as_u64() <= all["moves"].as_u64(), "{e}");
+    assert_eq!(e["fields"][0]["agreement"], e["agreement"], "one field: its agreement is the pooled");
     // --per-episode lists each field's episodes in the order of the goal draw.
     let o = marsnav(&["eval", "--policy", "run", "--goals", "5", "--seed", "2", "--json", "--per-episode"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));

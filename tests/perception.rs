@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use marsnav::agent::Policy;
 use marsnav::agent::planner::{AStar, DStarLite, Planner, astar_path};
 use marsnav::agent::replay::{HerConfig, ReplayBuffer, Transition, sample_her};
-use marsnav::train::{Algo, Quiet, TrainConfig, evaluate};
+use marsnav::train::{Agreement, Algo, Quiet, TrainConfig, evaluate};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::{Env, GoalReward, GridEnv, ObsEncoding, ResetOptions, StepInfo};
 use marsnav::world::sensing::{Knowledge, SensingConfig, local_dim};
@@ -330,8 +330,8 @@ fn the_belief_planner_teaches_the_moves_in_training_only() {
     let dir = tempfile::tempdir().unwrap();
     let raster = TrainConfig::default().physics.raster;
     let held_out = usecase::field_set(&["gen:gusev:10x10:500-519".into()], &raster).unwrap().fields;
-    let fields = FieldSetSpec { fields: held_out, ..FieldSetSpec::default() };
-    let mut rates = Vec::new();
+    let fields = FieldSetSpec { fields: held_out, agreement: true, ..FieldSetSpec::default() };
+    let (mut rates, mut agreements) = (Vec::new(), Vec::new());
     for teacher in [0.0, 1.0] {
         let mut cfg = quick_local(Algo::DqnHer, 100);
         cfg.dqn.teacher = teacher;
@@ -341,9 +341,26 @@ fn the_belief_planner_teaches_the_moves_in_training_only() {
         let spec = RunSpec { terrain, config: cfg.resolve().unwrap(), out: out.clone() };
         usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
         let (summary, _) = usecase::eval_fields(&Agent::Policy(out), &fields).unwrap();
-        eprintln!("teacher {teacher}: {:?}", summary.pooled);
+        let agreement = summary.agreement.expect("asked for");
+        eprintln!("teacher {teacher}: {:?}, {agreement:?}", summary.pooled);
+        let mut fields_summed = Agreement::default();
+        summary.fields.iter().for_each(|f| fields_summed.add(&f.agreement.expect("every field's")));
+        assert_eq!(fields_summed, agreement, "pooled over the fields");
         rates.push(summary.pooled.success_rate);
+        agreements.push(agreement.all.share().expect("moves with a way"));
     }
     // 100 episodes: about half the held-out goals untaught, above nine in ten taught.
     assert!(rates[1] >= 0.85 && rates[1] >= rates[0] + 0.2, "taught {:.3} against {:.3} untaught", rates[1], rates[0]);
+    // The taught moves keep to the belief's ways more often than the untaught.
+    assert!(
+        agreements[1] >= agreements[0] + 0.05,
+        "agreement taught {:.3}, untaught {:.3}",
+        agreements[1],
+        agreements[0]
+    );
+    // D* Lite plans over the same belief: each of its moves starts a shortest way, so all agree.
+    let planner = Agent::Planner(Planner::DstarLite, quick_local(Algo::DqnHer, 1).sensing);
+    let (d, _) = usecase::eval_fields(&planner, &fields).unwrap();
+    let all = d.agreement.expect("asked for").all;
+    assert!(all.moves > 100 && all.agreed == all.moves, "D* Lite: {all:?}");
 }

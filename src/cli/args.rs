@@ -300,6 +300,11 @@ pub(super) struct EvalArgs {
     /// With --json, list each field's episodes: goal, outcome, moves, shortest path and straight way
     #[arg(long, requires = "json")]
     pub(super) per_episode: bool,
+    /// Also count how often the moves start a shortest way over the rover's belief to their goal (the
+    /// low level's subgoal, or the goal): agreement with the belief planner, in all, in lost episodes,
+    /// beyond the window and where the way bends. A diagnostic: the agent acts as always
+    #[arg(long)]
+    pub(super) agreement: bool,
 }
 
 #[derive(Subcommand)]

@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use marsnav::output::{
-    FileKind, claim_file, detour_figures, eval_figures, eval_table, plot_field, runs_markdown, runs_table,
+    FileKind, agreement_figures, claim_file, detour_figures, eval_figures, eval_table, plot_field, runs_markdown,
+    runs_table,
 };
 use marsnav::train::{TrainObserver, merge_toml, set_key};
 use marsnav::usecase::{self, FieldEval, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
@@ -64,6 +65,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         named: a.named,
         seed: a.seed,
         per_episode: a.per_episode,
+        agreement: a.agreement,
     };
     let (summary, _) = usecase::eval_fields(&agent, &spec)?;
     if let Some(n) = a.goals {
@@ -94,6 +96,9 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         outln!("  on {}", summary.fields[0].terrain);
         out!("{}", eval_table(&summary.pooled));
         outln!("  {}", detour_figures(&summary.by_detour));
+        if let Some(a) = &summary.agreement {
+            outln!("  {}", agreement_figures(a));
+        }
         return Ok(());
     }
     let width = summary.fields.iter().map(|f| f.terrain.len()).max().unwrap_or(0);
@@ -102,6 +107,9 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
     }
     outln!("  {:<width$}  {:>5} goals  {}", "pooled", summary.pooled.goals, eval_figures(&summary.pooled));
     outln!("  {:<width$}  {}", "", detour_figures(&summary.by_detour));
+    if let Some(a) = &summary.agreement {
+        outln!("  {:<width$}  {}", "", agreement_figures(a));
+    }
     Ok(())
 }
 

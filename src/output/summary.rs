@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::Algo;
-use crate::train::{DetourStats, EvalStats, TrainRun, WindowStats};
+use crate::train::{Agreement, DetourStats, EvalStats, TrainRun, WindowStats};
 use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// What a run trained on, as its summary, its policy and its folder name say it.
@@ -302,10 +302,27 @@ pub fn detour_figures(bands: &[DetourStats]) -> String {
     format!("way round: {}", each.join(", "))
 }
 
+/// The moves' agreement with the belief planner on one line, each class's moves beside it:
+/// `moves on the belief's way: 94.1 % of 12345, lost episodes 87.0 % of 1234, …`; a class without
+/// moves is left out.
+pub fn agreement_figures(a: &Agreement) -> String {
+    let classes =
+        [("", a.all), ("lost episodes ", a.lost), ("beyond the window ", a.far), ("bending ways ", a.bending)];
+    let each: Vec<String> = classes
+        .iter()
+        .filter_map(|(name, c)| c.share().map(|s| format!("{name}{:.1} % of {}", 100.0 * s, c.moves)))
+        .collect();
+    if each.is_empty() {
+        return "moves on the belief's way: none with a way to their goal".into();
+    }
+    format!("moves on the belief's way: {}", each.join(", "))
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::curve::test_window as w;
     use super::*;
+    use crate::train::AgreementCount;
 
     #[test]
     fn the_machine_names_its_cpu_family() {
@@ -341,5 +358,19 @@ mod tests {
         };
         let line = detour_figures(&[band("none", 0.991, 812), band("10+", 0.6, 38)]);
         assert_eq!(line, "way round: none 99.1 % of 812, 10+ 60.0 % of 38");
+    }
+
+    #[test]
+    fn agreement_figures_name_each_class_with_its_moves() {
+        let c = |moves, agreed| AgreementCount { moves, agreed };
+        let a = Agreement { all: c(200, 190), lost: c(0, 0), far: c(40, 30), bending: c(8, 2) };
+        assert_eq!(
+            agreement_figures(&a),
+            "moves on the belief's way: 95.0 % of 200, beyond the window 75.0 % of 40, bending ways 25.0 % of 8"
+        );
+        assert_eq!(
+            agreement_figures(&Agreement::default()),
+            "moves on the belief's way: none with a way to their goal"
+        );
     }
 }

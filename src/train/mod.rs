@@ -21,6 +21,7 @@
 //! every `eval_every` episodes the greedy policy is evaluated on every reachable goal, and once more at the
 //! end.
 
+mod agreement;
 mod config;
 mod curve;
 mod detour;
@@ -39,6 +40,7 @@ mod updates;
 pub use crate::agent::Algo;
 pub use crate::settings::{Assignment, merge_toml, set_key, set_keys, set_values};
 pub use crate::world::env::EnvKind;
+pub use agreement::{Agreement, AgreementCount, AgreementSink};
 pub use config::{PoolConfig, RecordConfig, TrainConfig};
 pub use curve::WindowStats;
 pub use detour::{DETOUR_BANDS, DetourBand, DetourStats, by_detour};

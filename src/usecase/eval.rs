@@ -10,7 +10,10 @@ use crate::agent::planner::Planner;
 use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
-use crate::train::{DetourStats, EpisodeResult, EvalReport, EvalStats, SubgoalStats, by_detour, evaluate};
+use crate::train::{
+    Agreement, AgreementSink, DetourStats, EpisodeResult, EvalReport, EvalStats, SubgoalStats, by_detour, evaluate,
+    evaluate_with,
+};
 use crate::world::env::{Env, EvalSet, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
 use crate::world::sensing::SensingConfig;
@@ -126,6 +129,10 @@ pub struct FieldSetSpec {
     pub seed: u64,
     /// Whether each field's report lists its episodes ([`FieldEval::episodes`]).
     pub per_episode: bool,
+    /// Whether to count how often the moves start a shortest way over the rover's belief to their goal
+    /// ([`FieldEval::agreement`]; a diagnostic beside the agent, which acts as always). Every world of
+    /// an evaluation keeps the rover's belief, whether the agent reads it or not.
+    pub agreement: bool,
 }
 
 /// One field's figures.
@@ -143,6 +150,10 @@ pub struct FieldEval {
     /// ([`FieldSetSpec::per_episode`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub episodes: Vec<EpisodeResult>,
+    /// How often its moves started a shortest way over the belief to their goal, when asked for
+    /// ([`FieldSetSpec::agreement`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agreement: Option<Agreement>,
 }
 
 /// What `marsnav eval` reports over a field set.
@@ -166,6 +177,10 @@ pub struct FieldSetSummary {
     /// ([`DETOUR_BANDS`](crate::train::DETOUR_BANDS)), the bands without goals left out.
     #[serde(default)]
     pub by_detour: Vec<DetourStats>,
+    /// The moves' agreement with the belief planner over every field, when asked for
+    /// ([`FieldSetSpec::agreement`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agreement: Option<Agreement>,
     /// Each field's figures, in order.
     pub fields: Vec<FieldEval>,
 }
@@ -212,6 +227,7 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
     }
     let (mut reports, mut rows, mut all) = (Vec::new(), Vec::new(), Vec::<EpisodeResult>::new());
     let mut kind = spec.env;
+    let mut pooled_agreement = spec.agreement.then(Agreement::default);
     for (i, terrain) in fields.into_iter().enumerate() {
         let (mut env, mut policy): (Box<dyn Env>, Box<dyn Policy>) = match &loaded {
             Loaded::Policy(dir, c) => {
@@ -231,15 +247,34 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         } else {
             Some(spec.named.iter().map(|&g| env.task().check_goal(g)).collect::<Result<_, _>>()?)
         };
-        let report = evaluate(&mut *env, policy.as_mut(), goals.as_deref())?;
+        let (report, agreement) = if spec.agreement {
+            let mut sink = AgreementSink::new();
+            let report = evaluate_with(&mut *env, policy.as_mut(), goals.as_deref(), Some(&mut sink))?;
+            (report, Some(sink.agreement()))
+        } else {
+            (evaluate(&mut *env, policy.as_mut(), goals.as_deref())?, None)
+        };
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
         let subgoals = subgoal_stats(&report.episodes);
-        rows.push(FieldEval { terrain: env.task().terrain.name.clone(), stats: report.stats, subgoals, episodes });
+        if let (Some(total), Some(a)) = (&mut pooled_agreement, &agreement) {
+            total.add(a);
+        }
+        let terrain = env.task().terrain.name.clone();
+        rows.push(FieldEval { terrain, stats: report.stats, subgoals, episodes, agreement });
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }
     let (pooled, subgoals, by_detour) = (EvalStats::of(&all), subgoal_stats(&all), by_detour(&all));
-    let summary =
-        FieldSetSummary { policy: name, algo, env: kind, eval_set: own_set, pooled, subgoals, by_detour, fields: rows };
+    let summary = FieldSetSummary {
+        policy: name,
+        algo,
+        env: kind,
+        eval_set: own_set,
+        pooled,
+        subgoals,
+        by_detour,
+        agreement: pooled_agreement,
+        fields: rows,
+    };
     Ok((summary, reports))
 }
