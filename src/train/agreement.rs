@@ -91,9 +91,10 @@ impl AgreementSink {
 
 impl EpisodeSink for AgreementSink {
     fn begin(&mut self, obs: &Observation) {
+        // The belief is left to `sensed`, which follows every reset in a world that senses and
+        // overwrites it in place.
         self.goal = obs.goal;
         self.episode = Agreement::default();
-        self.belief = None;
     }
 
     fn step(&mut self, action: Action, _step: &Step, subgoals: &[(usize, Cell)]) {
@@ -138,26 +139,10 @@ impl EpisodeSink for AgreementSink {
 
 #[cfg(test)]
 mod tests {
+    use super::super::teacher::tests::belief;
     use super::*;
     use crate::world::env::StepInfo;
-    use crate::world::sensing::{Knowledge, SensingConfig};
-
-    fn belief(rows: &[&str]) -> Belief {
-        // Rows top (highest y) first: '#' seen blocked, '.' seen free, '?' unknown.
-        let (w, h) = (rows[0].len() as u16, rows.len() as u16);
-        let mut b = Belief::new(w, h);
-        for (r, row) in rows.iter().enumerate() {
-            for (x, ch) in row.chars().enumerate() {
-                let c = Cell::new(x as u16, h - 1 - r as u16);
-                match ch {
-                    '#' => b.mark(c, Knowledge::Blocked),
-                    '.' => b.mark(c, Knowledge::Free),
-                    _ => {}
-                }
-            }
-        }
-        b
-    }
+    use crate::world::sensing::SensingConfig;
 
     fn step() -> Step {
         let obs = Observation::at(Cell::new(0, 0), Cell::new(0, 0));

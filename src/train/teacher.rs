@@ -103,11 +103,11 @@ impl Teacher {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn belief(rows: &[&str]) -> Belief {
-        // Rows top (highest y) first: '#' seen blocked, '.' seen free, '?' unknown.
+    /// A belief drawn as rows, top (highest y) first: '#' seen blocked, '.' seen free, '?' unknown.
+    pub(crate) fn belief(rows: &[&str]) -> Belief {
         let (w, h) = (rows[0].len() as u16, rows.len() as u16);
         let mut b = Belief::new(w, h);
         for (r, row) in rows.iter().enumerate() {

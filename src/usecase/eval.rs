@@ -11,8 +11,8 @@ use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
 use crate::train::{
-    Agreement, AgreementSink, DetourStats, EpisodeResult, EvalReport, EvalStats, SubgoalStats, by_detour, evaluate,
-    evaluate_with,
+    Agreement, AgreementSink, DetourStats, EpisodeResult, EpisodeSink, EvalReport, EvalStats, SubgoalStats, by_detour,
+    evaluate, evaluate_with,
 };
 use crate::world::env::{Env, EvalSet, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
@@ -227,7 +227,6 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
     }
     let (mut reports, mut rows, mut all) = (Vec::new(), Vec::new(), Vec::<EpisodeResult>::new());
     let mut kind = spec.env;
-    let mut pooled_agreement = spec.agreement.then(Agreement::default);
     for (i, terrain) in fields.into_iter().enumerate() {
         let (mut env, mut policy): (Box<dyn Env>, Box<dyn Policy>) = match &loaded {
             Loaded::Policy(dir, c) => {
@@ -247,24 +246,23 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         } else {
             Some(spec.named.iter().map(|&g| env.task().check_goal(g)).collect::<Result<_, _>>()?)
         };
-        let (report, agreement) = if spec.agreement {
-            let mut sink = AgreementSink::new();
-            let report = evaluate_with(&mut *env, policy.as_mut(), goals.as_deref(), Some(&mut sink))?;
-            (report, Some(sink.agreement()))
-        } else {
-            (evaluate(&mut *env, policy.as_mut(), goals.as_deref())?, None)
-        };
+        let mut sink = spec.agreement.then(AgreementSink::new);
+        let sensed = sink.as_mut().map(|s| s as &mut dyn EpisodeSink);
+        let report = evaluate_with(&mut *env, policy.as_mut(), goals.as_deref(), sensed)?;
+        let agreement = sink.map(|s| s.agreement());
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
         let subgoals = subgoal_stats(&report.episodes);
-        if let (Some(total), Some(a)) = (&mut pooled_agreement, &agreement) {
-            total.add(a);
-        }
         let terrain = env.task().terrain.name.clone();
         rows.push(FieldEval { terrain, stats: report.stats, subgoals, episodes, agreement });
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }
     let (pooled, subgoals, by_detour) = (EvalStats::of(&all), subgoal_stats(&all), by_detour(&all));
+    let pooled_agreement = spec.agreement.then(|| {
+        let mut total = Agreement::default();
+        rows.iter().filter_map(|r| r.agreement.as_ref()).for_each(|a| total.add(a));
+        total
+    });
     let summary = FieldSetSummary {
         policy: name,
         algo,
