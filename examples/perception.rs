@@ -1,5 +1,5 @@
 //! Train a local GDH-DQN policy on a pool of generated fields, then evaluate it on fields it never saw,
-//! beside D* Lite with the same sensor: what `marsnav train --obs local` and `marsnav eval` over a field
+//! beside D* Lite with the same sensor, and on fields of its pool, which the evaluation says it trained on: what `marsnav train --obs local` and `marsnav eval` over a field
 //! set do, through the library (small fields, so that it runs in a minute or two).
 //!
 //! `cargo run --release --example perception`
@@ -27,8 +27,9 @@ fn main() -> anyhow::Result<()> {
     let (summary, _) = usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false))?;
     println!("trained {} episodes in {:.0} s into {}", summary.episodes, summary.wall_s, out.display());
 
-    // Held out: ten fields of seeds the pool never had, and one field twice as large.
-    for fields in ["gen:gusev:12x12:500-509", "gen:gusev:24x24:900"] {
+    // Held out: ten fields of seeds the pool never had, and one field twice as large; then five of the
+    // pool's own, which the evaluation names as trained on.
+    for fields in ["gen:gusev:12x12:500-509", "gen:gusev:24x24:900", "gen:gusev:12x12:0-4"] {
         let set = FieldSetSpec {
             fields: usecase::field_set(&[fields.into()], &cfg.physics.raster)?.fields,
             ..Default::default()
@@ -36,6 +37,9 @@ fn main() -> anyhow::Result<()> {
         for agent in [Agent::Policy(out.clone()), Agent::Planner(Planner::DstarLite, cfg.sensing)] {
             let (s, _) = usecase::eval_fields(&agent, &set)?;
             println!("{fields:<24} {:<10} {}", s.algo, eval_figures(&s.pooled));
+            if let Some(note) = s.trained_on_note() {
+                println!("{:<24} {note}", "");
+            }
         }
     }
     Ok(())

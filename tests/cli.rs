@@ -205,6 +205,11 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     assert_eq!(e["fields"].as_array().unwrap().len(), 1);
     assert_eq!(e["fields"][0]["success_rate"], s["eval"]["success_rate"]);
     assert!(e["fields"][0]["terrain"].is_string());
+    // Its own field is one it trained on, and the report says so, in JSON and in text.
+    assert_eq!(e["trained_on"], serde_json::json!(["paper-10x10"]), "{e}");
+    let o = marsnav(&["eval", "--policy", "run", "--terrain", "paper-10x10"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("not held out: the field is one the policy trained on (paper-10x10)"), "{text}");
     let o = marsnav(&["eval", "--policy", "run/policy-best", "--json"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -225,6 +230,7 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     assert_eq!(e["fields"][1]["terrain"], "gusev-12x12-s4");
     assert!(e["fields"][0].get("episodes").is_none(), "episodes only when asked for");
     assert!(e.get("agreement").is_none(), "agreement only when asked for");
+    assert!(e.get("trained_on").is_none(), "a planner trained on nothing");
     // --agreement: every move of D* Lite starts a shortest way over its belief; the text says so.
     let o = marsnav(
         &["eval", "--planner", "dstar-lite", "--terrain", "gen:gusev:12x12:3-5", "--goals", "7", "--agreement"],
@@ -693,6 +699,23 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
     let o = marsnav(&["suite", "smoke-v1", "--planner", "astar", "--out", "results/run.v2"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.path().join("results/run.v2.md").is_file() && d.path().join("results/run.v2.json").is_file());
+    // A policy that trained on one of a set's fields: the report names the field beside that set, and
+    // says nothing of the set it did not train on.
+    let o = marsnav(
+        &["train", "--obs", "local", "--terrain", "gen:gusev:12x12:7001-7003", "--episodes", "60", "--out", "local"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = marsnav(&["suite", "smoke-v1", "--policy", "local", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["sets"][0]["trained_on"], serde_json::json!(["gusev-12x12-s7001"]), "{r}");
+    assert!(r["sets"][1].get("trained_on").is_none(), "{r}");
+    assert_eq!(r["pooled"][0]["trained_on"], serde_json::json!(["gusev-12x12-s7001"]), "{r}");
+    let o = marsnav(&["suite", "smoke-v1", "--policy", "local"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Not held out: these policies trained on fields of these sets"), "{text}");
+    assert!(text.contains("on gusev 12×12: 1 field (gusev-12x12-s7001)"), "{text}");
     let o = marsnav(&["suite", "standard", "--planner", "astar"], d.path());
     let e = stderr(&o);
     assert!(!o.status.success() && e.contains("unknown suite 'standard'") && e.trim().lines().count() == 1, "{e}");

@@ -92,6 +92,9 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
     if let Some(set) = &summary.eval_set {
         outln!("  on its training's evaluation set: {}", set.describe());
     }
+    if let Some(note) = summary.trained_on_note() {
+        outln!("  {note}");
+    }
     if summary.fields.len() == 1 {
         outln!("  on {}", summary.fields[0].terrain);
         out!("{}", eval_table(&summary.pooled));

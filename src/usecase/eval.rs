@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::fields::field_set;
+use super::held_out::{TrainingFields, trained_on_note};
 use super::run::{make_env, read_terrain};
 use crate::agent::planner::Planner;
 use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
@@ -183,12 +184,24 @@ pub struct FieldSetSummary {
     pub agreement: Option<Agreement>,
     /// Each field's figures, in order.
     pub fields: Vec<FieldEval>,
+    /// The fields evaluated that the policy trained on ([`TrainingFields`]), in order: its figures
+    /// over them are not held out. Empty for a planner.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trained_on: Vec<String>,
+}
+
+impl FieldSetSummary {
+    /// One line when some of the fields are ones the policy trained on ([`trained_on_note`]).
+    pub fn trained_on_note(&self) -> Option<String> {
+        trained_on_note(&self.trained_on, self.fields.len())
+    }
 }
 
 /// Evaluates `agent` greedily on every field of `spec`, field by field (the same goals for any agent
 /// given the same seed), and pools the episodes. A policy given no fields runs on its training's
 /// evaluation set ([`PolicyMeta::eval_set`]: a pool's fields and goals, which its summary's figures
-/// came from), or else on the terrain it was trained on.
+/// came from), or else on the terrain it was trained on. The summary lists the fields the policy
+/// trained on ([`FieldSetSummary::trained_on`]).
 pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummary, Vec<EvalReport>), Error> {
     if spec.goals == Some(0) {
         return Err(Error::Config("--goals must be at least 1".into()));
@@ -263,6 +276,10 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         rows.iter().filter_map(|r| r.agreement.as_ref()).for_each(|a| total.add(a));
         total
     });
+    let trained_on = match &loaded {
+        Loaded::Policy(_, c) => TrainingFields::of(&c.meta.terrain).among(rows.iter().map(|r| r.terrain.as_str())),
+        Loaded::Planner(..) => Vec::new(),
+    };
     let summary = FieldSetSummary {
         policy: name,
         algo,
@@ -273,6 +290,7 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         by_detour,
         agreement: pooled_agreement,
         fields: rows,
+        trained_on,
     };
     Ok((summary, reports))
 }

@@ -8,6 +8,7 @@
 mod eval;
 mod fields;
 mod folder;
+mod held_out;
 #[cfg(feature = "rerun")]
 mod record;
 mod report;
@@ -28,6 +29,7 @@ pub use folder::{
     FolderKind, Found, MARKER, check as check_folder, check_report_dir, claim as claim_folder,
     inspect as inspect_folder,
 };
+pub use held_out::{TrainingFields, trained_on_note};
 #[cfg(feature = "rerun")]
 pub use record::{RecordSpec, record_planner, record_policy};
 pub use report::read_run;

@@ -50,6 +50,10 @@ pub struct SuiteRow {
     /// without goals left out.
     #[serde(default)]
     pub by_detour: Vec<DetourStats>,
+    /// The set's fields that the policy trained on ([`TrainingFields`](super::TrainingFields)): its
+    /// figures here are not held out. The pooled row lists them over every set.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trained_on: Vec<String>,
 }
 
 /// A suite's report: every agent on every set, then every agent pooled over the sets.
@@ -89,6 +93,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         wall: f64,
         moves: u64,
         algo: String,
+        trained_on: Vec<String>,
     }
     let names: Vec<String> = spec
         .agents
@@ -121,15 +126,23 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
             let episodes: Vec<EpisodeResult> = reports.into_iter().flat_map(|r| r.episodes).collect();
             let moves: u64 = episodes.iter().map(|e| e.steps as u64).sum();
             let algo = summary.algo.name().to_string();
+            if pooled.len() == i {
+                pooled.push(Pooled {
+                    episodes: Vec::new(),
+                    wall: 0.0,
+                    moves: 0,
+                    algo: algo.clone(),
+                    trained_on: Vec::new(),
+                });
+            }
+            let p = &mut pooled[i];
+            p.trained_on.extend(summary.trained_on.iter().cloned());
             sets.push(SuiteRow {
                 subgoals: summary.subgoals,
                 by_detour: summary.by_detour,
+                trained_on: summary.trained_on,
                 ..row(s.name, name, &algo, summary.pooled, moves, wall)
             });
-            if pooled.len() == i {
-                pooled.push(Pooled { episodes: Vec::new(), wall: 0.0, moves: 0, algo });
-            }
-            let p = &mut pooled[i];
             p.episodes.extend(episodes);
             (p.wall, p.moves) = (p.wall + wall, p.moves + moves);
         }
@@ -140,6 +153,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         .map(|(p, name)| SuiteRow {
             subgoals: SubgoalStats::of(p.episodes.iter().map(|e| (e.subgoals, e.steps))),
             by_detour: by_detour(&p.episodes),
+            trained_on: p.trained_on.clone(),
             ..row("pooled", name, &p.algo, EvalStats::of(&p.episodes), p.moves, p.wall)
         })
         .collect();
@@ -165,6 +179,7 @@ fn row(set: &str, agent: &str, algo: &str, stats: EvalStats, moves: u64, wall: f
         us_per_move,
         subgoals: None,
         by_detour: Vec::new(),
+        trained_on: Vec::new(),
     }
 }
 
@@ -183,6 +198,7 @@ impl SuiteReport {
                  held-out figures from a standard suite).\n\n",
             );
         }
+        t.push_str(&self.trained_on_note());
         t.push_str("| set | agent | goals | success | collision | timeout | SPL | µs per move |\n");
         t.push_str("|---|---|---:|---:|---:|---:|---:|---:|\n");
         for r in self.sets.iter().chain(&self.pooled) {
@@ -206,6 +222,32 @@ impl SuiteReport {
             t.push_str("\nPer learner, the mean over its policies (lowest–highest success):\n\n");
             t.push_str(&self.by_algo());
         }
+        t
+    }
+
+    /// A paragraph naming, per policy and set, the fields it trained on, whose figures are then not held
+    /// out; empty when no policy trained on any of the suite's fields.
+    pub fn trained_on_note(&self) -> String {
+        let rows: Vec<&SuiteRow> = self.sets.iter().filter(|r| !r.trained_on.is_empty()).collect();
+        if rows.is_empty() {
+            return String::new();
+        }
+        let mut t = String::from(
+            "Not held out: these policies trained on fields of these sets, so their rows there are not held-out figures.\n\n",
+        );
+        for r in rows {
+            let shown: Vec<&str> = r.trained_on.iter().take(6).map(String::as_str).collect();
+            let more = if r.trained_on.len() > shown.len() { ", …" } else { "" };
+            t.push_str(&format!(
+                "- {} on {}: {} field{} ({}{more})\n",
+                r.agent,
+                r.set,
+                r.trained_on.len(),
+                if r.trained_on.len() == 1 { "" } else { "s" },
+                shown.join(", ")
+            ));
+        }
+        t.push('\n');
         t
     }
 
@@ -431,6 +473,16 @@ mod tests {
         // A validation suite's table says its figures are not held out; a report written before
         // validation suites reads as held out.
         assert!(!report.markdown().contains("not held out"));
+        assert!(!report.markdown().contains("Not held out"), "no policy trained on these fields");
+        // A policy that trained on fields of a set is named with them above the table.
+        let mut trained = report.clone();
+        trained.sets[1].trained_on = (0..8).map(|s| format!("gusev-30x30-s{s}")).collect();
+        let t = trained.markdown();
+        let (note, table) = t.split_once("| set | agent |").unwrap();
+        assert!(note.contains("Not held out: these policies trained on fields of these sets"), "{t}");
+        assert!(note.contains("- a on paper 20×30: 8 fields (gusev-30x30-s0, "), "{t}");
+        assert!(note.contains("gusev-30x30-s5, …)\n") && !note.contains("- b on"), "{t}");
+        assert!(!table.contains("Not held out"));
         let validation = SuiteReport { held_out: false, ..report.clone() };
         let t = validation.markdown();
         assert!(t.contains("Validation fields: choices are made on them"), "{t}");

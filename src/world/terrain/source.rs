@@ -145,6 +145,14 @@ impl GenSpec {
         self.name_of(self.seed)
     }
 
+    /// Whether `name` is the name of one of its fields: the same preset, size and a seed it names.
+    pub fn names(&self, name: &str) -> bool {
+        let prefix = format!("{}-{}x{}-s", self.preset, self.cells[0], self.cells[1]);
+        // Parsed back and named again, so that `s007` or `s+7` is no field's name.
+        let seed = name.strip_prefix(&prefix).and_then(|s| s.parse::<u64>().ok());
+        seed.is_some_and(|s| self.seeds().contains(&s) && self.name_of(s) == name)
+    }
+
     fn name_of(&self, seed: u64) -> String {
         format!("{}-{}x{}-s{}", self.preset, self.cells[0], self.cells[1], seed)
     }
@@ -179,4 +187,21 @@ pub fn parse_cells(text: &str) -> Result<[u16; 2], String> {
 
 fn bundled_names() -> String {
     BUNDLED.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_spec_names_its_fields_and_no_others() {
+        let g = GenSpec::parse("gen:gusev:30x30:5-9").unwrap().unwrap();
+        assert!(g.names("gusev-30x30-s5") && g.names("gusev-30x30-s9"));
+        for other in ["gusev-30x30-s4", "gusev-30x30-s10", "gusev-30x31-s5", "jezero-30x30-s5", "gusev-30x30-s05"] {
+            assert!(!g.names(other), "{other}");
+        }
+        assert!(!g.names("gusev-30x30-s+5") && !g.names("gusev-30x30-s") && !g.names("paper-10x10"));
+        let one = GenSpec::parse("gen:jezero:100x100:7000").unwrap().unwrap();
+        assert!(one.names("jezero-100x100-s7000") && !one.names("jezero-100x100-s7001"));
+    }
 }
