@@ -1,7 +1,8 @@
 //! GDH-DQN with far subgoals (`configs/far-subgoals.toml`): train it on a small mixed pool, follow one
 //! greedy episode on a field ten times larger and print each subgoal its high level chose, the far ones
 //! (blocks of the coarse rings beyond the window) marked, then evaluate it beside D* Lite there, with
-//! how often each one's moves keep to the belief's shortest ways (D* Lite's always do).
+//! how often each one's moves keep to the belief's shortest ways (D* Lite's always do), and once more with
+//! the belief planner's moves in place of those that leave its way: what the far level is worth.
 //!
 //! `cargo run --release --example far_subgoals [-- EPISODES]` (1,500 by default: a few minutes; the
 //! recipe's 4,000 on the full pools give the figures of docs/suite.md)
@@ -10,7 +11,7 @@ use std::sync::atomic::AtomicBool;
 
 use marsnav::agent::Checkpoint;
 use marsnav::agent::planner::Planner;
-use marsnav::output::{agreement_figures, detour_figures, eval_figures};
+use marsnav::output::{agreement_figures, detour_figures, eval_figures, teacher_moves_note};
 use marsnav::train::{Quiet, TrainConfig};
 use marsnav::usecase::{self, Agent, FieldSetSpec, RunSpec};
 use marsnav::world::env::{Env, ResetOptions};
@@ -80,6 +81,14 @@ fn main() -> anyhow::Result<()> {
                 100.0 * g.missed_on_return
             );
         }
+    }
+    // What the far level is worth when every move keeps to the belief's way (a diagnostic: the belief
+    // planner's moves in place of the policy's where they part, so not the policy's figures).
+    let taught = FieldSetSpec { teacher_moves: true, agreement: false, ..set };
+    let (s, _) = usecase::eval_fields(&Agent::Policy(out.clone()), &taught)?;
+    println!("{big} {:<10} {} with the belief planner's moves", s.algo, eval_figures(&s.pooled));
+    if let Some(m) = &s.teacher_moves {
+        println!("  {}", teacher_moves_note(m));
     }
     Ok(())
 }

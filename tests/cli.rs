@@ -303,6 +303,46 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
 }
 
 #[test]
+fn the_belief_planners_moves_in_place_of_a_policys() {
+    let d = tempfile::tempdir().unwrap();
+    // A flat DQN barely trained: with every move that leaves the belief's way replaced, it drives as
+    // D* Lite does and reaches every goal D* Lite reaches.
+    let o = marsnav(&["train", "--algo", "dqn", "--episodes", "50", "--seed", "3", "--out", "flat"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = marsnav(args, d.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let alone = json(&["eval", "--policy", "flat", "--json"]);
+    let kept = json(&["eval", "--policy", "flat", "--teacher-moves", "--json"]);
+    let dstar = json(&["eval", "--planner", "dstar-lite", "--terrain", "paper-10x10", "--json"]);
+    assert_eq!(dstar["pooled"]["success_rate"], 1.0);
+    assert_eq!(kept["pooled"]["success_rate"], dstar["pooled"]["success_rate"], "{kept}");
+    assert!(alone["pooled"]["success_rate"].as_f64() < Some(1.0), "{alone}");
+    assert!(alone.get("teacher_moves").is_none());
+    let m = &kept["teacher_moves"];
+    assert!(m["replaced"].as_u64().unwrap() > 0 && m["replaced"].as_u64() <= m["moves"].as_u64(), "{kept}");
+    assert_eq!(kept["fields"][0]["teacher_moves"], *m, "one field: its count is the pooled");
+    let o = marsnav(&["eval", "--policy", "flat", "--teacher-moves"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("the belief planner's moves in place of ") && text.contains("not the policy's"), "{text}");
+    // A planner has no moves to replace: refused by the command line and by the library.
+    assert_one_line_error(
+        &marsnav(&["eval", "--planner", "dstar-lite", "--terrain", "paper-10x10", "--teacher-moves"], d.path()),
+        &["--teacher-moves"],
+    );
+    let planner = marsnav::usecase::Agent::Planner(
+        marsnav::agent::planner::Planner::DstarLite,
+        marsnav::world::sensing::SensingConfig::default(),
+    );
+    let fields = vec![marsnav::world::terrain::Terrain::bundled("paper-10x10").unwrap()];
+    let spec = marsnav::usecase::FieldSetSpec { fields, teacher_moves: true, ..Default::default() };
+    let e = marsnav::usecase::eval_fields(&planner, &spec).unwrap_err().to_string();
+    assert!(e.contains("name a policy, not a planner"), "{e}");
+}
+
+#[test]
 fn human_output_is_a_table() {
     let d = tempfile::tempdir().unwrap();
     let o = marsnav(&["train", "--episodes", "100", "--algo", "dqn", "--out", "r"], d.path());

@@ -305,6 +305,11 @@ pub(super) struct EvalArgs {
     /// beyond the window and where the way bends. A diagnostic: the agent acts as always
     #[arg(long)]
     pub(super) agreement: bool,
+    /// Replace each move of the policy that leaves the belief's shortest way to its goal by the belief
+    /// planner's move: what the levels above the moves are worth with moves that drive as D* Lite
+    /// would. A diagnostic that searches at act time: its figures are not the policy's
+    #[arg(long, conflicts_with = "planner")]
+    pub(super) teacher_moves: bool,
 }
 
 #[derive(Subcommand)]

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use marsnav::output::{
     FileKind, agreement_figures, claim_file, detour_figures, eval_figures, eval_table, plot_field, runs_markdown,
-    runs_table,
+    runs_table, teacher_moves_note,
 };
 use marsnav::train::{TrainObserver, merge_toml, set_key};
 use marsnav::usecase::{self, FieldEval, FieldSetSpec, Goals, ReproduceSpec, RunSpec, TransferSpec, transfer_table};
@@ -66,6 +66,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         seed: a.seed,
         per_episode: a.per_episode,
         agreement: a.agreement,
+        teacher_moves: a.teacher_moves,
     };
     let (summary, _) = usecase::eval_fields(&agent, &spec)?;
     if let Some(n) = a.goals {
@@ -94,6 +95,9 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
     }
     if let Some(note) = summary.trained_on_note() {
         outln!("  {note}");
+    }
+    if let Some(m) = &summary.teacher_moves {
+        outln!("  {}", teacher_moves_note(m));
     }
     if summary.fields.len() == 1 {
         outln!("  on {}", summary.fields[0].terrain);

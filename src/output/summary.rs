@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::Algo;
-use crate::train::{Agreement, DetourStats, EvalStats, TrainRun, WindowStats};
+use crate::train::{Agreement, DetourStats, EvalStats, ReplacedMoves, TrainRun, WindowStats};
 use crate::world::env::{EnvKind, EvalSet, ObsEncoding};
 
 /// What a run trained on, as its summary, its policy and its folder name say it.
@@ -302,6 +302,15 @@ pub fn detour_figures(bands: &[DetourStats]) -> String {
     format!("way round: {}", each.join(", "))
 }
 
+/// The line that says an evaluation's moves were kept to the belief's way ([`TeacherMoves`]):
+/// `the belief planner's moves in place of 12.3 % of 4567 (a diagnostic: not the policy's figures)`.
+///
+/// [`TeacherMoves`]: crate::train::TeacherMoves
+pub fn teacher_moves_note(m: &ReplacedMoves) -> String {
+    let share = m.share().map_or("none".to_string(), |s| format!("{:.1} %", 100.0 * s));
+    format!("the belief planner's moves in place of {share} of {} (a diagnostic: not the policy's figures)", m.moves)
+}
+
 /// The moves' agreement with the belief planner on one line, each class's moves beside it:
 /// `moves on the belief's way: 94.1 % of 12345, lost episodes 87.0 % of 1234, …`; a class without
 /// moves is left out.
@@ -358,6 +367,16 @@ mod tests {
         };
         let line = detour_figures(&[band("none", 0.991, 812), band("10+", 0.6, 38)]);
         assert_eq!(line, "way round: none 99.1 % of 812, 10+ 60.0 % of 38");
+    }
+
+    #[test]
+    fn the_teacher_moves_note_gives_the_share_replaced() {
+        let m = crate::train::ReplacedMoves { moves: 4567, replaced: 562 };
+        assert_eq!(
+            teacher_moves_note(&m),
+            "the belief planner's moves in place of 12.3 % of 4567 (a diagnostic: not the policy's figures)"
+        );
+        assert!(teacher_moves_note(&Default::default()).contains("in place of none of 0"));
     }
 
     #[test]

@@ -12,8 +12,8 @@ use crate::agent::{Actor, Algo, Checkpoint, Policy, PolicyMeta, checkpoint_dir};
 use crate::error::Error;
 use crate::train::EnvKind;
 use crate::train::{
-    Agreement, AgreementSink, DetourStats, EpisodeResult, EpisodeSink, EvalReport, EvalStats, SubgoalStats, by_detour,
-    evaluate, evaluate_with,
+    Agreement, AgreementSink, DetourStats, EpisodeResult, EpisodeSink, EvalReport, EvalStats, ReplacedMoves,
+    SubgoalStats, TeacherMoves, by_detour, evaluate, evaluate_with,
 };
 use crate::world::env::{Env, EvalSet, ObsEncoding};
 use crate::world::physics::PhysicsConfig;
@@ -134,6 +134,10 @@ pub struct FieldSetSpec {
     /// ([`FieldEval::agreement`]; a diagnostic beside the agent, which acts as always). Every world of
     /// an evaluation keeps the rover's belief, whether the agent reads it or not.
     pub agreement: bool,
+    /// Whether to replace each move of a policy that leaves the belief's shortest way to its goal by one
+    /// that keeps to it ([`TeacherMoves`]): a diagnostic of what the levels above the moves are worth,
+    /// which searches at act time, so its figures are not the policy's. Not for a planner.
+    pub teacher_moves: bool,
 }
 
 /// One field's figures.
@@ -155,6 +159,9 @@ pub struct FieldEval {
     /// ([`FieldSetSpec::agreement`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub agreement: Option<Agreement>,
+    /// The moves the belief planner's replaced, with [`FieldSetSpec::teacher_moves`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teacher_moves: Option<ReplacedMoves>,
 }
 
 /// What `marsnav eval` reports over a field set.
@@ -182,6 +189,10 @@ pub struct FieldSetSummary {
     /// ([`FieldSetSpec::agreement`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub agreement: Option<Agreement>,
+    /// The moves the belief planner's replaced over every field, with [`FieldSetSpec::teacher_moves`]:
+    /// the figures are then the diagnostic's, not the policy's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teacher_moves: Option<ReplacedMoves>,
     /// Each field's figures, in order.
     pub fields: Vec<FieldEval>,
     /// The fields evaluated that the policy trained on ([`TrainingFields`]), in order: its figures
@@ -213,6 +224,11 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         Agent::Policy(dir) => Loaded::Policy(dir, Box::new(Checkpoint::load(dir)?)),
         Agent::Planner(p, sensing) => Loaded::Planner(*p, *sensing),
     };
+    if spec.teacher_moves && matches!(loaded, Loaded::Planner(..)) {
+        return Err(Error::Config(
+            "the belief planner's moves replace a policy's: name a policy, not a planner".into(),
+        ));
+    }
     let (name, algo) = match &loaded {
         Loaded::Policy(dir, c) => (checkpoint_dir(dir).display().to_string(), Actor::Learned(c.meta.algo)),
         Loaded::Planner(p, _) => (p.name().to_string(), Actor::Planner(*p)),
@@ -261,12 +277,18 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         };
         let mut sink = spec.agreement.then(AgreementSink::new);
         let sensed = sink.as_mut().map(|s| s as &mut dyn EpisodeSink);
-        let report = evaluate_with(&mut *env, policy.as_mut(), goals.as_deref(), sensed)?;
+        let (report, teacher_moves) = if spec.teacher_moves {
+            let mut replacing = TeacherMoves::new(policy.as_mut());
+            let report = evaluate_with(&mut *env, &mut replacing, goals.as_deref(), sensed)?;
+            (report, Some(replacing.counts()))
+        } else {
+            (evaluate_with(&mut *env, policy.as_mut(), goals.as_deref(), sensed)?, None)
+        };
         let agreement = sink.map(|s| s.agreement());
         let episodes = if spec.per_episode { report.episodes.clone() } else { Vec::new() };
         let subgoals = subgoal_stats(&report.episodes);
         let terrain = env.task().terrain.name.clone();
-        rows.push(FieldEval { terrain, stats: report.stats, subgoals, episodes, agreement });
+        rows.push(FieldEval { terrain, stats: report.stats, subgoals, episodes, agreement, teacher_moves });
         all.extend_from_slice(&report.episodes);
         reports.push(report);
     }
@@ -274,6 +296,11 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
     let pooled_agreement = spec.agreement.then(|| {
         let mut total = Agreement::default();
         rows.iter().filter_map(|r| r.agreement.as_ref()).for_each(|a| total.add(a));
+        total
+    });
+    let pooled_teacher_moves = spec.teacher_moves.then(|| {
+        let mut total = ReplacedMoves::default();
+        rows.iter().filter_map(|r| r.teacher_moves.as_ref()).for_each(|m| total.add(m));
         total
     });
     let trained_on = match &loaded {
@@ -289,6 +316,7 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         subgoals,
         by_detour,
         agreement: pooled_agreement,
+        teacher_moves: pooled_teacher_moves,
         fields: rows,
         trained_on,
     };
