@@ -34,8 +34,11 @@ impl ReplacedMoves {
     }
 }
 
-/// `inner` with its moves kept to the belief's shortest ways ([module docs](self)). In a world without
-/// a belief, or where the belief does not join the rover to the goal of a move, the move is `inner`'s.
+/// `inner`, its levels choosing as always, with each move that leaves the belief's shortest way to its
+/// goal (the innermost subgoal under way, or the episode's goal) replaced by the first move that keeps
+/// to it: what the levels above the moves are worth when the moves drive as the belief planner would.
+/// It searches the belief at act time, so its figures are not the policy's. In a world without a
+/// belief, or where the belief does not join the rover to the goal of a move, the move is `inner`'s.
 pub struct TeacherMoves<'a> {
     inner: &'a mut dyn Policy,
     teacher: Teacher,
