@@ -524,6 +524,11 @@ fn physics_training_eval_and_transfer_on_a_field_file() {
     assert!(o.status.success(), "{}", stderr(&o));
     let t7: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(t7["grid"]["goals"], 7);
+    // The policy's own field, trained on from a file: every report says so.
+    assert_eq!((&t["trained_on"], &e["trained_on"]), (&serde_json::json!(true), &serde_json::json!(["field"])));
+    let o = marsnav(&["transfer", "--policy", "run", "--episodes", "3", "--out", "t3"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("not held out: the field is one the policy trained on (field)"), "{text}");
 }
 
 #[test]

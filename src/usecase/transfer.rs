@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::eval::{EvalSpec, load_for};
+use super::held_out::{TrainingFields, trained_on_note};
 use crate::agent::Algo;
 use crate::error::{Error, io_error};
 use crate::output::{plot_transfer, write_json};
@@ -91,6 +92,9 @@ pub struct TransferReport {
     pub grid_only_failures: Vec<Cell>,
     /// Every episode.
     pub episodes: Vec<TransferEpisode>,
+    /// Whether the policy trained on this field ([`TrainingFields`]): the figures are then not held out.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub trained_on: bool,
 }
 
 impl TransferReport {
@@ -128,10 +132,12 @@ pub fn transfer(spec: &TransferSpec) -> Result<TransferReport, Error> {
         .collect();
     let n = episodes.len().max(1) as f64;
     let only = |fails: fn(&TransferEpisode) -> bool| episodes.iter().filter(|e| fails(e)).map(|e| e.goal).collect();
+    let terrain = grid.task().terrain.name.clone();
     Ok(TransferReport {
         policy: spec.policy.clone(),
         algo: ckpt.meta.algo,
-        terrain: grid.task().terrain.name.clone(),
+        trained_on: TrainingFields::of(&ckpt.meta.terrain).contains(&terrain),
+        terrain,
         grid: g.stats,
         physics: p.stats,
         agreement: episodes.iter().filter(|e| e.grid == e.physics).count() as f64 / n,
@@ -157,6 +163,9 @@ pub struct TransferSetReport {
     pub agreement: f64,
     /// Each field's report, in order.
     pub fields: Vec<TransferReport>,
+    /// The fields the policy trained on, in order: its figures over them are not held out.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trained_on: Vec<String>,
 }
 
 impl TransferSetReport {
@@ -192,6 +201,7 @@ pub fn transfer_fields(spec: &TransferSpec, fields: &[Terrain]) -> Result<Transf
         grid: of(false),
         physics: of(true),
         agreement,
+        trained_on: reports.iter().filter(|r| r.trained_on).map(|r| r.terrain.clone()).collect(),
         fields: reports,
     })
 }
@@ -262,6 +272,9 @@ pub fn transfer_set_table(r: &TransferSetReport) -> String {
         t.push_str(&line(&f.terrain, &f.grid, &f.physics, f.agreement));
     }
     t.push_str(&line("pooled", &r.grid, &r.physics, r.agreement));
+    if let Some(note) = trained_on_note(&r.trained_on, r.fields.len()) {
+        t.push_str(&format!("  {note}\n"));
+    }
     t
 }
 
@@ -291,5 +304,52 @@ pub fn transfer_table(r: &TransferReport) -> String {
         r.physics_only_failures.len(),
         r.grid_only_failures.len()
     ));
+    if r.trained_on {
+        t.push_str(&format!("  {}\n", trained_on_note(std::slice::from_ref(&r.terrain), 1).expect("one field")));
+    }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field(name: &str, grid: f64, physics: f64, trained_on: bool) -> TransferReport {
+        let stats = |success_rate| EvalStats { success_rate, goals: 10, ..EvalStats::default() };
+        TransferReport {
+            policy: "run".into(),
+            algo: Algo::GdhDqn,
+            terrain: name.into(),
+            grid: stats(grid),
+            physics: stats(physics),
+            agreement: 0.9,
+            physics_only_failures: Vec::new(),
+            grid_only_failures: Vec::new(),
+            episodes: Vec::new(),
+            trained_on,
+        }
+    }
+
+    #[test]
+    fn the_set_table_gives_each_field_the_pool_and_the_fields_trained_on() {
+        let fields = vec![field("gusev-30x30-s3", 1.0, 0.9, true), field("gusev-30x30-s2000", 0.8, 0.8, false)];
+        let stats = |success_rate| EvalStats { success_rate, goals: 20, ..EvalStats::default() };
+        let report = TransferSetReport {
+            policy: "run".into(),
+            algo: Algo::GdhDqn,
+            grid: stats(0.9),
+            physics: stats(0.85),
+            agreement: 0.9,
+            trained_on: vec!["gusev-30x30-s3".into()],
+            fields,
+        };
+        let t = transfer_set_table(&report);
+        assert!(t.starts_with("gdh-dqn policy over 2 fields, grid vs physics\n"), "{t}");
+        assert!(t.contains("  gusev-30x30-s3            10     100.0 %      90.0 %    -10.0 pp       90.0 %\n"), "{t}");
+        assert!(t.contains("  pooled                    20      90.0 %      85.0 %     -5.0 pp       90.0 %\n"), "{t}");
+        assert!(t.ends_with("  not held out: 1 of 2 fields is one the policy trained on (gusev-30x30-s3)\n"), "{t}");
+        assert!(!transfer_set_table(&TransferSetReport { trained_on: vec![], ..report }).contains("held out"));
+        assert!(transfer_table(&field("f", 1.0, 1.0, true)).contains("not held out: the field is one"));
+        assert!(!transfer_table(&field("f", 1.0, 1.0, false)).contains("held out"));
+    }
 }
