@@ -78,6 +78,7 @@ fn a_saved_hierarchy_evaluates_as_in_training_and_refuses_other_maps() {
     assert_eq!(eval.algo, Algo::GdhDqn);
     assert_eq!(report, run.final_eval, "the loaded hierarchy acts exactly as the trained one");
     assert_eq!(eval.eval, summary.eval);
+    assert!(eval.trained_on, "its own terrain is one it trained on");
     let err = eval_policy(
         dir.path(),
         &EvalSpec { terrain: Some(Terrain::bundled("paper-20x20").unwrap()), ..EvalSpec::default() },

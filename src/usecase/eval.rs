@@ -33,6 +33,9 @@ pub struct EvalSummary {
     pub env: EnvKind,
     /// The figures.
     pub eval: EvalStats,
+    /// Whether the policy trained on the terrain ([`TrainingFields`]): the figures are then not held out.
+    #[serde(default)]
+    pub trained_on: bool,
 }
 
 /// The terrain a policy was trained on (the copy in its folder).
@@ -82,10 +85,12 @@ pub fn eval_policy(policy: &Path, spec: &EvalSpec) -> Result<(EvalSummary, EvalR
     let (ckpt, mut env) = load_for(policy, spec)?;
     let mut greedy = ckpt.policy(env.task().terrain.grid.len());
     let report = evaluate(&mut *env, greedy.as_mut(), None)?;
+    let terrain = env.task().terrain.name.clone();
     let summary = EvalSummary {
         policy: checkpoint_dir(policy),
         algo: ckpt.meta.algo,
-        terrain: env.task().terrain.name.clone(),
+        trained_on: TrainingFields::of(&ckpt.meta.terrain).contains(&terrain),
+        terrain,
         env: env.kind(),
         eval: report.stats,
     };
