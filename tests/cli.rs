@@ -761,6 +761,26 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("Not held out: these policies trained on fields of these sets"), "{text}");
     assert!(text.contains("on gusev 12×12: 1 field (gusev-12x12-s7001)"), "{text}");
+    // With the belief planner's moves: the policy's rows count what was replaced, the planner's run as
+    // always, and the table says the policy's figures are a diagnostic.
+    let o = marsnav(
+        &["suite", "smoke-v1", "--policy", "local", "--planner", "astar", "--teacher-moves", "--json"],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["teacher_moves"], true);
+    for row in r["sets"].as_array().unwrap().iter().chain(r["pooled"].as_array().unwrap()) {
+        let m = &row["teacher_moves"];
+        match row["agent"].as_str() {
+            Some("astar") => assert!(m.is_null(), "{row}"),
+            _ => assert!(m["moves"].as_u64() > Some(0) && m["replaced"].as_u64() <= m["moves"].as_u64(), "{row}"),
+        }
+    }
+    let o = marsnav(&["suite", "smoke-v1", "--policy", "local", "--teacher-moves"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Diagnostic: every policy ran with the belief planner's move"), "{text}");
+    assert!(text.contains("| set | agent | moves | replaced |"), "{text}");
     let o = marsnav(&["suite", "standard", "--planner", "astar"], d.path());
     let e = stderr(&o);
     assert!(!o.status.success() && e.contains("unknown suite 'standard'") && e.trim().lines().count() == 1, "{e}");

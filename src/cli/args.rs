@@ -77,6 +77,11 @@ pub(super) struct SuiteArgs {
     /// Print the report as JSON on stdout instead of the table
     #[arg(long)]
     pub(super) json: bool,
+    /// Run the policies with each move that leaves the belief's shortest way to its goal replaced by
+    /// the belief planner's (the planners run as always): what their far levels are worth. A
+    /// diagnostic that searches at act time: the table says its figures are not the policies'
+    #[arg(long)]
+    pub(super) teacher_moves: bool,
 }
 
 #[derive(clap::Args)]

@@ -139,7 +139,7 @@ pub(super) fn suite(a: SuiteArgs) -> Result<()> {
             std::fs::create_dir_all(dir).with_context(|| format!("making the folder {}", dir.display()))?;
         }
     }
-    let spec = usecase::SuiteSpec { agents, env: a.env, physics: cfg.physics };
+    let spec = usecase::SuiteSpec { agents, env: a.env, physics: cfg.physics, teacher_moves: a.teacher_moves };
     let working = Working::start(&format!("suite {}", suite.name));
     let report =
         usecase::run_suite(suite, &spec, &mut |set, agent| working.say(&format!("{}: {set}, {agent}", suite.name)))

@@ -13,7 +13,9 @@ use super::eval::{Agent, FieldSetSpec, eval_fields};
 use super::fields::field_set;
 use super::suites::Suite;
 use crate::error::Error;
-use crate::train::{DETOUR_BANDS, DetourStats, EnvKind, EpisodeResult, EvalStats, SubgoalStats, by_detour};
+use crate::train::{
+    DETOUR_BANDS, DetourStats, EnvKind, EpisodeResult, EvalStats, ReplacedMoves, SubgoalStats, by_detour,
+};
 use crate::world::physics::PhysicsConfig;
 
 /// What a suite runs: which agents, in which world.
@@ -25,6 +27,10 @@ pub struct SuiteSpec {
     pub env: EnvKind,
     /// The physics world's settings (and the rasterisation of generated fields).
     pub physics: PhysicsConfig,
+    /// Whether the policies' moves that leave the belief's shortest way to their goal are replaced by
+    /// the belief planner's ([`FieldSetSpec::teacher_moves`]; the planners run as always): a
+    /// diagnostic of what their far levels are worth, whose figures are not the policies'.
+    pub teacher_moves: bool,
 }
 
 /// One agent on one set.
@@ -54,6 +60,9 @@ pub struct SuiteRow {
     /// figures here are not held out. The pooled row lists them over every set.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub trained_on: Vec<String>,
+    /// The moves the belief planner's replaced, in a run with [`SuiteSpec::teacher_moves`] (policies only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teacher_moves: Option<ReplacedMoves>,
 }
 
 /// A suite's report: every agent on every set, then every agent pooled over the sets.
@@ -71,6 +80,10 @@ pub struct SuiteReport {
     pub machine: String,
     /// The world.
     pub env: EnvKind,
+    /// Whether the policies ran with the belief planner's moves ([`SuiteSpec::teacher_moves`]): a
+    /// diagnostic, not the policies' figures.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub teacher_moves: bool,
     /// Per set, each agent in order.
     pub sets: Vec<SuiteRow>,
     /// Each agent over every goal of every set (`set` is `pooled`).
@@ -94,6 +107,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         moves: u64,
         algo: String,
         trained_on: Vec<String>,
+        teacher_moves: Option<ReplacedMoves>,
     }
     let names: Vec<String> = spec
         .agents
@@ -107,7 +121,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
     let mut sets = Vec::new();
     for s in suite.sets {
         let specs: Vec<String> = s.specs.iter().map(|x| x.to_string()).collect();
-        let run = FieldSetSpec {
+        let mut run = FieldSetSpec {
             fields: field_set(&specs, &spec.physics.raster)?.fields,
             env: spec.env,
             physics: spec.physics,
@@ -121,6 +135,8 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         };
         for (i, (agent, name)) in spec.agents.iter().zip(&names).enumerate() {
             progress(s.name, name);
+            // The planners have no moves to replace.
+            run.teacher_moves = spec.teacher_moves && matches!(agent, Agent::Policy(_));
             let clock = Instant::now();
             let (summary, reports) = eval_fields(agent, &run)?;
             let wall = clock.elapsed().as_secs_f64();
@@ -134,14 +150,19 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
                     moves: 0,
                     algo: algo.clone(),
                     trained_on: Vec::new(),
+                    teacher_moves: None,
                 });
             }
             let p = &mut pooled[i];
             p.trained_on.extend(summary.trained_on.iter().cloned());
+            if let Some(m) = &summary.teacher_moves {
+                p.teacher_moves.get_or_insert_with(ReplacedMoves::default).add(m);
+            }
             sets.push(SuiteRow {
                 subgoals: summary.subgoals,
                 by_detour: summary.by_detour,
                 trained_on: summary.trained_on,
+                teacher_moves: summary.teacher_moves,
                 ..row(s.name, name, &algo, summary.pooled, moves, wall)
             });
             p.episodes.extend(episodes);
@@ -155,6 +176,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
             subgoals: SubgoalStats::of(p.episodes.iter().map(|e| (e.subgoals, e.steps))),
             by_detour: by_detour(&p.episodes),
             trained_on: p.trained_on.clone(),
+            teacher_moves: p.teacher_moves,
             ..row("pooled", name, &p.algo, EvalStats::of(&p.episodes), p.moves, p.wall)
         })
         .collect();
@@ -164,6 +186,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
         marsnav_version: env!("CARGO_PKG_VERSION").to_string(),
         machine: crate::output::machine(),
         env: spec.env,
+        teacher_moves: spec.teacher_moves,
         sets,
         pooled,
     })
@@ -181,6 +204,7 @@ fn row(set: &str, agent: &str, algo: &str, stats: EvalStats, moves: u64, wall: f
         subgoals: None,
         by_detour: Vec::new(),
         trained_on: Vec::new(),
+        teacher_moves: None,
     }
 }
 
@@ -198,6 +222,14 @@ impl SuiteReport {
                 "Validation fields: choices are made on them, so these figures are not held out (report \
                  held-out figures from a standard suite).\n\n",
             );
+        }
+        if self.teacher_moves {
+            t.push_str(
+                "Diagnostic: every policy ran with the belief planner's move in place of each of its moves that \
+                 left the belief's shortest way to its goal (the planners ran as always), so the policies' rows are \
+                 not their own figures but what their far levels are worth (`marsnav suite --teacher-moves`).\n\n",
+            );
+            t.push_str(&self.teacher_moves_table());
         }
         t.push_str(&self.trained_on_note());
         t.push_str("| set | agent | goals | success | collision | timeout | SPL | µs per move |\n");
@@ -223,6 +255,24 @@ impl SuiteReport {
             t.push_str("\nPer learner, the mean over its policies (lowest–highest success):\n\n");
             t.push_str(&self.by_algo());
         }
+        t
+    }
+
+    /// The share of each policy's moves the belief planner's replaced, per set and pooled, in a run with
+    /// [`SuiteSpec::teacher_moves`]; empty otherwise.
+    pub fn teacher_moves_table(&self) -> String {
+        let rows: Vec<&SuiteRow> = self.sets.iter().chain(&self.pooled).filter(|r| r.teacher_moves.is_some()).collect();
+        if rows.is_empty() {
+            return String::new();
+        }
+        let mut t = String::from("| set | agent | moves | replaced |\n|---|---|---:|---:|\n");
+        for r in rows {
+            let m = r.teacher_moves.expect("filtered on teacher_moves");
+            let set = if r.set == "pooled" { "**pooled**".to_string() } else { r.set.clone() };
+            let share = m.share().map_or("–".to_string(), |s| format!("{:.1} %", 100.0 * s));
+            t.push_str(&format!("| {set} | {} ({}) | {} | {share} |\n", r.algo, r.agent, m.moves));
+        }
+        t.push('\n');
         t
     }
 
@@ -411,6 +461,7 @@ mod tests {
             marsnav_version: "0".into(),
             machine: "m".into(),
             env: EnvKind::Grid,
+            teacher_moves: false,
             sets: vec![planner.clone()],
             pooled: vec![SuiteRow { set: "pooled".into(), ..planner.clone() }],
         };
@@ -461,6 +512,7 @@ mod tests {
             marsnav_version: "0".into(),
             machine: "m".into(),
             env: EnvKind::Grid,
+            teacher_moves: false,
             sets,
             pooled,
         };
