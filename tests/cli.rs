@@ -247,6 +247,14 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     let all = &e["agreement"]["all"];
     assert!(all["moves"].as_u64().unwrap() > 0 && all["agreed"].as_u64() <= all["moves"].as_u64(), "{e}");
     assert_eq!(e["fields"][0]["agreement"], e["agreement"], "one field: its agreement is the pooled");
+    // Judged by a window past the field's edge, every move is settled; without --agreement the radius
+    // is refused.
+    let o = marsnav(&["eval", "--policy", "run", "--agreement", "--settled-within", "12", "--json"], d.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let wide: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(wide["agreement"]["unsettled"]["moves"], 0, "{wide}");
+    assert_eq!(wide["agreement"]["all"], e["agreement"]["all"], "the radius changes no other count");
+    assert_one_line_error(&marsnav(&["eval", "--policy", "run", "--settled-within", "3"], d.path()), &["--agreement"]);
     // --per-episode lists each field's episodes in the order of the goal draw.
     let o = marsnav(&["eval", "--policy", "run", "--goals", "5", "--seed", "2", "--json", "--per-episode"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));

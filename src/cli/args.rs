@@ -310,6 +310,10 @@ pub(super) struct EvalArgs {
     /// beyond the window and where the way bends. A diagnostic: the agent acts as always
     #[arg(long)]
     pub(super) agreement: bool,
+    /// With --agreement, judge which moves the window settles by a window of R cells round the rover
+    /// instead of the policy's own: how far out the cells that decide the moves lie
+    #[arg(long, value_name = "R", requires = "agreement")]
+    pub(super) settled_within: Option<u16>,
     /// Replace each move of the policy that leaves the belief's shortest way to its goal by the belief
     /// planner's move: what the levels above the moves are worth with moves that drive as D* Lite
     /// would. A diagnostic that searches at act time: its figures are not the policy's

@@ -66,6 +66,7 @@ pub(super) fn eval(a: EvalArgs) -> Result<()> {
         seed: a.seed,
         per_episode: a.per_episode,
         agreement: a.agreement,
+        settled_within: a.settled_within,
         teacher_moves: a.teacher_moves,
     };
     let (summary, _) = usecase::eval_fields(&agent, &spec)?;

@@ -312,11 +312,17 @@ pub fn teacher_moves_note(m: &ReplacedMoves) -> String {
 }
 
 /// The moves' agreement with the belief planner on one line, each class's moves beside it:
-/// `moves on the belief's way: 94.1 % of 12345, lost episodes 87.0 % of 1234, …`; a class without
-/// moves is left out.
+/// `moves on the belief's way: 94.1 % of 12345, lost episodes 87.0 % of 1234, …, not settled within 4
+/// cells 75.8 % of 4508`; a class without moves is left out.
 pub fn agreement_figures(a: &Agreement) -> String {
-    let classes =
-        [("", a.all), ("lost episodes ", a.lost), ("beyond the window ", a.far), ("bending ways ", a.bending)];
+    let unsettled = format!("not settled within {} cells ", a.settled_within);
+    let classes = [
+        ("", a.all),
+        ("lost episodes ", a.lost),
+        ("beyond the window ", a.far),
+        ("bending ways ", a.bending),
+        (unsettled.as_str(), a.unsettled),
+    ];
     let each: Vec<String> = classes
         .iter()
         .filter_map(|(name, c)| c.share().map(|s| format!("{name}{:.1} % of {}", 100.0 * s, c.moves)))
@@ -382,10 +388,12 @@ mod tests {
     #[test]
     fn agreement_figures_name_each_class_with_its_moves() {
         let c = |moves, agreed| AgreementCount { moves, agreed };
-        let a = Agreement { all: c(200, 190), lost: c(0, 0), far: c(40, 30), bending: c(8, 2) };
+        let (far, bending, unsettled) = (c(40, 30), c(8, 2), c(5, 1));
+        let a = Agreement { all: c(200, 190), lost: c(0, 0), far, bending, unsettled, settled_within: 4 };
         assert_eq!(
             agreement_figures(&a),
-            "moves on the belief's way: 95.0 % of 200, beyond the window 75.0 % of 40, bending ways 25.0 % of 8"
+            "moves on the belief's way: 95.0 % of 200, beyond the window 75.0 % of 40, bending ways 25.0 % of 8, \
+             not settled within 4 cells 20.0 % of 5"
         );
         assert_eq!(
             agreement_figures(&Agreement::default()),

@@ -50,6 +50,15 @@ pub struct Agreement {
     /// The moves where the belief's way bends: no move that starts a shortest way brings the rover
     /// nearer the goal as the crow flies (Manhattan), so the way first goes round.
     pub bending: AgreementCount,
+    /// The moves the fine window does not settle: the moves that start a shortest way over the belief
+    /// differ from those over what the window shows of it (beyond it every cell unknown). What decides
+    /// them lies beyond the window, where the networks read the belief as block fractions or not at all.
+    /// ([`AgreementSink::settled_within`] judges it at another radius.)
+    #[serde(default)]
+    pub unsettled: AgreementCount,
+    /// The radius in cells of the window `unsettled` was judged by.
+    #[serde(default)]
+    pub settled_within: u16,
 }
 
 impl Agreement {
@@ -59,6 +68,8 @@ impl Agreement {
         self.lost.add(&other.lost);
         self.far.add(&other.far);
         self.bending.add(&other.bending);
+        self.unsettled.add(&other.unsettled);
+        self.settled_within = self.settled_within.max(other.settled_within);
     }
 }
 
@@ -71,6 +82,8 @@ pub struct AgreementSink {
     belief: Option<Belief>,
     agent: Cell,
     window: u16,
+    /// The radius the `unsettled` class is judged at (`None`: the fine window's).
+    settled_within: Option<u16>,
     /// The episode's goal.
     goal: Cell,
     episode: Agreement,
@@ -81,6 +94,13 @@ impl AgreementSink {
     /// A sink with nothing counted.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A sink that judges which moves are settled ([`Agreement::unsettled`]) by what a window of
+    /// `radius` cells round the rover would show, not the policy's own: how far out the cells that
+    /// decide a move lie.
+    pub fn settled_within(radius: u16) -> Self {
+        Self { settled_within: Some(radius), ..Self::default() }
     }
 
     /// The agreement over the episodes that have ended.
@@ -116,6 +136,11 @@ impl EpisodeSink for AgreementSink {
         }
         if !nearer {
             self.episode.bending.count(agreed);
+        }
+        let radius = self.settled_within.unwrap_or(self.window);
+        self.episode.settled_within = radius;
+        if self.teacher.labels_in_window(belief, agent, target, radius) != labels {
+            self.episode.unsettled.count(agreed);
         }
     }
 
@@ -172,7 +197,9 @@ mod tests {
         sink.step(LEFT, &step(), &[]);
         sink.end(Outcome::Timeout);
         let one = AgreementCount { moves: 2, agreed: 1 };
-        assert_eq!(sink.agreement(), Agreement { all: one, lost: one, far: one, bending: one });
+        let none = AgreementCount::default();
+        let first = Agreement { all: one, lost: one, far: one, bending: one, unsettled: none, settled_within: 1 };
+        assert_eq!(sink.agreement(), first, "judged by the sensor's window of radius 1");
 
         // On open ground under a subgoal one cell up: the move is towards the subgoal, not the goal; the
         // episode is won, the way straight and within the window. A goal seen blocked counts no move.
@@ -188,6 +215,25 @@ mod tests {
         assert_eq!((a.lost, a.far, a.bending), (one, one, one), "the won, straight, near move adds to none");
         assert_eq!(a.all.share(), Some(2.0 / 3.0));
         assert_eq!(AgreementCount::default().share(), None);
+        assert_eq!(a.unsettled, none, "the window showed the wall's open end, or no wall");
+
+        // A wall wider than the window, open at its east end only: the window shows no end, so both
+        // ways round look as short from it, and what settles the move lies beyond.
+        let wide = belief(&["......", "#####.", "......"]);
+        sink.begin(&Observation::at(Cell::new(2, 0), Cell::new(2, 2)));
+        sense(&mut sink, &wide, Cell::new(2, 0));
+        sink.step(RIGHT, &step(), &[]);
+        sink.end(Outcome::Success);
+        assert_eq!(sink.agreement().unsettled, AgreementCount { moves: 1, agreed: 1 });
+        assert_eq!(sink.agreement().all, AgreementCount { moves: 4, agreed: 3 });
+        // Judged by a window that reaches both ends of the wall, the move is settled.
+        let mut wider = AgreementSink::settled_within(3);
+        wider.begin(&Observation::at(Cell::new(2, 0), Cell::new(2, 2)));
+        sense(&mut wider, &wide, Cell::new(2, 0));
+        wider.step(RIGHT, &step(), &[]);
+        wider.end(Outcome::Success);
+        assert_eq!((wider.agreement().all.moves, wider.agreement().unsettled), (1, none));
+        assert_eq!(wider.agreement().settled_within, 3);
     }
 
     #[test]

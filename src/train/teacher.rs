@@ -30,6 +30,19 @@ impl Teacher {
         self.labels_by(w, h, |x, y| belief.at(x, y) == Knowledge::Blocked, agent, goal)
     }
 
+    /// [`labels`](Self::labels) over what a window of `radius` cells round the rover shows of the
+    /// belief: beyond it every cell unknown (so free) but off the map. Where these equal the labels over
+    /// the whole belief, the window alone settles which moves start a shortest way.
+    pub(super) fn labels_in_window(&mut self, belief: &Belief, agent: Cell, goal: Cell, radius: u16) -> u8 {
+        let (w, h) = (belief.width(), belief.height());
+        let (ax, ay, r) = (agent.x as i32, agent.y as i32, radius as i32);
+        let blocked = |x: i32, y: i32| match (x - ax).abs().max((y - ay).abs()) <= r {
+            true => belief.at(x, y) == Knowledge::Blocked,
+            false => x < 0 || y < 0 || x >= w as i32 || y >= h as i32,
+        };
+        self.labels_by(w, h, blocked, agent, goal)
+    }
+
     /// [`labels`](Self::labels) over the field's true map: the moves of a shortest way the rover could
     /// not know, taught as what the ground it has seen tends to hide.
     pub(super) fn labels_on_map(&mut self, grid: &Grid, agent: Cell, goal: Cell) -> u8 {

@@ -139,6 +139,9 @@ pub struct FieldSetSpec {
     /// ([`FieldEval::agreement`]; a diagnostic beside the agent, which acts as always). Every world of
     /// an evaluation keeps the rover's belief, whether the agent reads it or not.
     pub agreement: bool,
+    /// The radius at which the agreement judges which moves the window settles
+    /// ([`Agreement::unsettled`]; `None`: the policy's window).
+    pub settled_within: Option<u16>,
     /// Whether to replace each move of a policy that leaves the belief's shortest way to its goal by one
     /// that keeps to it ([`TeacherMoves`]): a diagnostic of what the levels above the moves are worth,
     /// which searches at act time, so its figures are not the policy's. Not for a planner.
@@ -229,6 +232,9 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         Agent::Policy(dir) => Loaded::Policy(dir, Box::new(Checkpoint::load(dir)?)),
         Agent::Planner(p, sensing) => Loaded::Planner(*p, *sensing),
     };
+    if spec.settled_within.is_some() && !spec.agreement {
+        return Err(Error::Config("--settled-within judges the agreement: give --agreement with it".into()));
+    }
     if spec.teacher_moves && matches!(loaded, Loaded::Planner(..)) {
         return Err(Error::Config(
             "the belief planner's moves replace a policy's: name a policy, not a planner".into(),
@@ -280,7 +286,8 @@ pub fn eval_fields(agent: &Agent, spec: &FieldSetSpec) -> Result<(FieldSetSummar
         } else {
             Some(spec.named.iter().map(|&g| env.task().check_goal(g)).collect::<Result<_, _>>()?)
         };
-        let mut sink = spec.agreement.then(AgreementSink::new);
+        let mut sink =
+            spec.agreement.then(|| spec.settled_within.map_or_else(AgreementSink::new, AgreementSink::settled_within));
         let sensed = sink.as_mut().map(|s| s as &mut dyn EpisodeSink);
         let (report, teacher_moves) = if spec.teacher_moves {
             let mut replacing = TeacherMoves::new(policy.as_mut());

@@ -131,6 +131,7 @@ pub fn run_suite(suite: &Suite, spec: &SuiteSpec, progress: &mut dyn FnMut(&str,
             per_episode: false,
             // Not counted here: the search beside every move would add to the time per decision.
             agreement: false,
+            settled_within: None,
             teacher_moves: false,
         };
         for (i, (agent, name)) in spec.agents.iter().zip(&names).enumerate() {
