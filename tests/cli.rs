@@ -755,10 +755,31 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
     // A policy that trained on one of a set's fields: the report names the field beside that set, and
     // says nothing of the set it did not train on.
     let o = marsnav(
-        &["train", "--obs", "local", "--terrain", "gen:gusev:12x12:7001-7003", "--episodes", "60", "--out", "local"],
+        &[
+            "train",
+            "--obs",
+            "local",
+            "--terrain",
+            "gen:gusev:12x12:7001-7003",
+            "--episodes",
+            "60",
+            "--set",
+            "pool.episodes_per_field=20",
+            "--out",
+            "local",
+        ],
         d.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // The run says which of its pool's fields it met, and for how long: three draws of 20 episodes,
+    // the first on the pool's first field.
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.path().join("local/summary.json")).unwrap()).unwrap();
+    let met = s["fields_met"].as_array().unwrap();
+    assert_eq!(met.iter().map(|f| f["episodes"].as_u64().unwrap()).sum::<u64>(), 60, "{s}");
+    assert!(met.iter().all(|f| f["episodes"].as_u64().unwrap() % 20 == 0), "{s}");
+    assert_eq!(met[0]["field"], "gusev-12x12-s7001", "{s}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("trained on {} of the pool's 3 fields", met.len())));
     let o = marsnav(&["suite", "smoke-v1", "--policy", "local", "--json"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -107,6 +107,14 @@ fn a_pool_draws_a_new_field_per_batch_and_keeps_it_for_evaluations() {
     seen.sort();
     seen.dedup();
     assert_eq!(seen.len(), 4, "every field drawn: {fields:?}");
+    // The draw replayed from the seed gives each field's episodes as the pool ran them.
+    let ran = |n: usize| {
+        let mut met = vec![0u64; 4];
+        fields[..n].iter().for_each(|&f| met[f] += 1);
+        met
+    };
+    assert_eq!(PoolEnv::episodes_per_field_met(4, 5, 1, 60), ran(60));
+    assert_eq!(PoolEnv::episodes_per_field_met(4, 5, 1, 7), ran(7), "the first field first, then a draw");
     let current = env.field();
     let goal = env.task().goals[0];
     env.reset(ResetOptions::goal(goal)).unwrap();

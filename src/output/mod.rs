@@ -19,6 +19,6 @@ pub use plot::{Series, plot_bands, plot_comparison, plot_curve, plot_field, plot
 pub use runs::{RunRow, runs_markdown, runs_table};
 pub use seeds::{Band, SeedsSummary, WindowBand, aggregate_windows, band_csv, seeds_table};
 pub use summary::{
-    BestEval, Summary, TrainFigures, TrainedOn, agreement_figures, detour_figures, eval_figures, eval_table, machine,
-    run_header, summary_table, teacher_moves_note,
+    BestEval, FieldMet, Summary, TrainFigures, TrainedOn, agreement_figures, detour_figures, eval_figures, eval_table,
+    machine, run_header, summary_table, teacher_moves_note,
 };

@@ -152,6 +152,19 @@ pub struct Summary {
     /// The machine it ran on: processor and cores (absent before it was recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub machine: Option<String>,
+    /// The pool's fields the run trained on, each with the training episodes it held, in the pool's
+    /// order (empty for a single terrain, and in summaries written before it was recorded).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fields_met: Vec<FieldMet>,
+}
+
+/// A field of a pool that a run trained on.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FieldMet {
+    /// The field's name.
+    pub field: String,
+    /// Training episodes on it (practice episodes, which stay on the field drawn, left out).
+    pub episodes: u64,
 }
 
 /// The best greedy evaluation of a run ([`BestPolicy`](crate::train::BestPolicy)).
@@ -194,6 +207,7 @@ impl Summary {
             eval: run.final_eval.stats,
             best_eval: run.best.as_ref().map(|b| BestEval { episode: b.episode, stats: b.stats }),
             machine: Some(machine()),
+            fields_met: Vec::new(),
         }
     }
 }
@@ -267,6 +281,14 @@ pub fn summary_table(s: &Summary) -> String {
             );
         }
         _ => t.push_str(&eval_table(&s.eval)),
+    }
+    if !s.fields_met.is_empty() {
+        let _ = writeln!(
+            t,
+            "  trained on {} of the pool's {} fields (fields_met in summary.json)",
+            s.fields_met.len(),
+            s.fields
+        );
     }
     if let Some(b) = s.best_eval.filter(|b| b.episode != s.episodes) {
         let _ = writeln!(t, "  best eval, at episode {} (policy-best/): {}", b.episode, eval_figures(&b.stats));

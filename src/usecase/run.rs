@@ -158,6 +158,19 @@ fn world_of(spec: &RunSpec) -> Result<World, Error> {
     Ok(World { env, pool: Some(set) })
 }
 
+/// The fields of `pool` that `episodes` training episodes of a run of `config` met, with their episodes:
+/// the pool's draw replayed ([`PoolEnv::episodes_per_field_met`](crate::world::env::PoolEnv::episodes_per_field_met)).
+fn fields_met(pool: &FieldSet, config: &RunConfig, episodes: u64) -> Vec<output::FieldMet> {
+    let (n, every) = (pool.fields.len(), config.pool.episodes_per_field);
+    let met = crate::world::env::PoolEnv::episodes_per_field_met(n, every, config.seed, episodes);
+    pool.fields
+        .iter()
+        .zip(met)
+        .filter(|&(_, episodes)| episodes > 0)
+        .map(|(t, episodes)| output::FieldMet { field: t.name.clone(), episodes })
+        .collect()
+}
+
 /// What a run of `spec` trains on, `pool` its pool's fields when it has one.
 fn describe(spec: &RunSpec, pool: Option<&FieldSet>) -> TrainedOn {
     let env = spec.config.env;
@@ -399,7 +412,10 @@ fn run_in_dir(
         inner: observer,
     };
     let run = train_from(&mut *env, &spec.config, state, &mut checkpointing, stop)?;
-    let summary = Summary::of(&run, &on);
+    let mut summary = Summary::of(&run, &on);
+    if let Some(set) = &pool {
+        summary.fields_met = fields_met(set, &spec.config, run.episodes - run.practice_episodes);
+    }
     output::write_json(&out.join("summary.json"), &summary)?;
     output::write_text(&out.join("curve.csv"), &output::curve_csv(&run.windows))?;
     output::write_text(&out.join("eval.csv"), &output::eval_csv(&run.evals))?;

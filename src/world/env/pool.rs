@@ -61,8 +61,7 @@ impl PoolEnv {
         if episodes_per_field == 0 {
             return Err(Error::Config("pool.episodes_per_field must be at least 1".into()));
         }
-        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9001);
-        Ok(Self { envs, current: 0, episodes_per_field, episodes: 0, rng })
+        Ok(Self { envs, current: 0, episodes_per_field, episodes: 0, rng: draw_stream(seed) })
     }
 
     /// Fields in the pool.
@@ -74,6 +73,33 @@ impl PoolEnv {
     pub fn is_empty(&self) -> bool {
         self.envs.is_empty()
     }
+
+    /// The training episodes each of a pool's `fields` held over its first `episodes` (resets without
+    /// a fixed goal), the draw of a pool made with `episodes_per_field` and `seed` replayed: which fields
+    /// a run met, and for how long. A resumed run restores the draw's state, so the replay holds for it.
+    pub fn episodes_per_field_met(fields: usize, episodes_per_field: u64, seed: u64, episodes: u64) -> Vec<u64> {
+        let mut met = vec![0; fields];
+        if fields == 0 || episodes_per_field == 0 {
+            return met;
+        }
+        let (mut rng, mut current) = (draw_stream(seed), 0);
+        for episode in 0..episodes {
+            current = next_field(&mut rng, current, fields, episodes_per_field, episode);
+            met[current] += 1;
+        }
+        met
+    }
+}
+
+/// The pool's seeded stream of field draws.
+fn draw_stream(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ 0x9001)
+}
+
+/// The field of training episode `episode` (counted from 0), `current` the field of the one before: the
+/// first field until `episodes_per_field` episodes have run, then a new draw every that many.
+fn next_field(rng: &mut ChaCha8Rng, current: usize, fields: usize, episodes_per_field: u64, episode: u64) -> usize {
+    if episode > 0 && episode.is_multiple_of(episodes_per_field) { rng.random_range(0..fields) } else { current }
 }
 
 impl GoalReward for PoolEnv {
@@ -138,9 +164,8 @@ impl Env for PoolEnv {
 
     fn reset(&mut self, options: ResetOptions) -> Result<Observation, Error> {
         if options.goal.is_none() {
-            if self.episodes > 0 && self.episodes.is_multiple_of(self.episodes_per_field) {
-                self.current = self.rng.random_range(0..self.envs.len());
-            }
+            let (fields, every) = (self.envs.len(), self.episodes_per_field);
+            self.current = next_field(&mut self.rng, self.current, fields, every, self.episodes);
             self.episodes += 1;
         }
         self.envs[self.current].reset(options)
