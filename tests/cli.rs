@@ -252,6 +252,7 @@ fn train_writes_the_run_folder_and_eval_reads_it() {
     let o = marsnav(&["eval", "--policy", "run", "--agreement", "--settled-within", "12", "--json"], d.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let wide: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(e["agreement"]["unsettled"]["moves"].as_u64().unwrap() > 0, "the 9 × 9 window leaves some unsettled: {e}");
     assert_eq!(wide["agreement"]["unsettled"]["moves"], 0, "{wide}");
     assert_eq!(wide["agreement"]["all"], e["agreement"]["all"], "the radius changes no other count");
     assert_one_line_error(&marsnav(&["eval", "--policy", "run", "--settled-within", "3"], d.path()), &["--agreement"]);
@@ -327,10 +328,11 @@ fn the_belief_planners_moves_in_place_of_a_policys() {
     let dstar = json(&["eval", "--planner", "dstar-lite", "--terrain", "paper-10x10", "--json"]);
     assert_eq!(dstar["pooled"]["success_rate"], 1.0);
     assert_eq!(kept["pooled"]["success_rate"], dstar["pooled"]["success_rate"], "{kept}");
-    assert!(alone["pooled"]["success_rate"].as_f64() < Some(1.0), "{alone}");
+    assert!(alone["pooled"]["success_rate"].as_f64().unwrap() < 1.0, "{alone}");
     assert!(alone.get("teacher_moves").is_none());
     let m = &kept["teacher_moves"];
-    assert!(m["replaced"].as_u64().unwrap() > 0 && m["replaced"].as_u64() <= m["moves"].as_u64(), "{kept}");
+    let (moves, replaced) = (m["moves"].as_u64().unwrap(), m["replaced"].as_u64().unwrap());
+    assert!(replaced > 0 && replaced <= moves, "{kept}");
     assert_eq!(kept["fields"][0]["teacher_moves"], *m, "one field: its count is the pooled");
     let o = marsnav(&["eval", "--policy", "flat", "--teacher-moves"], d.path());
     let text = String::from_utf8_lossy(&o.stdout);
@@ -803,7 +805,10 @@ fn a_suite_tabulates_every_agent_on_every_set_and_keeps_existing_files() {
         let m = &row["teacher_moves"];
         match row["agent"].as_str() {
             Some("astar") => assert!(m.is_null(), "{row}"),
-            _ => assert!(m["moves"].as_u64() > Some(0) && m["replaced"].as_u64() <= m["moves"].as_u64(), "{row}"),
+            _ => {
+                let (moves, replaced) = (m["moves"].as_u64().unwrap(), m["replaced"].as_u64().unwrap());
+                assert!(moves > 0 && replaced <= moves, "{row}");
+            }
         }
     }
     let o = marsnav(&["suite", "smoke-v1", "--policy", "local", "--teacher-moves"], d.path());

@@ -62,8 +62,9 @@ impl Policy for TeacherMoves<'_> {
         let action = self.inner.act(env, obs);
         self.counts.moves += 1;
         let Some(belief) = env.belief() else { return action };
-        // The subgoals under way are the ones this move was chosen for.
-        let goal = self.inner.subgoals().last().map_or(obs.goal, |&(_, c)| c);
+        // Level 1's subgoal under way, the innermost, is the one this move was chosen for (read without
+        // building the list of every level's, at every move).
+        let goal = self.inner.subgoal(1).unwrap_or(obs.goal);
         let labels = self.teacher.labels(belief, obs.agent, goal);
         if labels == 0 || (action < 8 && labels & (1 << action) != 0) {
             return action;

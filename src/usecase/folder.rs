@@ -227,8 +227,8 @@ pub fn check_report_dir(dir: &Path, replace: bool) -> Result<(), Error> {
     }
 }
 
-/// Names, shortened after a few.
-fn listing(names: &[String]) -> String {
+/// Names, shortened after a few: `a, b, c, d, e, f and 3 more`.
+pub(super) fn listing(names: &[String]) -> String {
     let shown: Vec<&str> = names.iter().take(6).map(String::as_str).collect();
     let more = names.len().saturating_sub(shown.len());
     if more > 0 { format!("{} and {more} more", shown.join(", ")) } else { shown.join(", ") }

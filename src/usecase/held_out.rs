@@ -16,6 +16,7 @@
 
 use std::path::Path;
 
+use super::folder::listing;
 use crate::world::env::SPEC_SEPARATOR;
 use crate::world::terrain::GenSpec;
 
@@ -73,8 +74,6 @@ pub fn trained_on_note(trained_on: &[String], fields: usize) -> Option<String> {
     if trained_on.is_empty() {
         return None;
     }
-    let shown: Vec<&str> = trained_on.iter().take(6).map(String::as_str).collect();
-    let more = if trained_on.len() > shown.len() { ", …" } else { "" };
     let (n, of) = (trained_on.len(), fields.max(trained_on.len()));
     let what = match (n, of) {
         (1, 1) => "the field is one".to_string(),
@@ -82,7 +81,7 @@ pub fn trained_on_note(trained_on: &[String], fields: usize) -> Option<String> {
         (1, of) => format!("1 of {of} fields is one"),
         (n, of) => format!("{n} of {of} fields are ones"),
     };
-    Some(format!("not held out: {what} the policy trained on ({}{more})", shown.join(", ")))
+    Some(format!("not held out: {what} the policy trained on ({})", listing(trained_on)))
 }
 
 #[cfg(test)]
@@ -129,7 +128,7 @@ mod tests {
         let many: Vec<String> = (0..8).map(|s| format!("gusev-30x30-s{s}")).collect();
         let note = trained_on_note(&many, 20).unwrap();
         assert!(note.starts_with("not held out: 8 of 20 fields are ones the policy trained on (gusev-30x30-s0, "));
-        assert!(note.ends_with("gusev-30x30-s5, …)"), "{note}");
+        assert!(note.ends_with("gusev-30x30-s5 and 2 more)"), "{note}");
         assert!(trained_on_note(&many, 8).unwrap().starts_with("not held out: all 8 fields are ones the policy"));
     }
 }

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::eval::{Agent, FieldSetSpec, eval_fields};
 use super::fields::field_set;
+use super::folder::listing;
 use super::suites::Suite;
 use crate::error::Error;
 use crate::train::{
@@ -288,15 +289,13 @@ impl SuiteReport {
             "Not held out: these policies trained on fields of these sets, so their rows there are not held-out figures.\n\n",
         );
         for r in rows {
-            let shown: Vec<&str> = r.trained_on.iter().take(6).map(String::as_str).collect();
-            let more = if r.trained_on.len() > shown.len() { ", …" } else { "" };
             t.push_str(&format!(
-                "- {} on {}: {} field{} ({}{more})\n",
+                "- {} on {}: {} field{} ({})\n",
                 r.agent,
                 r.set,
                 r.trained_on.len(),
                 if r.trained_on.len() == 1 { "" } else { "s" },
-                shown.join(", ")
+                listing(&r.trained_on)
             ));
         }
         t.push('\n');
@@ -535,7 +534,7 @@ mod tests {
         let (note, table) = t.split_once("| set | agent |").unwrap();
         assert!(note.contains("Not held out: these policies trained on fields of these sets"), "{t}");
         assert!(note.contains("- a on paper 20×30: 8 fields (gusev-30x30-s0, "), "{t}");
-        assert!(note.contains("gusev-30x30-s5, …)\n") && !note.contains("- b on"), "{t}");
+        assert!(note.contains("gusev-30x30-s5 and 2 more)\n") && !note.contains("- b on"), "{t}");
         assert!(!table.contains("Not held out"));
         let validation = SuiteReport { held_out: false, ..report.clone() };
         let t = validation.markdown();
