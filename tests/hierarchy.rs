@@ -426,7 +426,7 @@ fn a_far_subgoal_gets_a_budget_by_its_distance_and_ends_once_seen_blocked() {
     for x in 25..=33 {
         belief.mark(Cell::new(x, 20), Knowledge::Blocked);
     }
-    let layout = LocalLayout { window: 4, scales: 3, trace: false };
+    let layout = LocalLayout { window: 4, scales: 3, trace: false, crop: 0 };
     let obs = |agent: Cell, b: &Belief| Observation { agent, goal, view: View::capture(b, agent, layout) };
     let mut ended = Vec::new();
     stack.begin();
@@ -470,7 +470,7 @@ fn under_the_block_rule_a_far_subgoal_ends_once_the_rover_stands_in_its_block() 
         let (start, goal) = (task.terrain.start, Cell::new(40, 20));
         let mut belief = Belief::new(41, 41);
         belief.mark(start, Knowledge::Free);
-        let layout = LocalLayout { window: 4, scales: 3, trace: false };
+        let layout = LocalLayout { window: 4, scales: 3, trace: false, crop: 0 };
         let obs = |agent: Cell| Observation { agent, goal, view: View::capture(&belief, agent, layout) };
         let (mut ended, mut ends) = (Vec::new(), Vec::new());
         stack.begin();

@@ -8,7 +8,7 @@ use marsnav::world::Cell;
 use marsnav::world::sensing::{Belief, DISTANCE_CAP, GoalDistance, Knowledge, LocalLayout, View, write_local};
 use marsnav::world::symmetry::Symmetry;
 
-const RINGS: LocalLayout = LocalLayout { window: 4, scales: 2, trace: true };
+const RINGS: LocalLayout = LocalLayout { window: 4, scales: 2, trace: true, crop: 0 };
 
 fn head(layout: LocalLayout, targets: Targets) -> Propagation {
     Propagation::new(PropagationSpec { layout, distance: GoalDistance::Capped, targets })
@@ -48,7 +48,7 @@ fn flat_costs_give_each_node_its_grid_distance_to_the_goal() {
 fn a_wall_is_gone_round_at_its_nearer_end() {
     // Known free ground with a wall 3 cells thick 6 cells east of the rover, from 20 cells south of
     // it to 4 north; the goal 20 cells east, behind the wall.
-    let layout = LocalLayout { window: 4, scales: 2, trace: false };
+    let layout = LocalLayout { window: 4, scales: 2, trace: false, crop: 0 };
     let mut belief = Belief::new(60, 60);
     for y in 0..60 {
         for x in 0..60 {

@@ -387,10 +387,11 @@ pub(crate) fn observation_of(
     let view = match encoding {
         ObsEncoding::Local => View::from_inputs(layout, observation).ok_or_else(|| {
             value_error(format!(
-                "the observation holds {} values; a local observation of window radius {}{}{} needs {}",
+                "the observation holds {} values; a local observation of window radius {}{}{}{} needs {}",
                 observation.len(),
                 layout.window,
                 if layout.scales > 0 { format!(", {} coarse rings", layout.scales) } else { String::new() },
+                if layout.crop > 0 { format!(", a crop of radius {}", layout.crop) } else { String::new() },
                 if layout.trace { " and the trace" } else { "" },
                 layout.dim()
             ))

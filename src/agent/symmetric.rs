@@ -170,7 +170,7 @@ mod tests {
     /// The averaged values turn with the observation: `Q̄(T·s)[T·a] = Q̄(s)[a]` for every symmetry,
     /// whatever the weights, while the network's own values do not.
     fn check_equivariant(frame: ActionFrame) {
-        let r = LocalLayout { window: 2, scales: 2, trace: true };
+        let r = LocalLayout { window: 2, scales: 2, trace: true, crop: 0 };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let net = Mlp::new(&[r.dim(), 16, frame.n_actions()], &mut rng);
         let mut buf = net.single_buffer();
@@ -235,7 +235,8 @@ mod tests {
     /// the actions valid after it, consistently; over many draws every symmetry occurs.
     #[test]
     fn a_turned_batch_turns_each_transition_as_a_whole() {
-        let (r, frame) = (LocalLayout { window: 2, scales: 1, trace: true }, ActionFrame::Window { radius: 2 });
+        let (r, frame) =
+            (LocalLayout { window: 2, scales: 1, trace: true, crop: 0 }, ActionFrame::Window { radius: 2 });
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let (dim, n, k) = (r.dim(), 64, frame.n_actions());
         let mut batch = random_batch(r, n, k, &mut rng);
@@ -261,7 +262,7 @@ mod tests {
     /// The belief planner's labelled moves turn with the transition they belong to.
     #[test]
     fn a_turned_batch_turns_the_labelled_moves() {
-        let r = LocalLayout { window: 2, scales: 1, trace: true };
+        let r = LocalLayout { window: 2, scales: 1, trace: true, crop: 0 };
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let n = 64;
         let mut batch = random_batch(r, n, 4, &mut rng);
@@ -285,7 +286,7 @@ mod tests {
     /// turned belief are the turned valid actions, and each names the turned offset.
     #[test]
     fn rings_actions_turn_with_the_field() {
-        let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
+        let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false, crop: 0 };
         let rings = SubgoalSpace::Rings {
             radius: 4,
             scales: 3,

@@ -97,7 +97,7 @@ const STATE_MAGIC: &[u8; 8] = b"MNSTATE\0";
 impl TrainState {
     /// The layout of the state file this release writes and reads; raised whenever any type inside
     /// [`TrainState`] changes its fields. Files from before the header (format 1) have no magic.
-    pub const FORMAT: u32 = 6;
+    pub const FORMAT: u32 = 7;
 
     /// What a state file begins with, by which a folder holding one is known as a run.
     pub const MAGIC: &'static [u8] = STATE_MAGIC;

@@ -16,11 +16,11 @@ use crate::agent::hierarchy::{
     EndedOption, HierSpec, HighLearning, HighReward, OptionStack, OptionTransition, PathStep, SubgoalSpace,
     greedy_policy,
 };
-use crate::agent::nn::{Mlp, Propagation, PropagationSpec, Targets};
+use crate::agent::nn::{EncoderSpec, Mlp, Propagation, PropagationSpec, Targets};
 use crate::agent::replay::{ReplayBuffer, Sample, Transition};
 use crate::agent::{Batch, Dqn, DqnConfig, HighLearningKind, Recipe, TeacherMap};
 use crate::error::Error;
-use crate::world::env::{Env, Observation, Outcome, ResetOptions, StepInfo, Task};
+use crate::world::env::{Env, ObsEncoding, Observation, Outcome, ResetOptions, StepInfo, Task};
 use crate::world::symmetry::LocalTurns;
 use crate::world::{Cell, CellFrame, Grid};
 
@@ -129,10 +129,19 @@ impl<'c> Trainer<'c> {
                 HighLearningKind::Plain => HighLearning::Plain { top: level == spec.levels - 1 },
             })
             .collect();
-        // A level's learner, with a value-propagation head when its settings ask for one and its
-        // actions aim somewhere in the rover's frame.
+        // A level's learner: with a convolutional encoder under its layers when the local observation
+        // has a crop, and a value-propagation head when its settings ask for one and its actions aim
+        // somewhere in the rover's frame.
+        let encoder = (cfg.obs == ObsEncoding::Local).then(|| EncoderSpec::of(cfg.sensing.layout())).flatten();
         let learner = |dqn: &DqnConfig, n_actions: usize, targets: Option<Targets>, rng: &mut ChaCha8Rng| {
-            let agent = Dqn::new(dqn, obs_dim, n_actions, rng);
+            let agent = match &encoder {
+                Some(spec) => {
+                    let sizes: Vec<usize> =
+                        std::iter::once(obs_dim).chain(dqn.hidden.iter().copied()).chain([n_actions]).collect();
+                    Dqn::with_network(dqn, Mlp::encoded(&sizes, spec.clone(), rng))
+                }
+                None => Dqn::new(dqn, obs_dim, n_actions, rng),
+            };
             match targets.filter(|_| dqn.propagation.enabled) {
                 Some(targets) => {
                     let (layout, distance) = (cfg.sensing.layout(), cfg.sensing.goal_distance);

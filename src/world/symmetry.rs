@@ -82,7 +82,7 @@ impl Symmetry {
 
     /// Writes into `out` the local observation `input` (of `layout`, as
     /// [`write_local`](super::sensing::write_local) writes it) seen under this symmetry: the window's
-    /// cells and every coarse ring's blocks moved, the goal's offset and direction turned, its distance
+    /// cells, every coarse ring's blocks and the crop's cells moved, the goal's offset and direction turned, its distance
     /// kept. Exactly the observation the turned field would give.
     pub fn apply_local(self, layout: LocalLayout, input: &[f32], out: &mut [f32]) {
         assert_eq!(input.len(), layout.dim(), "a local observation of {layout:?}");
@@ -98,6 +98,13 @@ impl Symmetry {
             let at = layout.coarse_offset() + group * RING_BLOCKS;
             for b in 0..RING_BLOCKS {
                 out[at + self.window_index(ring, b)] = input[at + b];
+            }
+        }
+        let (m, at) = (layout.crop_cells(), layout.crop_offset());
+        for i in 0..m {
+            let j = self.window_index(layout.crop, i);
+            for c in 0..ch {
+                out[at + j * ch + c] = input[at + i * ch + c];
             }
         }
         self.apply_goal(layout, input, out);
@@ -192,9 +199,10 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         for layout in [
             LocalLayout::window(4),
-            LocalLayout { window: 3, scales: 1, trace: false },
-            LocalLayout { window: 4, scales: 2, trace: true },
-            LocalLayout { window: 2, scales: 3, trace: true },
+            LocalLayout { window: 3, scales: 1, trace: false, crop: 0 },
+            LocalLayout { window: 4, scales: 2, trace: true, crop: 0 },
+            LocalLayout { window: 2, scales: 3, trace: true, crop: 0 },
+            LocalLayout { window: 4, scales: 1, trace: true, crop: 7 },
         ] {
             let turns = LocalTurns::new(layout);
             assert_eq!(turns.layout(), layout);
@@ -209,10 +217,14 @@ mod tests {
     }
 
     /// Turning a field, the rover, its trace and the goal together gives exactly the turned observation,
-    /// for the window alone and with the trace and the coarse rings.
+    /// for the window alone, with the trace and the coarse rings, and with a crop wider than the field.
     #[test]
     fn a_turned_observation_is_the_turned_fields_observation() {
-        for layout in [LocalLayout::window(3), LocalLayout { window: 3, scales: 2, trace: true }] {
+        for layout in [
+            LocalLayout::window(3),
+            LocalLayout { window: 3, scales: 2, trace: true, crop: 0 },
+            LocalLayout { window: 3, scales: 1, trace: true, crop: 8 },
+        ] {
             turned_observation(layout);
         }
     }

@@ -489,7 +489,7 @@ mod tests {
 
     #[test]
     fn far_subgoals_are_never_cells_seen_blocked() {
-        let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false };
+        let layout = crate::world::sensing::LocalLayout { window: 4, scales: 3, trace: false, crop: 0 };
         let toward_goal = TOWARD_GOAL;
         let mut valid = Vec::new();
         let mut far = 0;

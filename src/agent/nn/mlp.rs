@@ -2,6 +2,7 @@
 
 use rand::RngExt;
 
+use super::conv::{Encoder, EncoderBuffer, EncoderSpec};
 use super::propagation::{Propagation, PropagationBuffer, PropagationConfig};
 
 /// Output block width of [`Mlp::forward_one`]: four 512-bit registers of accumulators.
@@ -18,10 +19,12 @@ struct Layer {
     b: usize,
 }
 
-/// A multi-layer perceptron with ReLU on every hidden layer and a linear output, and optionally a
-/// value-propagation head beside its layers ([`Propagation`]) whose readout adds to the outputs, its
-/// few parameters after the layers' in the same flat vector (so optimiser, target updates and
-/// gradient clipping treat them as any other).
+/// A multi-layer perceptron with ReLU on every hidden layer and a linear output; optionally a
+/// convolutional encoder under its first layer ([`Encoder`]), which reads the observation's crop and
+/// gives the first layer its features in the crop's place; and optionally a value-propagation head
+/// beside its layers ([`Propagation`]) whose readout adds to the outputs. The encoder's and the head's
+/// parameters follow the layers' in the same flat vector (so optimiser, target updates and gradient
+/// clipping treat them as any other).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Mlp {
     sizes: Vec<usize>,
@@ -31,6 +34,8 @@ pub struct Mlp {
     /// holds a network, and a safetensors file names the head in its metadata.
     #[serde(default)]
     head: Option<Propagation>,
+    #[serde(default)]
+    encoder: Option<Encoder>,
 }
 
 /// Gradients of every parameter, in the layout of [`Mlp::params`].
@@ -48,6 +53,11 @@ pub struct Workspace {
     /// Non-zero masks of one input row (sparse first layer).
     masks: Vec<u64>,
     head: PropagationBuffer,
+    /// With an encoder: the first layer's input rows (`[capacity × its inputs]`), the encoder's
+    /// buffers, and ∂L/∂features.
+    first: Vec<f32>,
+    encoder: EncoderBuffer,
+    d_features: Vec<f32>,
 }
 
 /// Reusable buffers for one observation (acting), sized for the widest layer.
@@ -58,6 +68,7 @@ pub struct SingleBuffer {
     /// Bit masks of the non-zero entries of `a` (see [`nonzero_masks`]).
     nonzero: Vec<u64>,
     head: PropagationBuffer,
+    encoder: EncoderBuffer,
 }
 
 impl Mlp {
@@ -83,7 +94,47 @@ impl Mlp {
                 *p = rng.random_range(-bound..bound);
             }
         }
-        Self { sizes: sizes.to_vec(), layers, params, head: None }
+        Self { sizes: sizes.to_vec(), layers, params, head: None, encoder: None }
+    }
+
+    /// A network of layer widths `sizes` (the observation's inputs first) whose first layer reads the
+    /// inputs but the crop, then the features of a convolutional encoder of `spec` over the crop; the
+    /// encoder's parameters drawn after the layers'.
+    ///
+    /// # Panics
+    /// If the spec does not pass [`EncoderSpec::check`] or its crop does not lie within the inputs
+    /// (programming errors: the trainer builds both from one layout).
+    pub fn encoded(sizes: &[usize], spec: EncoderSpec, rng: &mut impl rand::Rng) -> Self {
+        let encoder = Encoder::new(spec);
+        assert!(encoder.spec().offset + encoder.n_inputs() <= sizes[0], "the crop lies within the network's inputs");
+        let mut first = sizes.to_vec();
+        first[0] = sizes[0] - encoder.n_inputs() + encoder.n_features();
+        let mut net = Self::new(&first, rng);
+        net.sizes[0] = sizes[0];
+        net.params.extend(encoder.initial_params(rng));
+        net.encoder = Some(encoder);
+        net
+    }
+
+    /// Its convolutional encoder, if it has one.
+    pub fn encoder(&self) -> Option<&Encoder> {
+        self.encoder.as_ref()
+    }
+
+    /// The encoder's parameters (empty without one).
+    pub fn encoder_params(&self) -> &[f32] {
+        &self.params[self.layers_len()..self.head_at()]
+    }
+
+    /// Where the head's parameters begin: after the layers' and the encoder's.
+    fn head_at(&self) -> usize {
+        self.layers_len() + self.encoder.as_ref().map_or(0, Encoder::n_params)
+    }
+
+    /// Inputs and outputs of layer `i` (the first layer's inputs are the encoder's features in the
+    /// crop's place).
+    pub fn layer_shape(&self, i: usize) -> (usize, usize) {
+        (self.layers[i].n_in, self.layers[i].n_out)
     }
 
     /// The network with value-propagation head `head` beside its layers, its parameters at the start
@@ -96,6 +147,7 @@ impl Mlp {
         assert!(self.head.is_none(), "one head a network");
         assert_eq!(head.n_actions(), self.n_outputs(), "the head's actions are the network's outputs");
         assert_eq!(head.spec().layout.dim(), self.n_inputs(), "the head reads the network's inputs");
+        assert_eq!(self.params.len(), self.head_at(), "the head's parameters come last");
         self.params.extend(head.initial_params(start));
         self.head = Some(head);
         self
@@ -109,7 +161,7 @@ impl Mlp {
     /// The head's parameters (empty without one): a cost weight per channel, the cost's bias, the
     /// readout's scale.
     pub fn head_params(&self) -> &[f32] {
-        &self.params[self.layers_len()..]
+        &self.params[self.head_at()..]
     }
 
     /// Parameters of the layers alone.
@@ -149,7 +201,7 @@ impl Mlp {
 
     /// Multiply–accumulate operations of one forward pass of one observation.
     pub fn macs(&self) -> usize {
-        self.layers.iter().map(|l| l.n_in * l.n_out).sum()
+        self.layers.iter().map(|l| l.n_in * l.n_out).sum::<usize>() + self.encoder.as_ref().map_or(0, Encoder::macs)
     }
 
     /// Weight matrix (`[in × out]`, row-major) and bias of layer `i`.
@@ -184,6 +236,9 @@ impl Mlp {
             delta: [vec![0.0; capacity * widest], vec![0.0; capacity * widest]],
             masks: Vec::with_capacity(self.sizes[0].div_ceil(64)),
             head: self.head.as_ref().map(Propagation::buffer).unwrap_or_default(),
+            first: self.encoder.as_ref().map_or(Vec::new(), |_| vec![0.0; capacity * self.layers[0].n_in]),
+            encoder: self.encoder.as_ref().map(|e| e.buffer(capacity)).unwrap_or_default(),
+            d_features: self.encoder.as_ref().map_or(Vec::new(), |e| vec![0.0; capacity * e.n_features()]),
         }
     }
 
@@ -195,7 +250,18 @@ impl Mlp {
             b: vec![0.0; widest],
             nonzero: Vec::with_capacity(widest.div_ceil(64)),
             head: self.head.as_ref().map(Propagation::buffer).unwrap_or_default(),
+            encoder: self.encoder.as_ref().map(|e| e.buffer(1)).unwrap_or_default(),
         }
+    }
+
+    /// Writes the first layer's input for the observation row `x`: its inputs but the crop, then the
+    /// encoder's `features` of it.
+    fn first_input(e: &Encoder, x: &[f32], features: &[f32], out: &mut [f32]) {
+        let (at, end) = (e.spec().offset, e.spec().offset + e.n_inputs());
+        let rest = x.len() - end;
+        out[..at].copy_from_slice(&x[..at]);
+        out[at..at + rest].copy_from_slice(&x[end..]);
+        out[at + rest..at + rest + features.len()].copy_from_slice(features);
     }
 
     /// Copies the parameters of `other` (a hard target-network update).
@@ -218,8 +284,14 @@ impl Mlp {
     /// that ReLU zeroed: about half of every hidden layer, so about half the work of a dense product.
     pub fn forward_one<'b>(&self, x: &[f32], buf: &'b mut SingleBuffer) -> &'b [f32] {
         debug_assert_eq!(x.len(), self.n_inputs());
-        let SingleBuffer { a, b, nonzero, head } = buf;
-        a[..x.len()].copy_from_slice(x);
+        let SingleBuffer { a, b, nonzero, head, encoder } = buf;
+        match &self.encoder {
+            Some(e) => {
+                let features = e.forward(self.encoder_params(), x, x.len(), 1, encoder);
+                Self::first_input(e, x, features, &mut a[..self.layers[0].n_in]);
+            }
+            None => a[..x.len()].copy_from_slice(x),
+        }
         let last = self.layers.len() - 1;
         for (i, l) in self.layers.iter().enumerate() {
             let out = &mut b[..l.n_out];
@@ -245,15 +317,28 @@ impl Mlp {
         assert!(batch <= ws.capacity, "batch {batch} exceeds workspace capacity {}", ws.capacity);
         assert_eq!(x.len(), batch * self.n_inputs(), "input is not [batch × inputs]");
         let last = self.layers.len() - 1;
+        let x0: &[f32] = match &self.encoder {
+            Some(e) => {
+                let features = e.forward(self.encoder_params(), x, self.n_inputs(), batch, &mut ws.encoder);
+                let (n0, f) = (self.layers[0].n_in, e.n_features());
+                for ((out, xr), fr) in
+                    ws.first.chunks_exact_mut(n0).zip(x.chunks_exact(self.n_inputs())).zip(features.chunks_exact(f))
+                {
+                    Self::first_input(e, xr, fr, out);
+                }
+                &ws.first[..batch * n0]
+            }
+            None => x,
+        };
         for (i, l) in self.layers.iter().enumerate() {
             let (before, rest) = ws.acts.split_at_mut(i);
-            let input: &[f32] = if i == 0 { x } else { &before[i - 1][..batch * l.n_in] };
+            let input: &[f32] = if i == 0 { x0 } else { &before[i - 1][..batch * l.n_in] };
             let out = &mut rest[0][..batch * l.n_out];
             let bias = &self.params[l.b..l.b + l.n_out];
             // out[batch × n_out] += input[batch × n_in] · W[n_in × n_out]
             let w = &self.params[l.w..l.b];
-            if i == 0 && is_sparse(x) {
-                for (row, xr) in out.chunks_exact_mut(l.n_out).zip(x.chunks_exact(l.n_in)) {
+            if i == 0 && is_sparse(x0) {
+                for (row, xr) in out.chunks_exact_mut(l.n_out).zip(x0.chunks_exact(l.n_in)) {
                     nonzero_masks(xr, &mut ws.masks);
                     sparse_affine(w, bias, xr, &ws.masks, row);
                 }
@@ -271,7 +356,7 @@ impl Mlp {
         }
         let (n_in, n_out) = (self.n_inputs(), self.n_outputs());
         if let Some(h) = &self.head {
-            let params = &self.params[self.layers_len()..];
+            let params = &self.params[self.head_at()..];
             for (q, xr) in ws.acts[last][..batch * n_out].chunks_exact_mut(n_out).zip(x.chunks_exact(n_in)) {
                 h.add(params, xr, q, &mut ws.head);
             }
@@ -283,12 +368,13 @@ impl Mlp {
     /// (`[batch × n_outputs]`), writes ∂L/∂θ into `grads` (overwriting it).
     pub fn backward(&self, x: &[f32], batch: usize, ws: &mut Workspace, d_out: &[f32], grads: &mut Grads) {
         assert_eq!(d_out.len(), batch * self.n_outputs(), "output gradient is not [batch × outputs]");
-        let Workspace { acts, delta, masks, head, .. } = ws;
+        let Workspace { acts, delta, masks, head, first, encoder, d_features, .. } = ws;
+        let x0: &[f32] = if self.encoder.is_some() { &first[..batch * self.layers[0].n_in] } else { x };
         let [d_cur, d_prev] = delta;
         d_cur[..d_out.len()].copy_from_slice(d_out);
         let g = &mut grads.0;
         if let Some(h) = &self.head {
-            let at = self.layers_len();
+            let at = self.head_at();
             let (n_in, n_out) = (self.n_inputs(), self.n_outputs());
             g[at..].fill(0.0);
             for (dq, xr) in d_out.chunks_exact(n_out).zip(x.chunks_exact(n_in)) {
@@ -297,13 +383,13 @@ impl Mlp {
         }
         for i in (0..self.layers.len()).rev() {
             let l = self.layers[i];
-            let input: &[f32] = if i == 0 { x } else { &acts[i - 1][..batch * l.n_in] };
+            let input: &[f32] = if i == 0 { x0 } else { &acts[i - 1][..batch * l.n_in] };
             let d = &d_cur[..batch * l.n_out];
             // ∂L/∂W[n_in × n_out] = inputᵀ · δ
             let gw = &mut g[l.w..l.b];
-            if i == 0 && is_sparse(x) {
+            if i == 0 && is_sparse(x0) {
                 gw.fill(0.0);
-                for (dr, xr) in d.chunks_exact(l.n_out).zip(x.chunks_exact(l.n_in)) {
+                for (dr, xr) in d.chunks_exact(l.n_out).zip(x0.chunks_exact(l.n_in)) {
                     nonzero_masks(xr, masks);
                     for_each_set_bit(masks, |j| {
                         let v = xr[j];
@@ -333,6 +419,15 @@ impl Mlp {
                     }
                 }
                 std::mem::swap(d_cur, d_prev);
+            } else if let Some(e) = &self.encoder {
+                // ∂L/∂features[batch × F] = δ · W_fᵀ, W_f the first layer's last F weight rows (the
+                // features' rows); the encoder applies its own ReLU′.
+                let f = e.n_features();
+                let wf = &self.params[l.w + (l.n_in - f) * l.n_out..l.b];
+                let df = &mut d_features[..batch * f];
+                gemm(batch, l.n_out, f, d, (l.n_out, 1), wf, (1, l.n_out), 0.0, df);
+                let (at, end) = (self.layers_len(), self.head_at());
+                e.backward(&self.params[at..end], x, self.n_inputs(), batch, encoder, df, &mut g[at..end]);
             }
         }
     }
@@ -398,7 +493,7 @@ fn for_each_set_bit(words: &[u64], mut f: impl FnMut(usize)) {
 
 /// `c[m × n] = beta·c + a[m × k] · b[k × n]`, `a` and `b` with their (row, column) strides, `c` row-major.
 #[allow(clippy::too_many_arguments)]
-fn gemm(
+pub(super) fn gemm(
     m: usize,
     k: usize,
     n: usize,
@@ -514,10 +609,50 @@ mod tests {
     }
 
     fn check_gradients(x: Vec<f32>) {
-        let sizes = [4, 12, 6, 3];
-        let batch = 5;
-        let mut m = net(&sizes, 3);
-        let c = random_input(batch * 3, 5);
+        check_net_gradients(net(&[4, 12, 6, 3], 3), x, 5);
+    }
+
+    /// An encoded network: inputs 3 before a 7 × 7 crop of two channels, 4 after it.
+    fn encoded_net(seed: u64) -> (Mlp, usize) {
+        let spec = EncoderSpec { side: 7, channels: 2, offset: 3, widths: vec![3, 2] };
+        let dim = 3 + 7 * 7 * 2 + 4;
+        (Mlp::encoded(&[dim, 10, 3], spec, &mut ChaCha8Rng::seed_from_u64(seed)), dim)
+    }
+
+    #[test]
+    fn gradients_match_finite_differences_through_the_encoder() {
+        let (m, dim) = encoded_net(6);
+        assert_eq!((m.n_inputs(), m.layer_shape(0), m.encoder().unwrap().n_features()), (dim, (3 + 4 + 2, 10), 2));
+        check_net_gradients(m, random_input(4 * dim, 7), 4);
+    }
+
+    #[test]
+    fn an_encoded_network_reads_the_crop_through_the_encoder() {
+        let (m, dim) = encoded_net(8);
+        let x = random_input(3 * dim, 9);
+        let mut ws = m.workspace(3);
+        let batch = m.forward(&x, 3, &mut ws).to_vec();
+        let mut buf = m.single_buffer();
+        for r in 0..3 {
+            let one = m.forward_one(&x[r * dim..(r + 1) * dim], &mut buf);
+            for (a, b) in one.iter().zip(&batch[r * 3..(r + 1) * 3]) {
+                assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+            }
+        }
+        // The crop matters, and only through the encoder's parameters.
+        let mut other = x[..dim].to_vec();
+        for v in &mut other[3..3 + 98] {
+            *v = -*v;
+        }
+        let (a, b) = (m.forward_one(&x[..dim], &mut buf).to_vec(), m.forward_one(&other, &mut buf).to_vec());
+        assert_ne!(a, b, "a different crop, different values");
+        assert_eq!(m.encoder_params().len(), m.encoder().unwrap().n_params());
+        assert_eq!(m.macs(), 9 * 10 + 10 * 3 + m.encoder().unwrap().macs());
+    }
+
+    fn check_net_gradients(mut m: Mlp, x: Vec<f32>, batch: usize) {
+        let n_out = m.n_outputs();
+        let c = random_input(batch * n_out, 5);
         let mut ws = m.workspace(batch);
         let y = m.forward(&x, batch, &mut ws).to_vec();
         let d_out: Vec<f32> = y.iter().zip(&c).map(|(&y, &c)| y * c * c).collect();

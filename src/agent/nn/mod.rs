@@ -10,12 +10,14 @@
 //! row-major as `[inputs × outputs]` (so a batch forward is `X · W`), followed by its bias.
 
 mod adam;
+mod conv;
 mod io;
 mod mlp;
 mod ops;
 mod propagation;
 
 pub use adam::{Adam, AdamConfig};
+pub use conv::{DEFAULT_WIDTHS, Encoder, EncoderBuffer, EncoderSpec};
 pub use io::{load_safetensors, safetensors_from_bytes, save_safetensors};
 pub use mlp::{Grads, Mlp, SingleBuffer, Workspace};
 pub use ops::{argmax, argmax_masked, clip_grad_norm, huber};

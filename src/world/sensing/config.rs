@@ -59,6 +59,10 @@ pub struct SensingConfig {
     /// Whether the local observation holds the rover's trace: its visits per window cell, and the
     /// visited fraction of every coarse block.
     pub trace: bool,
+    /// Radius of a crop of the belief, cell by cell, that the networks read through a convolutional
+    /// encoder (0: none; otherwise [`MIN_CROP`](super::MIN_CROP) to [`MAX_CROP`](super::MAX_CROP)):
+    /// the cells beyond the window that decide which way round a rock field goes.
+    pub crop: u16,
 }
 
 impl Default for SensingConfig {
@@ -72,6 +76,7 @@ impl Default for SensingConfig {
             goal_distance: GoalDistance::Auto,
             scales: 0,
             trace: false,
+            crop: 0,
         }
     }
 }
@@ -90,7 +95,7 @@ impl SensingConfig {
 
     /// The local observation's layout.
     pub fn layout(&self) -> super::LocalLayout {
-        super::LocalLayout { window: self.window, scales: self.scales, trace: self.trace }
+        super::LocalLayout { window: self.window, scales: self.scales, trace: self.trace, crop: self.crop }
     }
 
     /// Checks that the coarse rings fit a `width × height` map: a block larger than the whole map tells
@@ -117,6 +122,13 @@ impl SensingConfig {
                 "sensing.scales must be between 0 and {}, got {}",
                 super::COARSE_SCALES.len(),
                 self.scales
+            )));
+        }
+        let (lo, hi) = (super::MIN_CROP.max(self.window + 1), super::MAX_CROP);
+        if self.crop != 0 && !(lo..=hi).contains(&self.crop) {
+            return Err(Error::Config(format!(
+                "sensing.crop must be 0 (none) or between {lo} and {hi} cells (wider than the window), got {}",
+                self.crop
             )));
         }
         if self.window == 0 || self.window > MAX_WINDOW {

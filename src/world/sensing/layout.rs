@@ -7,10 +7,15 @@
 //! 3. per coarse scale `s` (block sides [`COARSE_SCALES`], innermost first), a ring of 5 × 5 blocks of
 //!    `s × s` cells centred on the rover: the blocked fraction of each block (off the map counts as
 //!    blocked), then the unknown fraction, then with the trace the visited fraction;
-//! 4. the goal features ([`GOAL_FEATURES`]).
+//! 4. with a crop of radius `c`, the belief cell by cell over `(2c + 1)²` cells around the rover, as
+//!    the window is but wider, each cell's values together: blocked, unknown, and with the trace
+//!    visited (0 or 1). A network reads it through a convolutional encoder
+//!    ([`crate::agent::nn::Encoder`]), not cell by cell;
+//! 5. the goal features ([`GOAL_FEATURES`]).
 //!
-//! Every block is centred on the rover and the rings are square, so a symmetry of the grid permutes
-//! blocks as it permutes window cells, and the layout stays closed under the grid's eight symmetries.
+//! Every block is centred on the rover and the rings and the crop are square, so a symmetry of the grid
+//! permutes blocks and crop cells as it permutes window cells, and the layout stays closed under the
+//! grid's eight symmetries.
 
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +35,13 @@ pub const RING_SIDE: u16 = 5;
 /// Blocks of a coarse ring.
 pub const RING_BLOCKS: usize = (RING_SIDE * RING_SIDE) as usize;
 
+/// Largest crop radius: 41 × 41 cells, reaching 20 cells (60 m), about as far as the second ring.
+pub const MAX_CROP: u16 = 20;
+
+/// Smallest crop radius other than none: 15 × 15 cells, the least the encoder's three strided
+/// convolutions reduce to one cell.
+pub const MIN_CROP: u16 = 7;
+
 /// The shape of a local observation: its fine window's radius, how many coarse rings, whether the trace.
 /// The window alone is written as its bare radius, as releases before the rings wrote it (so their
 /// `policy.json` and this release's read alike); a layout with more is written whole.
@@ -42,6 +54,8 @@ pub struct LocalLayout {
     pub scales: u8,
     /// Whether the rover's visits are observed.
     pub trace: bool,
+    /// Radius of the crop of the belief read by a convolutional encoder (0: none).
+    pub crop: u16,
 }
 
 /// A layout as written: a radius (the window alone) or whole.
@@ -55,14 +69,20 @@ enum Written {
         scales: u8,
         #[serde(default)]
         trace: bool,
+        #[serde(default, skip_serializing_if = "is_zero")]
+        crop: u16,
     },
+}
+
+fn is_zero(c: &u16) -> bool {
+    *c == 0
 }
 
 impl From<LocalLayout> for Written {
     fn from(l: LocalLayout) -> Self {
         match l {
-            LocalLayout { window, scales: 0, trace: false } => Written::Radius(window),
-            LocalLayout { window, scales, trace } => Written::Whole { window, scales, trace },
+            LocalLayout { window, scales: 0, trace: false, crop: 0 } => Written::Radius(window),
+            LocalLayout { window, scales, trace, crop } => Written::Whole { window, scales, trace, crop },
         }
     }
 }
@@ -71,7 +91,7 @@ impl From<Written> for LocalLayout {
     fn from(w: Written) -> Self {
         match w {
             Written::Radius(r) => Self::window(r),
-            Written::Whole { window, scales, trace } => Self { window, scales, trace },
+            Written::Whole { window, scales, trace, crop } => Self { window, scales, trace, crop },
         }
     }
 }
@@ -79,7 +99,7 @@ impl From<Written> for LocalLayout {
 impl LocalLayout {
     /// The window of radius `r` alone (the layout of releases before coarse rings and the trace).
     pub const fn window(r: u16) -> Self {
-        Self { window: r, scales: 0, trace: false }
+        Self { window: r, scales: 0, trace: false, crop: 0 }
     }
 
     /// Cells of the fine window.
@@ -102,9 +122,19 @@ impl LocalLayout {
         self.cells() * self.channels()
     }
 
+    /// Cells of the crop (0 without one).
+    pub fn crop_cells(&self) -> usize {
+        if self.crop == 0 { 0 } else { (2 * self.crop as usize + 1).pow(2) }
+    }
+
+    /// Where the crop begins among the inputs.
+    pub fn crop_offset(&self) -> usize {
+        self.coarse_offset() + self.scales as usize * RING_BLOCKS * self.channels()
+    }
+
     /// Where the goal features begin.
     pub fn goal_offset(&self) -> usize {
-        self.coarse_offset() + self.scales as usize * RING_BLOCKS * self.channels()
+        self.crop_offset() + self.crop_cells() * self.channels()
     }
 
     /// Inputs in all.
@@ -114,10 +144,11 @@ impl LocalLayout {
 
     /// The farthest cell it shows, in cells from the rover along an axis.
     pub fn reach(&self) -> u16 {
-        match self.scales().last() {
+        let rings = match self.scales().last() {
             Some(&s) => RING_SIDE / 2 * s + s / 2,
             None => self.window,
-        }
+        };
+        rings.max(self.crop)
     }
 }
 
@@ -144,11 +175,18 @@ mod tests {
     fn the_blocks_follow_each_other_without_gaps() {
         let plain = LocalLayout::window(4);
         assert_eq!((plain.cells(), plain.goal_offset(), plain.dim()), (81, 162, 167));
-        let full = LocalLayout { window: 4, scales: 3, trace: true };
+        let full = LocalLayout { window: 4, scales: 3, trace: true, crop: 0 };
         assert_eq!(full.coarse_offset(), 243);
         assert_eq!(full.goal_offset(), 243 + 3 * 25 * 3);
         assert_eq!(full.dim(), 243 + 225 + GOAL_FEATURES);
         assert_eq!((plain.reach(), full.reach()), (4, 67));
+        let cropped = LocalLayout { window: 4, scales: 1, trace: true, crop: 20 };
+        assert_eq!(cropped.crop_offset(), 243 + 75);
+        assert_eq!(cropped.goal_offset(), 243 + 75 + 41 * 41 * 3);
+        assert_eq!(cropped.reach(), 20, "the crop reaches past the first ring");
+        let text = serde_json::to_string(&cropped).unwrap();
+        assert_eq!(serde_json::from_str::<LocalLayout>(&text).unwrap(), cropped);
+        assert!(!serde_json::to_string(&full).unwrap().contains("crop"), "no crop is written as before");
         // Read back as written, and from a bare radius (policies of earlier releases).
         let text = serde_json::to_string(&full).unwrap();
         assert_eq!(serde_json::from_str::<LocalLayout>(&text).unwrap(), full);

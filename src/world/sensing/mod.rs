@@ -22,6 +22,8 @@ mod view;
 pub use belief::{Belief, BlockCounts, Knowledge};
 pub use config::{DISTANCE_CAP, GoalDistance, MAX_WINDOW, SensingConfig};
 pub use grid_sensor::sense_grid;
-pub use layout::{COARSE_SCALES, GOAL_FEATURES, LocalLayout, RING_BLOCKS, RING_SIDE, block_holding, block_offset};
+pub use layout::{
+    COARSE_SCALES, GOAL_FEATURES, LocalLayout, MAX_CROP, MIN_CROP, RING_BLOCKS, RING_SIDE, block_holding, block_offset,
+};
 pub use ray_sensor::sense_rays;
 pub use view::{View, local_dim, write_local};

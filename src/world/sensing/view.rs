@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::belief::{Belief, BlockCounts, Knowledge};
 use super::config::{DISTANCE_CAP, GoalDistance};
-use super::layout::{COARSE_SCALES, LocalLayout, RING_BLOCKS, block_offset};
+use super::layout::{COARSE_SCALES, LocalLayout, MAX_CROP, RING_BLOCKS, block_offset};
 use crate::world::Cell;
 
 /// The `(2r + 1)²` cells of a belief around the rover (r ≤ 7), as two bit masks: known, and blocked;
@@ -23,6 +23,23 @@ pub struct View {
     /// Per scale and channel (`3·scale + channel`: blocked, unknown, visited), per block row-major from
     /// the south-west: the fraction of the block's cells, `⌊255·n / s²⌋` (255 only when every one).
     coarse: [[u8; RING_BLOCKS]; 9],
+    /// Radius of the crop (0: none).
+    crop: u8,
+    /// Per crop cell (row-major from the south-west), three bit masks: known, blocked, visited.
+    crop_bits: [[u64; CROP_WORDS]; 3],
+}
+
+/// Words of one bit mask over the largest crop.
+const CROP_WORDS: usize = (2 * MAX_CROP as usize + 1).pow(2).div_ceil(64);
+
+/// Sets bit `i` of `mask` when `on`.
+fn set_bit(mask: &mut [u64], i: usize, on: bool) {
+    mask[i / 64] |= (on as u64) << (i % 64);
+}
+
+/// Bit `i` of `mask`.
+fn bit(mask: &[u64], i: usize) -> bool {
+    mask[i / 64] >> (i % 64) & 1 == 1
 }
 
 /// A fraction as [`View`] keeps it: `⌊255·n / total⌋`.
@@ -35,7 +52,9 @@ impl View {
     /// around `at`.
     pub fn capture(belief: &Belief, at: Cell, layout: LocalLayout) -> Self {
         let r = layout.window.min(super::MAX_WINDOW) as i32;
-        let mut v = Self { radius: r as u8, scales: layout.scales, trace: layout.trace, ..Self::default() };
+        let crop = layout.crop.min(MAX_CROP);
+        let mut v =
+            Self { radius: r as u8, scales: layout.scales, trace: layout.trace, crop: crop as u8, ..Self::default() };
         let (ax, ay) = (at.x as i32, at.y as i32);
         let mut i = 0;
         for dy in -r..=r {
@@ -72,19 +91,38 @@ impl View {
                 v.coarse[3 * k + 2][b] = if layout.trace { fraction(visited, total) } else { 0 };
             }
         }
+        // Radius 0 is no crop, not the rover's cell alone.
+        let c = if crop == 0 { -1 } else { crop as i32 };
+        let mut i = 0;
+        for dy in -c..=c {
+            for dx in -c..=c {
+                let k = if (dx, dy) == (0, 0) { Knowledge::Free } else { belief.at(ax + dx, ay + dy) };
+                let [known, blocked, visited] = &mut v.crop_bits;
+                set_bit(known, i, k != Knowledge::Unknown);
+                set_bit(blocked, i, k == Knowledge::Blocked);
+                set_bit(visited, i, layout.trace && belief.visits_at(ax + dx, ay + dy) > 0);
+                i += 1;
+            }
+        }
         v
     }
 
     /// The view of `layout` that [`write_local`] wrote as `inputs` (its first
     /// [`LocalLayout::goal_offset`] values); `None` when `inputs` is shorter or the window too large.
     pub fn from_inputs(layout: LocalLayout, inputs: &[f32]) -> Option<Self> {
-        if layout.window > super::MAX_WINDOW || layout.scales as usize > COARSE_SCALES.len() {
+        if layout.window > super::MAX_WINDOW || layout.scales as usize > COARSE_SCALES.len() || layout.crop > MAX_CROP {
             return None;
         }
         let n = layout.cells();
         let body = inputs.get(..layout.goal_offset())?;
         let (blocked, unknown) = (&body[..n], &body[n..2 * n]);
-        let mut v = Self { radius: layout.window as u8, scales: layout.scales, trace: layout.trace, ..Self::default() };
+        let mut v = Self {
+            radius: layout.window as u8,
+            scales: layout.scales,
+            trace: layout.trace,
+            crop: layout.crop as u8,
+            ..Self::default()
+        };
         for i in 0..n {
             if unknown[i] < 0.5 {
                 v.known[i / 64] |= 1 << (i % 64);
@@ -107,12 +145,38 @@ impl View {
                 }
             }
         }
+        let (m, at) = (layout.crop_cells(), layout.crop_offset());
+        let [known, blocked, visited] = &mut v.crop_bits;
+        for i in 0..m {
+            let cell = &body[at + i * ch..at + (i + 1) * ch];
+            let unknown = cell[1] >= 0.5;
+            set_bit(known, i, !unknown);
+            set_bit(blocked, i, !unknown && cell[0] >= 0.5);
+            set_bit(visited, i, layout.trace && cell[2] >= 0.5);
+        }
         Some(v)
     }
 
     /// Its layout.
     pub fn layout(&self) -> LocalLayout {
-        LocalLayout { window: self.radius as u16, scales: self.scales, trace: self.trace }
+        LocalLayout { window: self.radius as u16, scales: self.scales, trace: self.trace, crop: self.crop as u16 }
+    }
+
+    /// What the crop says of the cell `(dx, dy)` from its centre, and whether the rover visited it;
+    /// blocked and unvisited outside the crop.
+    pub fn crop_at(&self, dx: i32, dy: i32) -> (Knowledge, bool) {
+        let c = self.crop as i32;
+        if dx.abs() > c || dy.abs() > c {
+            return (Knowledge::Blocked, false);
+        }
+        let i = ((dy + c) * (2 * c + 1) + dx + c) as usize;
+        let [known, blocked, visited] = &self.crop_bits;
+        let k = match (bit(known, i), bit(blocked, i)) {
+            (false, _) => Knowledge::Unknown,
+            (true, false) => Knowledge::Free,
+            (true, true) => Knowledge::Blocked,
+        };
+        (k, bit(visited, i))
     }
 
     /// The rover's visits this episode to the window cell `(dx, dy)` from the centre, up to 3 (0 outside
@@ -188,6 +252,20 @@ pub fn write_local(view: &View, agent: Cell, goal: Cell, distance: GoalDistance,
             }
         }
     }
+    // The crop cell by cell, each cell's channels together, as the encoder reads it.
+    let c = if view.crop == 0 { -1 } else { view.crop as i32 };
+    let mut i = layout.crop_offset();
+    for dy in -c..=c {
+        for dx in -c..=c {
+            let (k, visited) = view.crop_at(dx, dy);
+            out[i] = (k == Knowledge::Blocked) as u8 as f32;
+            out[i + 1] = (k == Knowledge::Unknown) as u8 as f32;
+            if layout.trace {
+                out[i + 2] = visited as u8 as f32;
+            }
+            i += ch;
+        }
+    }
     let g = &mut out[layout.goal_offset()..layout.dim()];
     let (dx, dy) = (goal.x as f32 - agent.x as f32, goal.y as f32 - agent.y as f32);
     let reach = (r + 1) as f32;
@@ -221,12 +299,26 @@ mod tests {
         belief.visit(Cell::new(5, 5));
         belief.visit(Cell::new(6, 5));
         belief.visit(Cell::new(6, 5));
-        let full = LocalLayout { window: 3, scales: 2, trace: true };
+        let full = LocalLayout { window: 3, scales: 2, trace: true, crop: 0 };
         let v = View::capture(&belief, Cell::new(5, 5), full);
         let mut out = vec![0.0; full.dim()];
         write_local(&v, Cell::new(5, 5), Cell::new(9, 9), GoalDistance::Clipped, &mut out);
         assert_eq!(View::from_inputs(full, &out), Some(v));
         assert_eq!((v.visits(0, 0), v.visits(1, 0), v.visits(-1, 0)), (1, 2, 0));
+        // And with a crop, which reaches past the window.
+        belief.mark(Cell::new(11, 5), Knowledge::Blocked);
+        let cropped = LocalLayout { window: 3, scales: 1, trace: true, crop: 7 };
+        let v = View::capture(&belief, Cell::new(5, 5), cropped);
+        let mut out = vec![0.0; cropped.dim()];
+        write_local(&v, Cell::new(5, 5), Cell::new(9, 9), GoalDistance::Clipped, &mut out);
+        assert_eq!(View::from_inputs(cropped, &out), Some(v));
+        assert_eq!(v.crop_at(6, 0), (Knowledge::Blocked, false), "the rock six cells east, beyond the window");
+        assert_eq!(v.crop_at(1, 0), (Knowledge::Free, true), "a visited cell");
+        assert_eq!(v.crop_at(2, 2), (Knowledge::Unknown, false));
+        assert_eq!(v.crop_at(-6, 0), (Knowledge::Blocked, false), "off the map");
+        assert_eq!(v.crop_at(8, 0), (Knowledge::Blocked, false), "outside the crop");
+        let east6 = cropped.crop_offset() + (7 * 15 + 7 + 6) * 3;
+        assert_eq!(&out[east6..east6 + 3], &[1.0, 0.0, 0.0], "blocked, known, not visited");
     }
 
     #[test]
@@ -255,10 +347,12 @@ mod tests {
         assert_eq!(x[2 * n + 4], 1.0, "and no farther");
     }
 
-    /// A view is stored twice in every replayed transition: its size is the replay's memory per move.
+    /// A view is stored twice in every replayed transition: its size is the replay's memory per move
+    /// (the crop's three bit masks over 41 × 41 cells are 648 of its bytes: 200,000 views, a full
+    /// replay's, hold about 200 MB).
     #[test]
     fn a_view_stays_small() {
-        assert_eq!(std::mem::size_of::<View>(), 360);
+        assert_eq!(std::mem::size_of::<View>(), 1008);
     }
 
     #[test]
@@ -272,7 +366,7 @@ mod tests {
             }
         }
         b.visit(Cell::new(4, 4));
-        let layout = LocalLayout { window: 2, scales: 2, trace: true };
+        let layout = LocalLayout { window: 2, scales: 2, trace: true, crop: 0 };
         let v = View::capture(&b, Cell::new(4, 4), layout);
         let block = |scale, bx: usize, by: usize| v.block(scale, by * 5 + bx);
         // Scale 3: the block east of the rover's (centre (7, 4)) covers x 6..=8, two thirds rock.
