@@ -364,3 +364,36 @@ fn the_belief_planner_teaches_the_moves_in_training_only() {
     let all = d.agreement.expect("asked for").all;
     assert!(all.moves > 100 && all.agreed == all.moves, "D* Lite: {all:?}");
 }
+
+/// A policy whose networks read a crop of the belief through a convolutional encoder learns as the
+/// taught window policy does, writes its encoder beside its layers, and loads with it.
+#[test]
+fn a_policy_reading_a_crop_through_an_encoder_learns_and_loads_with_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = quick_local(Algo::DqnHer, 150);
+    cfg.dqn.teacher = 1.0;
+    // Learning from the 64th move: the untrained network's first choices drive into rock within a few
+    // moves, so that 256 moves can take most of the episodes.
+    cfg.dqn.learning_starts = 64;
+    cfg.sensing.crop = 8;
+    let out = dir.path().join("crop");
+    let terrain = marsnav::world::terrain::GenSpec::parse("gen:gusev:10x10:0").unwrap().unwrap();
+    let terrain = terrain.terrain(&cfg.physics.raster).unwrap();
+    let spec = RunSpec { terrain, config: cfg.resolve().unwrap(), out: out.clone() };
+    usecase::train_to_dir(&spec, &mut Quiet, &AtomicBool::new(false)).unwrap();
+    let checkpoint = marsnav::agent::Checkpoint::load(&out).unwrap();
+    let encoder = checkpoint.net.encoder().expect("the crop is read through an encoder");
+    assert_eq!((encoder.spec().side, encoder.spec().channels), (17, 2));
+    assert_eq!(checkpoint.net.n_inputs(), cfg.sensing.layout().dim());
+    let raster = TrainConfig::default().physics.raster;
+    let held_out = usecase::field_set(&["gen:gusev:10x10:500-519".into()], &raster).unwrap().fields;
+    let fields = FieldSetSpec { fields: held_out, ..FieldSetSpec::default() };
+    let (summary, _) = usecase::eval_fields(&Agent::Policy(out), &fields).unwrap();
+    eprintln!("crop of radius 8: {:?}", summary.pooled);
+    assert!(summary.pooled.success_rate >= 0.85, "held-out 10×10 fields: {:?}", summary.pooled);
+    // A crop no wider than the window, or wider than the encoder takes, is refused in one line.
+    for (set, says) in [("sensing.crop=4", "between 7 and 20"), ("sensing.crop=21", "between 7 and 20")] {
+        let err = TrainConfig::default().set(set).unwrap_err().to_string();
+        assert!(err.contains("sensing.crop must be 0 (none) or") && err.contains(says) && !err.contains('\n'), "{err}");
+    }
+}

@@ -650,6 +650,15 @@ mod tests {
         assert_eq!(m.macs(), 9 * 10 + 10 * 3 + m.encoder().unwrap().macs());
     }
 
+    #[test]
+    fn gradients_through_the_encoder_match_for_sparse_binary_inputs() {
+        let (m, dim) = encoded_net(6);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let x: Vec<f32> = (0..4 * dim).map(|_| if rng.random_range(0.0..1.0) < 0.1 { 1.0 } else { 0.0 }).collect();
+        assert!(is_sparse(&x));
+        check_net_gradients(m, x, 4);
+    }
+
     fn check_net_gradients(mut m: Mlp, x: Vec<f32>, batch: usize) {
         let n_out = m.n_outputs();
         let c = random_input(batch * n_out, 5);
