@@ -10,7 +10,7 @@ mod adam;
 use adam::bench_adam_step;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use marsnav::agent::DqnConfig;
-use marsnav::agent::nn::{Mlp, Propagation, PropagationConfig, PropagationSpec, Targets, argmax};
+use marsnav::agent::nn::{EncoderSpec, Mlp, Propagation, PropagationConfig, PropagationSpec, Targets, argmax};
 use marsnav::agent::symmetric::{ActionFrame, SymmetricValues};
 use marsnav::train::{Algo, Quiet, TrainConfig, train};
 use marsnav::world::Cell;
@@ -99,6 +99,23 @@ fn sense_encode_act(c: &mut Criterion) {
             })
         });
     }
+    // The far recipe's low level with a crop of radius 20 read by the convolutional encoder
+    // (`sensing.crop = 20`): 41 × 41 cells of three channels through three strided convolutions.
+    let cropped = SensingConfig { scales: 2, trace: true, crop: 20, ..cfg }.layout();
+    let encoded = cropped_net(cropped);
+    let (mut buf, mut crop_sym, mut w) =
+        (encoded.single_buffer(), SymmetricValues::new(cropped, ActionFrame::Moves), vec![0.0; cropped.dim()]);
+    let name = format!(
+        "local net {:?} with a 41 × 41 crop: capture + encode + forward ×8 (symmetric) + argmax",
+        encoded.sizes()
+    );
+    c.bench_function(&name, |b| {
+        b.iter(|| {
+            let view = View::capture(&belief, black_box(at), cropped);
+            write_local(&view, at, Cell::new(29, 29), GoalDistance::Capped, &mut w);
+            argmax(crop_sym.q_values(&encoded, &mut buf, &w))
+        })
+    });
     // The same as one batch of eight rows, one matrix product per layer: measured slower (the dense
     // product cannot skip ReLU's zeros), kept here as the comparison.
     let (mut rows, mut mean, mut ws) = (vec![0.0; 8 * x.len()], [0.0f32; 4], net.workspace(8));
@@ -122,9 +139,24 @@ fn sense_encode_act(c: &mut Criterion) {
     });
 }
 
+/// The low level's network over `layout`, whose crop the convolutional encoder reads.
+fn cropped_net(layout: marsnav::world::sensing::LocalLayout) -> Mlp {
+    let mut sizes = vec![layout.dim()];
+    sizes.extend(DqnConfig::default().hidden);
+    sizes.push(4);
+    Mlp::encoded(&sizes, EncoderSpec::of(layout).expect("a crop"), &mut ChaCha8Rng::seed_from_u64(0))
+}
+
 fn adam_step(c: &mut Criterion) {
     let net = local_net();
     let name = format!("local net {:?}: Adam step, batch 64", net.sizes());
+    bench_adam_step(c, &name, net, DqnConfig::default().adam, true);
+    let far = SensingConfig { scales: 2, trace: true, ..SensingConfig::default() };
+    let plain = Mlp::new(&[far.layout().dim(), 512, 128, 4], &mut ChaCha8Rng::seed_from_u64(0));
+    let name = format!("far low level {:?}: Adam step, batch 64", plain.sizes());
+    bench_adam_step(c, &name, plain, DqnConfig::default().adam, true);
+    let net = cropped_net(SensingConfig { crop: 20, ..far }.layout());
+    let name = format!("far low level {:?} with a 41 × 41 crop: Adam step, batch 64", net.sizes());
     bench_adam_step(c, &name, net, DqnConfig::default().adam, true);
 }
 

@@ -146,6 +146,9 @@ pub struct EncoderBuffer {
     acts: Vec<Vec<f32>>,
     /// The backpropagated error of one convolution's output, and of its input.
     delta: [Vec<f32>; 2],
+    /// One convolution's weights transposed, and one kernel row's dot products (backward only).
+    transposed: Vec<f32>,
+    dots: Vec<f32>,
 }
 
 impl Encoder {
@@ -219,6 +222,8 @@ impl Encoder {
             capacity,
             acts: self.convs.iter().map(|c| vec![0.0; capacity * c.positions() * c.c_out]).collect(),
             delta: [vec![0.0; widest], vec![0.0; widest]],
+            transposed: vec![0.0; self.convs.iter().map(|c| c.k() * c.c_out).max().unwrap_or(0)],
+            dots: vec![0.0; self.convs.iter().map(|c| KERNEL * c.c_in).max().unwrap_or(0)],
         }
     }
 
@@ -272,7 +277,7 @@ impl Encoder {
     ) {
         assert_eq!(d_features.len(), batch * self.n_features(), "feature gradient is not [batch × features]");
         assert_eq!(grads.len(), self.n_params(), "one gradient per encoder parameter");
-        let EncoderBuffer { acts, delta, .. } = buf;
+        let EncoderBuffer { acts, delta, transposed, dots, .. } = buf;
         let [d_cur, d_below] = delta;
         d_cur[..d_features.len()].copy_from_slice(d_features);
         grads.fill(0.0);
@@ -290,6 +295,12 @@ impl Encoder {
             let w = &params[c.w..c.b];
             if l > 0 {
                 d_below[..batch * in_len].fill(0.0);
+                let (k, wt) = (c.k(), &mut transposed[..c.k() * c.c_out]);
+                for (j, wr) in w.chunks_exact(c.c_out).enumerate() {
+                    for (o, &v) in wr.iter().enumerate() {
+                        wt[o * k + j] = v;
+                    }
+                }
             }
             for b in 0..batch {
                 let input = match l {
@@ -298,35 +309,51 @@ impl Encoder {
                 };
                 let d = &d_cur[b * out_len..(b + 1) * out_len];
                 let d_in = (l > 0).then(|| &mut d_below[b * in_len..(b + 1) * in_len]);
-                backward_one(&c, w, input, d, gw, gb, d_in);
+                backward_one(&c, &transposed[..c.k() * c.c_out], input, d, gw, gb, d_in, dots);
             }
             std::mem::swap(d_cur, d_below);
         }
     }
 }
 
+/// Output positions a row of [`forward_one`] works on at once: independent accumulators, so that the
+/// multiply-adds of one position do not wait for each other's results (a single chain ran at a quarter
+/// of the core's rate).
+const BLOCK: usize = 4;
+
 /// One crop through one convolution, `CO` output channels held in registers: each output position
 /// starts at the bias and adds, per kernel row, the weight rows scaled by the row's inputs (a kernel
-/// row's cells and channels lie together in the input, and its weight rows together in `w`).
+/// row's cells and channels lie together in the input, and its weight rows together in `w`), [`BLOCK`]
+/// positions of a row at a time. Each output adds its terms in the same order either way.
 fn forward_one<const CO: usize>(c: &Conv, w: &[f32], bias: &[f32], input: &[f32], out: &mut [f32]) {
     let row = KERNEL * c.c_in;
+    let bias: [f32; CO] = bias.try_into().expect("CO biases");
     for oy in 0..c.side_out {
-        for ox in 0..c.side_out {
-            let mut acc: [f32; CO] = bias.try_into().expect("CO biases");
+        let mut ox = 0;
+        while ox < c.side_out {
+            let n = BLOCK.min(c.side_out - ox);
+            let mut acc = [bias; BLOCK];
             for ky in 0..KERNEL {
-                let start = ((STRIDE * oy + ky) * c.side_in + STRIDE * ox) * c.c_in;
+                let base = (STRIDE * oy + ky) * c.side_in;
+                let start: [usize; BLOCK] = std::array::from_fn(|q| (base + STRIDE * (ox + q.min(n - 1))) * c.c_in);
                 let ws = &w[ky * row * CO..(ky + 1) * row * CO];
-                for (&v, wr) in input[start..start + row].iter().zip(ws.chunks_exact(CO)) {
+                for (j, wr) in ws.chunks_exact(CO).enumerate() {
                     let wr: &[f32; CO] = wr.try_into().expect("CO weights");
-                    for k in 0..CO {
-                        acc[k] = v.mul_add(wr[k], acc[k]);
+                    for q in 0..BLOCK {
+                        let v = input[start[q] + j];
+                        for k in 0..CO {
+                            acc[q][k] = v.mul_add(wr[k], acc[q][k]);
+                        }
                     }
                 }
             }
-            let o = (oy * c.side_out + ox) * CO;
-            for (d, a) in out[o..o + CO].iter_mut().zip(acc) {
-                *d = a.max(0.0);
+            for (q, a) in acc.iter().enumerate().take(n) {
+                let o = (oy * c.side_out + ox + q) * CO;
+                for (d, &v) in out[o..o + CO].iter_mut().zip(a) {
+                    *d = v.max(0.0);
+                }
             }
+            ox += n;
         }
     }
 }
@@ -355,17 +382,21 @@ fn forward_any(c: &Conv, w: &[f32], bias: &[f32], input: &[f32], out: &mut [f32]
 }
 
 /// One crop back through one convolution: adds to ∂L/∂W and ∂L/∂b what the output's error `d` (ReLU′
-/// applied) gives, and, when `d_in` is given, to the input's error each weight row's dot product with it.
+/// applied) gives, and, when `d_in` is given, to the input's error each weight row's dot product with
+/// it. `wt` is `w` transposed (`[c_out × K]`), so that the dot products of a kernel row's weight rows
+/// go side by side, each still summed in channel order.
+#[allow(clippy::too_many_arguments)]
 fn backward_one(
     c: &Conv,
-    w: &[f32],
+    wt: &[f32],
     input: &[f32],
     d: &[f32],
     gw: &mut [f32],
     gb: &mut [f32],
     mut d_in: Option<&mut [f32]>,
+    dots: &mut [f32],
 ) {
-    let (row, co) = (KERNEL * c.c_in, c.c_out);
+    let (row, co, k_all) = (KERNEL * c.c_in, c.c_out, c.k());
     for oy in 0..c.side_out {
         for ox in 0..c.side_out {
             let dp = &d[(oy * c.side_out + ox) * co..][..co];
@@ -378,15 +409,22 @@ fn backward_one(
             for ky in 0..KERNEL {
                 let start = ((STRIDE * oy + ky) * c.side_in + STRIDE * ox) * c.c_in;
                 let span = ky * row * co..(ky + 1) * row * co;
-                for (j, (&v, gr)) in
-                    input[start..start + row].iter().zip(gw[span.clone()].chunks_exact_mut(co)).enumerate()
-                {
+                for (&v, gr) in input[start..start + row].iter().zip(gw[span].chunks_exact_mut(co)) {
                     for (g, &e) in gr.iter_mut().zip(dp) {
                         *g = v.mul_add(e, *g);
                     }
-                    if let Some(d_in) = d_in.as_deref_mut() {
-                        let wr = &w[span.start + j * co..span.start + (j + 1) * co];
-                        d_in[start + j] += wr.iter().zip(dp).map(|(&a, &b)| a * b).sum::<f32>();
+                }
+                if let Some(d_in) = d_in.as_deref_mut() {
+                    let dots = &mut dots[..row];
+                    dots.fill(-0.0);
+                    for (k, &e) in dp.iter().enumerate() {
+                        let wk = &wt[k * k_all + ky * row..k * k_all + (ky + 1) * row];
+                        for (s, &wv) in dots.iter_mut().zip(wk) {
+                            *s += wv * e;
+                        }
+                    }
+                    for (t, &s) in d_in[start..start + row].iter_mut().zip(dots.iter()) {
+                        *t += s;
                     }
                 }
             }
