@@ -3,10 +3,8 @@
 use rand::RngExt;
 
 use super::conv::{Encoder, EncoderBuffer, EncoderSpec};
+use super::kernels::{for_each_set_bit, gemm, is_sparse, nonzero_masks, sparse_affine};
 use super::propagation::{Propagation, PropagationBuffer, PropagationConfig};
-
-/// Output block width of [`Mlp::forward_one`]: four 512-bit registers of accumulators.
-const CHUNK: usize = 64;
 
 /// Where one layer's parameters sit in the flat parameter vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -433,104 +431,8 @@ impl Mlp {
     }
 }
 
-/// Writes bit masks of the non-zero entries of `a` into `masks` (bit `k` of word `w`: entry `64·w + k`),
-/// without a branch per entry: which entries are zero (which ReLUs fired) is unpredictable, and a
-/// mispredicted branch per entry would cost more than the weight row it lets us skip.
-fn nonzero_masks(a: &[f32], masks: &mut Vec<u64>) {
-    masks.clear();
-    masks.extend(a.chunks(64).map(|c| c.iter().enumerate().fold(0u64, |m, (k, &v)| m | (((v != 0.0) as u64) << k))));
-}
-
-/// `out = bias + Σ a[j] · W[j, :]` over the non-zero `a[j]` marked in `masks`, for a row-major
-/// `W[n_in × n_out]`: a matrix–vector product that skips zero inputs. Outputs go in blocks of CHUNK, so
-/// that a block's accumulators stay in vector registers while the weight rows stream past.
-#[inline(always)]
-fn sparse_affine(w: &[f32], bias: &[f32], a: &[f32], masks: &[u64], out: &mut [f32]) {
-    let n_out = out.len();
-    let mut o0 = 0;
-    while o0 + CHUNK <= n_out {
-        let mut acc: [f32; CHUNK] = bias[o0..o0 + CHUNK].try_into().expect("chunk");
-        for_each_set_bit(masks, |j| {
-            let v = a[j];
-            let start = j * n_out + o0;
-            let row: &[f32; CHUNK] = w[start..start + CHUNK].try_into().expect("chunk");
-            for k in 0..CHUNK {
-                acc[k] = v.mul_add(row[k], acc[k]);
-            }
-        });
-        out[o0..o0 + CHUNK].copy_from_slice(&acc);
-        o0 += CHUNK;
-    }
-    if o0 < n_out {
-        let tail = &mut out[o0..];
-        tail.copy_from_slice(&bias[o0..]);
-        for_each_set_bit(masks, |j| {
-            let v = a[j];
-            for (o, &wv) in tail.iter_mut().zip(&w[j * n_out + o0..(j + 1) * n_out]) {
-                *o = v.mul_add(wv, *o);
-            }
-        });
-    }
-}
-
-/// Whether a network input is mostly zeros (one-hot encodings): then the first layer adds up the weight
-/// rows of the non-zero inputs instead of multiplying dense matrices, several times less work.
-fn is_sparse(x: &[f32]) -> bool {
-    4 * x.iter().filter(|&&v| v != 0.0).count() <= x.len()
-}
-
-/// Calls `f` with the index of every set bit of `words` (bit `k` of word `w` is index `64·w + k`).
-#[inline(always)]
-fn for_each_set_bit(words: &[u64], mut f: impl FnMut(usize)) {
-    for (w, &word) in words.iter().enumerate() {
-        let mut m = word;
-        while m != 0 {
-            f(64 * w + m.trailing_zeros() as usize);
-            m &= m - 1;
-        }
-    }
-}
-
-/// `c[m × n] = beta·c + a[m × k] · b[k × n]`, `a` and `b` with their (row, column) strides, `c` row-major.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn gemm(
-    m: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    sa: (usize, usize),
-    b: &[f32],
-    sb: (usize, usize),
-    beta: f32,
-    c: &mut [f32],
-) {
-    assert!(a.len() > (m - 1) * sa.0 + (k - 1) * sa.1, "gemm: a too short");
-    assert!(b.len() > (k - 1) * sb.0 + (n - 1) * sb.1, "gemm: b too short");
-    assert!(c.len() >= m * n, "gemm: c too short");
-    // SAFETY: the asserts above keep every index the kernel touches inside the three slices, and `c`
-    // is borrowed mutably, so it aliases neither `a` nor `b`.
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            sa.0 as isize,
-            sa.1 as isize,
-            b.as_ptr(),
-            sb.0 as isize,
-            sb.1 as isize,
-            beta,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -539,7 +441,7 @@ mod tests {
         Mlp::new(sizes, &mut ChaCha8Rng::seed_from_u64(seed))
     }
 
-    fn random_input(n: usize, seed: u64) -> Vec<f32> {
+    pub fn random_input(n: usize, seed: u64) -> Vec<f32> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()
     }
@@ -612,54 +514,8 @@ mod tests {
         check_net_gradients(net(&[4, 12, 6, 3], 3), x, 5);
     }
 
-    /// An encoded network: inputs 3 before a 7 × 7 crop of two channels, 4 after it.
-    fn encoded_net(seed: u64) -> (Mlp, usize) {
-        let spec = EncoderSpec { side: 7, channels: 2, offset: 3, widths: vec![3, 2] };
-        let dim = 3 + 7 * 7 * 2 + 4;
-        (Mlp::encoded(&[dim, 10, 3], spec, &mut ChaCha8Rng::seed_from_u64(seed)), dim)
-    }
-
-    #[test]
-    fn gradients_match_finite_differences_through_the_encoder() {
-        let (m, dim) = encoded_net(6);
-        assert_eq!((m.n_inputs(), m.layer_shape(0), m.encoder().unwrap().n_features()), (dim, (3 + 4 + 2, 10), 2));
-        check_net_gradients(m, random_input(4 * dim, 7), 4);
-    }
-
-    #[test]
-    fn an_encoded_network_reads_the_crop_through_the_encoder() {
-        let (m, dim) = encoded_net(8);
-        let x = random_input(3 * dim, 9);
-        let mut ws = m.workspace(3);
-        let batch = m.forward(&x, 3, &mut ws).to_vec();
-        let mut buf = m.single_buffer();
-        for r in 0..3 {
-            let one = m.forward_one(&x[r * dim..(r + 1) * dim], &mut buf);
-            for (a, b) in one.iter().zip(&batch[r * 3..(r + 1) * 3]) {
-                assert!((a - b).abs() < 1e-5, "{a} vs {b}");
-            }
-        }
-        // The crop matters, and only through the encoder's parameters.
-        let mut other = x[..dim].to_vec();
-        for v in &mut other[3..3 + 98] {
-            *v = -*v;
-        }
-        let (a, b) = (m.forward_one(&x[..dim], &mut buf).to_vec(), m.forward_one(&other, &mut buf).to_vec());
-        assert_ne!(a, b, "a different crop, different values");
-        assert_eq!(m.encoder_params().len(), m.encoder().unwrap().n_params());
-        assert_eq!(m.macs(), 9 * 10 + 10 * 3 + m.encoder().unwrap().macs());
-    }
-
-    #[test]
-    fn gradients_through_the_encoder_match_for_sparse_binary_inputs() {
-        let (m, dim) = encoded_net(6);
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let x: Vec<f32> = (0..4 * dim).map(|_| if rng.random_range(0.0..1.0) < 0.1 { 1.0 } else { 0.0 }).collect();
-        assert!(is_sparse(&x));
-        check_net_gradients(m, x, 4);
-    }
-
-    fn check_net_gradients(mut m: Mlp, x: Vec<f32>, batch: usize) {
+    /// Checks every parameter's gradient of `m` at `x` against central differences.
+    pub fn check_net_gradients(mut m: Mlp, x: Vec<f32>, batch: usize) {
         let n_out = m.n_outputs();
         let c = random_input(batch * n_out, 5);
         let mut ws = m.workspace(batch);

@@ -11,7 +11,10 @@
 
 mod adam;
 mod conv;
+#[cfg(test)]
+mod encoded_tests;
 mod io;
+mod kernels;
 mod mlp;
 mod ops;
 mod propagation;
