@@ -164,28 +164,28 @@ pub fn safetensors_from_bytes(bytes: &[u8], sizes: &[usize], path: &Path) -> Res
         }
         bias.copy_from_slice(&b);
     }
+    // The encoder's parameters, then the head's, end the flat vector (the order `Mlp` keeps them in).
     if let Some((_, e)) = encoder {
-        let n = e.n_params();
-        let t = st.tensor(ENCODER_TENSOR).map_err(|_| bad(format!("tensor {ENCODER_TENSOR} is missing")))?;
-        let values: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
-        if t.dtype() != Dtype::F32 || t.shape() != [n] || values.iter().any(|v| !v.is_finite()) {
-            return Err(bad(format!("tensor {ENCODER_TENSOR} is not {n} finite F32 values")));
-        }
-        let at = net.n_params() - n;
-        net.params_mut()[at..].copy_from_slice(&values);
+        let at = net.n_params() - e.n_params();
+        net.params_mut()[at..].copy_from_slice(&flat_tensor(&st, ENCODER_TENSOR, e.n_params(), &bad)?);
     }
     if let Some(head) = head {
         let n = head.n_params();
         net = net.with_head(head, &PropagationConfig::default());
-        let t = st.tensor(HEAD_TENSOR).map_err(|_| bad(format!("tensor {HEAD_TENSOR} is missing")))?;
-        let values: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
-        if t.dtype() != Dtype::F32 || t.shape() != [n] || values.iter().any(|v| !v.is_finite()) {
-            return Err(bad(format!("tensor {HEAD_TENSOR} is not {n} finite F32 values")));
-        }
         let at = net.n_params() - n;
-        net.params_mut()[at..].copy_from_slice(&values);
+        net.params_mut()[at..].copy_from_slice(&flat_tensor(&st, HEAD_TENSOR, n, &bad)?);
     }
     Ok(net)
+}
+
+/// The `n` finite F32 values of the one-dimensional tensor `name`.
+fn flat_tensor(st: &SafeTensors, name: &str, n: usize, bad: &dyn Fn(String) -> Error) -> Result<Vec<f32>, Error> {
+    let t = st.tensor(name).map_err(|_| bad(format!("tensor {name} is missing")))?;
+    let values: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    if t.dtype() != Dtype::F32 || t.shape() != [n] || values.iter().any(|v| !v.is_finite()) {
+        return Err(bad(format!("tensor {name} is not {n} finite F32 values")));
+    }
+    Ok(values)
 }
 
 /// The metadata of a safetensors file's header.
