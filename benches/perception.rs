@@ -27,9 +27,7 @@ fn gusev(cells: &str, seed: u64) -> marsnav::world::terrain::Terrain {
 
 /// The local network of the defaults: the window's inputs, `dqn.hidden`, four moves.
 fn local_net() -> Mlp {
-    let mut sizes = vec![local_dim(SensingConfig::default().window)];
-    sizes.extend(DqnConfig::default().hidden);
-    sizes.push(4);
+    let sizes = DqnConfig::default().layer_sizes(local_dim(SensingConfig::default().window), 4);
     Mlp::new(&sizes, &mut ChaCha8Rng::seed_from_u64(0))
 }
 
@@ -141,9 +139,7 @@ fn sense_encode_act(c: &mut Criterion) {
 
 /// The low level's network over `layout`, whose crop the convolutional encoder reads.
 fn cropped_net(layout: marsnav::world::sensing::LocalLayout) -> Mlp {
-    let mut sizes = vec![layout.dim()];
-    sizes.extend(DqnConfig::default().hidden);
-    sizes.push(4);
+    let sizes = DqnConfig::default().layer_sizes(layout.dim(), 4);
     Mlp::encoded(&sizes, EncoderSpec::of(layout).expect("a crop"), &mut ChaCha8Rng::seed_from_u64(0))
 }
 

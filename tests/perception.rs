@@ -385,6 +385,18 @@ fn a_policy_reading_a_crop_through_an_encoder_learns_and_loads_with_it() {
     let encoder = checkpoint.net.encoder().expect("the crop is read through an encoder");
     assert_eq!((encoder.spec().side, encoder.spec().channels), (17, 2));
     assert_eq!(checkpoint.net.n_inputs(), cfg.sensing.layout().dim());
+    // Weights whose encoder reads another crop than policy.json's observation are refused.
+    let copy = dir.path().join("other-crop");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in std::fs::read_dir(out.join("policy")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, copy.join(f.file_name().unwrap())).unwrap();
+    }
+    let meta = std::fs::read_to_string(copy.join("policy.json")).unwrap();
+    assert!(meta.contains("\"crop\": 8"), "{meta}");
+    std::fs::write(copy.join("policy.json"), meta.replace("\"crop\": 8", "\"crop\": 9")).unwrap();
+    let err = marsnav::agent::Checkpoint::load(&copy).map(|_| ()).unwrap_err().to_string();
+    assert!(err.contains("a 17 × 17 crop of 2 channels") && err.contains("a 19 × 19 crop"), "{err}");
     let raster = TrainConfig::default().physics.raster;
     let held_out = usecase::field_set(&["gen:gusev:10x10:500-519".into()], &raster).unwrap().fields;
     let fields = FieldSetSpec { fields: held_out, ..FieldSetSpec::default() };

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::algo::Algo;
 use super::hierarchy::{HierSpec, greedy_policy};
 use super::local::LocalConfig;
-use super::nn::{Mlp, load_safetensors, save_safetensors};
+use super::nn::{EncoderSpec, Mlp, load_safetensors, save_safetensors};
 use super::policy::Acting;
 use super::policy::Policy;
 use crate::error::{Error, io_error};
@@ -212,8 +212,28 @@ impl Checkpoint {
             load_safetensors(&path, sizes)
         };
         let net = load(0, &meta.sizes)?;
-        let high =
+        let high: Vec<Mlp> =
             (meta.high_sizes.iter().enumerate()).map(|(i, sizes)| load(i + 1, sizes)).collect::<Result<_, _>>()?;
+        // A level's encoder reads the crop the policy's observation holds, or there is none.
+        let layout = meta.sensing.filter(|_| meta.obs == ObsEncoding::Local).map(|s| s.layout());
+        let want = layout.and_then(EncoderSpec::of).map(|e| (e.side, e.channels, e.offset));
+        for (level, n) in std::iter::once(&net).chain(&high).enumerate() {
+            let got = n.encoder().map(|e| (e.spec().side, e.spec().channels, e.spec().offset));
+            if got != want {
+                let says = |s: Option<(usize, usize, usize)>| match s {
+                    Some((side, ch, at)) => format!("a {side} × {side} crop of {ch} channels at input {at}"),
+                    None => "no crop".to_string(),
+                };
+                return Err(Error::Checkpoint {
+                    path: dir.join(weights_file(level)),
+                    reason: format!(
+                        "its encoder reads {}, but {META_FILE}'s observation has {}",
+                        says(got),
+                        says(want)
+                    ),
+                });
+            }
+        }
         Ok(Self { meta, net, high })
     }
 

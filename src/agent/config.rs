@@ -134,6 +134,11 @@ impl Default for DqnConfig {
 }
 
 impl DqnConfig {
+    /// Layer widths of a Q-network of these settings for `obs_dim` inputs and `n_actions` actions.
+    pub fn layer_sizes(&self, obs_dim: usize, n_actions: usize) -> Vec<usize> {
+        std::iter::once(obs_dim).chain(self.hidden.iter().copied()).chain([n_actions]).collect()
+    }
+
     /// The defaults of a high level (a level that picks subgoal cells): a wider last hidden layer for
     /// the larger action space, a shorter horizon in decisions (γ per subgoal, `hier.discount`), faster
     /// target updates counted in its own decisions (a few per episode). Random subgoals are drawn among

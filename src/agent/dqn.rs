@@ -145,10 +145,19 @@ impl UpdateRule {
 impl Dqn {
     /// A learner for `obs_dim` inputs and `n_actions` actions; weights drawn from `rng`.
     pub fn new(cfg: &DqnConfig, obs_dim: usize, n_actions: usize, rng: &mut impl rand::Rng) -> Self {
-        let mut sizes = vec![obs_dim];
-        sizes.extend(&cfg.hidden);
-        sizes.push(n_actions);
-        Self::with_network(cfg, Mlp::new(&sizes, rng))
+        Self::with_network(cfg, Mlp::new(&cfg.layer_sizes(obs_dim, n_actions), rng))
+    }
+
+    /// [`Dqn::new`] with a convolutional encoder of `spec` under the network's first layer
+    /// ([`Mlp::encoded`]).
+    pub fn encoded(
+        cfg: &DqnConfig,
+        obs_dim: usize,
+        n_actions: usize,
+        spec: crate::agent::nn::EncoderSpec,
+        rng: &mut impl rand::Rng,
+    ) -> Self {
+        Self::with_network(cfg, Mlp::encoded(&cfg.layer_sizes(obs_dim, n_actions), spec, rng))
     }
 
     /// A learner whose online network starts as `online` (e.g. [`Mlp::with_head`]'s); the target

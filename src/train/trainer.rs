@@ -135,11 +135,7 @@ impl<'c> Trainer<'c> {
         let encoder = (cfg.obs == ObsEncoding::Local).then(|| EncoderSpec::of(cfg.sensing.layout())).flatten();
         let learner = |dqn: &DqnConfig, n_actions: usize, targets: Option<Targets>, rng: &mut ChaCha8Rng| {
             let agent = match &encoder {
-                Some(spec) => {
-                    let sizes: Vec<usize> =
-                        std::iter::once(obs_dim).chain(dqn.hidden.iter().copied()).chain([n_actions]).collect();
-                    Dqn::with_network(dqn, Mlp::encoded(&sizes, spec.clone(), rng))
-                }
+                Some(spec) => Dqn::encoded(dqn, obs_dim, n_actions, spec.clone(), rng),
                 None => Dqn::new(dqn, obs_dim, n_actions, rng),
             };
             match targets.filter(|_| dqn.propagation.enabled) {
